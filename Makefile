@@ -1,0 +1,65 @@
+# NMAP-C build.  `make` builds ./nmap; `make test` builds and runs every test and ends
+# with "N passed, N failed"; `make sanitize` runs the same tests under ASan + UBSan;
+# `make run` runs the wave bar; `make bench` prints node-steps per second.
+# CC and CFLAGS may be given on the command line.  DETFLAGS keeps results bit-identical
+# across compilers (no FMA contraction); it is added to every compile.
+
+CC      ?= cc
+CFLAGS  ?= -std=c99 -pedantic -Wall -Wextra -O2
+DETFLAGS = -ffp-contract=off
+LDLIBS   = -lm
+BUILD   ?= build
+NMAP    ?= ./nmap
+
+SRC      = $(sort $(wildcard src/*.c))
+OBJ      = $(SRC:src/%.c=$(BUILD)/%.o)
+TSRC     = $(sort $(wildcard tests/test_*.c))
+TOBJ     = $(TSRC:tests/%.c=$(BUILD)/%.o)
+LIB      = $(BUILD)/libnmap.a
+
+.PHONY: all test sanitize run bench check-vtk clean
+all: $(NMAP)
+
+$(BUILD)/%.o: src/%.c src/*.h | $(BUILD)
+	$(CC) $(CFLAGS) $(DETFLAGS) -Isrc -c $< -o $@
+
+$(LIB): $(OBJ)
+	rm -f $@
+	ar rcs $@ $(OBJ)
+
+$(NMAP): nmap.c $(LIB)
+	$(CC) $(CFLAGS) $(DETFLAGS) -Isrc nmap.c $(LIB) $(LDLIBS) -o $@
+
+$(BUILD):
+	mkdir -p $(BUILD)
+
+# The test registry is generated from the NM_TEST(name) lines of tests/test_*.c.
+$(BUILD)/tests.inc: $(TSRC) | $(BUILD)
+	sed -n 's/^NM_TEST(\([A-Za-z0-9_]*\)).*/NM_TEST_ENTRY(\1)/p' $(TSRC) > $@
+
+$(BUILD)/test_%.o: tests/test_%.c tests/harness.h src/*.h | $(BUILD)
+	$(CC) $(CFLAGS) $(DETFLAGS) -Isrc -Itests -c $< -o $@
+
+$(BUILD)/nmap_tests: tests/main.c $(BUILD)/tests.inc $(TOBJ) $(LIB)
+	$(CC) $(CFLAGS) $(DETFLAGS) -Isrc -Itests -I$(BUILD) tests/main.c $(TOBJ) $(LIB) $(LDLIBS) -o $@
+
+test: $(NMAP) $(BUILD)/nmap_tests
+	$(BUILD)/nmap_tests --nmap $(NMAP)
+
+SANFLAGS = -std=c99 -pedantic -Wall -Wextra -O1 -g -fno-omit-frame-pointer \
+           -fsanitize=address,undefined -fno-sanitize-recover=undefined
+sanitize:
+	$(MAKE) BUILD=build-san NMAP=build-san/nmap CFLAGS="$(SANFLAGS)" test
+
+run: $(NMAP)
+	$(NMAP) --verify=wavebar examples/wave_bar
+
+bench: $(NMAP)
+	sh bench/run.sh $(NMAP)
+
+# Needs python3-vtk9 (installed by .ci/run): ParaView's own reader opens our .vtu/.pvd.
+check-vtk: $(NMAP)
+	sh tests/check_vtk.sh $(NMAP)
+
+clean:
+	rm -rf build build-san nmap

@@ -1,0 +1,29 @@
+/* error.h - error and warning reporting for NMAP-C.
+ *
+ * Library code never prints an error and never exits: it records one message with
+ * nm_fail() and returns NM_ERR up the call chain.  main() (nmap.c) prints nm_errmsg()
+ * and exits non-zero; the tests read the same text.  Messages have the form
+ *     FILE:LINE: what was expected, what was found
+ * (FILE and LINE are omitted when not known), following the Lua convention.
+ * Warnings are printed to stderr at once (unless quiet) and counted.
+ */
+#ifndef NM_ERROR_H
+#define NM_ERROR_H
+
+#define NM_OK  0
+#define NM_ERR 1
+
+/* Record an error; returns NM_ERR so callers can write `return nm_fail(...)`.
+ * file may be NULL and line 0 when they do not apply.  A second nm_fail before
+ * nm_clear_error keeps the first message and appends the new one as context. */
+int nm_fail(const char *file, int line, const char *fmt, ...);
+const char *nm_errmsg(void);      /* "" when no error is recorded */
+void nm_clear_error(void);
+
+/* Print "warning: FILE:LINE: ..." to stderr (unless quiet) and count it. */
+void nm_warn(const char *file, int line, const char *fmt, ...);
+int nm_warn_count(void);
+const char *nm_last_warning(void); /* text of the last warning, for tests */
+void nm_set_quiet(int quiet);      /* 1: count warnings but do not print them */
+
+#endif

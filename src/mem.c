@@ -1,0 +1,61 @@
+/* mem.c - see mem.h.  Each block carries a header holding its size, so nm_free can
+ * keep the byte count exact.  The header is 16 bytes to keep doubles aligned. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "mem.h"
+
+typedef union { size_t size; double align[2]; } nm_block_header;
+
+static size_t mem_current = 0, mem_peak = 0;
+
+static void out_of_memory(size_t bytes, const char *what)
+{
+    fprintf(stderr, "error: out of memory allocating %s (%lu bytes; %lu already held)\n",
+            what ? what : "an array", (unsigned long)bytes, (unsigned long)mem_current);
+    exit(2);
+}
+
+void *nm_alloc(size_t count, size_t size, const char *what)
+{
+    size_t bytes;
+    nm_block_header *h;
+    if (size != 0 && count > ((size_t)-1 - sizeof *h) / size) out_of_memory((size_t)-1, what);
+    bytes = count * size;
+    h = calloc(1, sizeof *h + (bytes ? bytes : 1));
+    if (!h) out_of_memory(bytes, what);
+    h->size = bytes;
+    mem_current += bytes;
+    if (mem_current > mem_peak) mem_peak = mem_current;
+    return h + 1;
+}
+
+void *nm_realloc(void *p, size_t count, size_t size, const char *what)
+{
+    nm_block_header *h, *nh;
+    size_t old, bytes;
+    if (!p) return nm_alloc(count, size, what);
+    if (size != 0 && count > ((size_t)-1 - sizeof *h) / size) out_of_memory((size_t)-1, what);
+    bytes = count * size;
+    h = (nm_block_header *)p - 1;
+    old = h->size;
+    nh = realloc(h, sizeof *nh + (bytes ? bytes : 1));
+    if (!nh) out_of_memory(bytes, what);
+    if (bytes > old) memset((char *)(nh + 1) + old, 0, bytes - old);
+    nh->size = bytes;
+    mem_current = mem_current - old + bytes;
+    if (mem_current > mem_peak) mem_peak = mem_current;
+    return nh + 1;
+}
+
+void nm_free(void *p)
+{
+    nm_block_header *h;
+    if (!p) return;
+    h = (nm_block_header *)p - 1;
+    mem_current -= h->size;
+    free(h);
+}
+
+size_t nm_mem_current(void) { return mem_current; }
+size_t nm_mem_peak(void) { return mem_peak; }

@@ -1,0 +1,53 @@
+/* textio.h - line-oriented reading of NMAP's ASCII files with file/line tracking.
+ *
+ * Every reader in NMAP-C (control file, model files, Voronoi files, Patran, Gmsh) goes
+ * through this so that each error can name the file and the line.  Numbers are read the
+ * way Fortran list-directed input writes them: 1.0E+00, 5.8E-004, 1.0D+00, 1.d0, 7.
+ */
+#ifndef NM_TEXTIO_H
+#define NM_TEXTIO_H
+#include <stdio.h>
+
+#define NM_MAX_TOKENS 64
+
+typedef struct {
+    FILE *fp;
+    const char *path;   /* as given to nm_text_open; used in messages */
+    int lineno;         /* number of the line last returned (1-based) */
+    char *line;         /* the line last returned, without the newline */
+    size_t cap;
+    int ntok;                        /* tokens of the last nm_text_tokens call */
+    char *tok[NM_MAX_TOKENS];
+    char *tokbuf;
+    size_t tokcap;
+} nm_text;
+
+/* Open path for reading; on failure records "PATH: cannot open (reason)". */
+int nm_text_open(nm_text *t, const char *path);
+void nm_text_close(nm_text *t);
+
+/* Read the next physical line.  Returns 1 when a line was read, 0 at end of file.
+ * A line longer than memory allows is fatal through nm_alloc. */
+int nm_text_getline(nm_text *t);
+
+/* Read the next line that is not blank and does not start (after blanks) with '#'
+ * (and, if bang_comments, does not start with '!').  Returns 1 or 0 at EOF. */
+int nm_text_next_data(nm_text *t, int bang_comments);
+
+/* Split the current line on blanks, tabs and commas into t->tok[0..t->ntok-1]. */
+int nm_text_tokens(nm_text *t);
+
+/* Parse whole tokens: the full token must be a number.  Return 1 on success. */
+int nm_parse_double(const char *s, double *v);
+int nm_parse_int(const char *s, int *v);
+int nm_parse_long(const char *s, long *v);
+
+/* Helpers that parse token k of the current line and record a located error
+ * ("PATH:LINE: WHAT: expected a number, found 'abc'") on failure. */
+int nm_tok_double(nm_text *t, int k, const char *what, double *v);
+int nm_tok_int(nm_text *t, int k, const char *what, int *v);
+
+/* 1 when the line is blank (only white space). */
+int nm_is_blank(const char *s);
+
+#endif
