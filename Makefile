@@ -52,7 +52,8 @@ sanitize:
 	$(MAKE) BUILD=build-san NMAP=build-san/nmap CFLAGS="$(SANFLAGS)" test
 
 run: $(NMAP)
-	$(NMAP) --verify=wavebar examples/wave_bar
+	$(NMAP) prepro examples/wave_bar/bar.shape examples/wave_bar/NMAP_Input.dat -o $(BUILD)/cases/wave_bar
+	$(NMAP) --verify=wavebar $(BUILD)/cases/wave_bar
 
 bench: $(NMAP)
 	sh bench/run.sh $(NMAP)

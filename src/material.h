@@ -19,6 +19,10 @@ typedef struct {
     double dt;        /* time step */
     double J;         /* volume ratio V/V0 at the end of the step */
     double h;         /* characteristic length of the point (nodal spacing) */
+    /* Hughes-Winget incremental rotation of this step, 3x3 row-major (the Q with which
+     * the caller formed sigma_rot = Q sigma_n Q^T), or NULL for the identity.  Models
+     * with tensorial history (the J2 back stress) rotate it with this Q themselves. */
+    const double *Q;
 } nm_matctx;
 
 typedef struct {

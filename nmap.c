@@ -1,0 +1,173 @@
+/* nmap.c - NMAP-C entry point: read and check a case, build its discretization, run the
+ * explicit time loop, check the run and report.  No physics here (see src/).
+ *
+ *   nmap [options] CASE_DIR          run the case (outputs in CASE_DIR/out or -o DIR)
+ *   nmap prepro MESH CONTROL -o DIR  write the model files from a mesh or shape
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "case.h"
+#include "cells.h"
+#include "error.h"
+#include "parallel.h"
+#include "platform.h"
+#include "prepro.h"
+#include "report.h"
+#include "run.h"
+#include "solver.h"
+#include "verify_bar.h"
+
+typedef struct {
+    const char *case_dir;
+    char outdir[1024];
+    int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps;
+    double dt_safety;
+} nm_options;
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+        "usage: nmap [options] CASE_DIR\n"
+        "       nmap prepro MESH NMAP_Input.dat -o CASE_DIR   (see nmap prepro --help)\n"
+        "\n"
+        "Runs the NMAP case in CASE_DIR: NMAP_Input.dat and the model files of the NMAP v1.0\n"
+        "manual (input_coor.dat, input_dila.dat, input_id.dat, input_initial.dat,\n"
+        "input_bound.dat, input_nforce.dat, and boun.dat/data.id or XVOL.dat), names matched\n"
+        "without regard to case.  Results go to CASE_DIR/out.\n"
+        "\n"
+        "options:\n"
+        "  -o DIR            write every output into DIR\n"
+        "  --check           read and check the case, build the discretization, print node,\n"
+        "                    body and material counts, neighbour and conditioning statistics,\n"
+        "                    the stable time step, step count and memory; do not step\n"
+        "  --verify=wavebar  compare free-end and mid-point histories with the exact solution\n"
+        "  --write-cells     write the Voronoi cells used (boun.dat, data.id) into the output dir\n"
+        "  --voronoi         build the cells even when the case has boun.dat and data.id\n"
+        "  --max-steps N     stop after N steps\n"
+        "  --dt-safety F     stable step = F * 2/omega_max (default 0.9)\n"
+        "  --no-vtk          do not write .vtu/.pvd files\n"
+        "  --quiet           no progress line\n"
+        "  --help, --version\n");
+}
+
+static int parse_options(int argc, char **argv, nm_options *o)
+{
+    int i;
+    memset(o, 0, sizeof *o);
+    o->vtk = 1;
+    o->dt_safety = 0.9;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) { usage(stdout); exit(0); }
+        else if (strcmp(a, "--version") == 0) { printf("nmap (NMAP-C) %s\n", NMAP_C_VERSION); exit(0); }
+        else if (strcmp(a, "-o") == 0 && i + 1 < argc) snprintf(o->outdir, sizeof o->outdir, "%s", argv[++i]);
+        else if (strcmp(a, "--check") == 0) o->check = 1;
+        else if (strcmp(a, "--verify=wavebar") == 0) o->verify_bar = 1;
+        else if (strcmp(a, "--write-cells") == 0) o->write_cells = 1;
+        else if (strcmp(a, "--voronoi") == 0) o->force_voronoi = 1;
+        else if (strcmp(a, "--no-vtk") == 0) o->vtk = 0;
+        else if (strcmp(a, "--quiet") == 0) o->quiet = 1;
+        else if (strcmp(a, "--max-steps") == 0 && i + 1 < argc) {
+            char *end;
+            long v = strtol(argv[++i], &end, 10);
+            if (*end || v < 1) { fprintf(stderr, "error: --max-steps: expected a positive integer, found '%s'\n", argv[i]); return 2; }
+            o->max_steps = (int)v;
+        } else if (strcmp(a, "--dt-safety") == 0 && i + 1 < argc) {
+            char *end;
+            double v = strtod(argv[++i], &end);
+            if (*end || !(v > 0.0 && v <= 1.0)) { fprintf(stderr, "error: --dt-safety: expected a number in (0, 1], found '%s'\n", argv[i]); return 2; }
+            o->dt_safety = v;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "error: unknown option '%s' (see nmap --help)\n", a);
+            return 2;
+        } else if (!o->case_dir) o->case_dir = a;
+        else { fprintf(stderr, "error: more than one case directory ('%s' and '%s')\n", o->case_dir, a); return 2; }
+    }
+    if (!o->case_dir) { usage(stderr); return 2; }
+    if (!o->outdir[0]) snprintf(o->outdir, sizeof o->outdir, "%s/out", o->case_dir);
+    return 0;
+}
+
+static int fail(const char *what)
+{
+    fprintf(stderr, "error: %s%s%s\n", what ? what : "", what ? ": " : "", nm_errmsg());
+    return 1;
+}
+
+static int write_cells_if_asked(const nm_options *o, nm_case *cs)
+{
+    char b[1200], d[1200];
+    int nv, nvf;
+    if (!o->write_cells) return NM_OK;
+    if (nm_make_dir(o->outdir) != NM_OK) return NM_ERR;
+    snprintf(b, sizeof b, "%s/boun.dat", o->outdir);
+    snprintf(d, sizeof d, "%s/data.id", o->outdir);
+    if (nm_cells_write(&cs->cells, b, d, &nv, &nvf) != NM_OK) return NM_ERR;
+    printf("cells written: %s and %s (input_coor.dat last line: %d %d)\n", b, d, nv, nvf);
+    return NM_OK;
+}
+
+int main(int argc, char **argv)
+{
+    nm_options o;
+    nm_case cs;
+    nm_case_options copt = {0, 0};
+    nm_run_options ropt;
+    nm_run_report rep;
+    nm_barcheck bar;
+    double t_start = nm_wall_seconds(), dt;
+    int rc, nstep;
+
+    if (argc > 1 && strcmp(argv[1], "prepro") == 0) return nm_prepro_main(argc - 1, argv + 1);
+    if ((rc = parse_options(argc, argv, &o)) != 0) return rc;
+    nm_par_init(&argc, &argv);
+
+    /* prolog: read, check, discretize */
+    if (nm_case_load(o.case_dir, &cs) != NM_OK) return fail(NULL);
+    copt.want_rcond = o.check;
+    copt.force_voronoi = o.force_voronoi;
+    if (nm_case_discretize(&cs, &copt) != NM_OK) return fail(NULL);
+    if (write_cells_if_asked(&o, &cs) != NM_OK) return fail(NULL);
+    dt = nm_choose_timestep(stdout, &cs, o.dt_safety, &nstep);
+    if (o.check) {
+        nm_report_check(stdout, &cs, dt, nstep);
+        nm_report_modules(stdout, &cs);
+        nm_case_free(&cs);
+        return 0;
+    }
+
+    /* main loop */
+    memset(&ropt, 0, sizeof ropt);
+    snprintf(ropt.outdir, sizeof ropt.outdir, "%s", o.outdir);
+    ropt.progress = !o.quiet;
+    ropt.vtk = o.vtk;
+    ropt.max_steps = o.max_steps;
+    ropt.bc_mode = NM_BC_COEFFICIENT;
+    ropt.dt = dt;
+    ropt.blowup_error = 0.5;
+    if (o.verify_bar) {
+        char csv[1200];
+        if (nm_make_dir(o.outdir) != NM_OK) return fail(NULL);
+        snprintf(csv, sizeof csv, "%s/wavebar_history.csv", o.outdir);
+        if (nm_barcheck_init(&bar, &cs, csv) != NM_OK) return fail(NULL);
+        ropt.bar = &bar;
+    }
+    rc = nm_run(&cs, &ropt, &rep);
+
+    /* epilog: check and report */
+    nm_report_summary(stdout, &cs, &rep, nm_wall_seconds() - t_start);
+    if (o.verify_bar) {
+        double eu[2], ev[2];
+        nm_barcheck_errors(&bar, eu, ev);
+        printf("wave bar vs exact d'Alembert solution (relative L2 over the history, %d samples):\n", bar.nsample);
+        printf("  free end:  displacement %.4e  velocity %.4e\n", eu[0], ev[0]);
+        printf("  mid point: displacement %.4e  velocity %.4e\n", eu[1], ev[1]);
+        printf("  wall time %.3f s\n", rep.wall);
+        nm_barcheck_free(&bar);
+    }
+    nm_case_free(&cs);
+    nm_par_finalize();
+    if (rc != NM_OK) return fail("run stopped");
+    return 0;
+}

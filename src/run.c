@@ -1,0 +1,204 @@
+/* run.c - see run.h. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include "error.h"
+#include "mem.h"
+#include "output.h"
+#include "platform.h"
+#include "run.h"
+#include "timers.h"
+
+typedef struct {
+    nm_vtk_series vtk;
+    FILE *history;
+    double *x;          /* [3n] current coordinates X + u^h */
+    double *eps_p, *dmg_s, *dmg_t;   /* [n] history fields for output, NULL if none */
+    int *body_id, *mat_id;
+} nm_outstate;
+
+static int open_history(nm_outstate *o, const char *dir)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/history.csv", dir);
+    o->history = fopen(path, "w");
+    if (!o->history) return nm_fail(path, 0, "cannot write");
+    fprintf(o->history, "step,time,dt,kinetic,internal,external,damping,energy_error\n");
+    return NM_OK;
+}
+
+static void write_history_row(FILE *f, const nm_solver *s)
+{
+    fprintf(f, "%d,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.3e\n", s->step, s->t, s->dt,
+            s->en.kinetic, s->en.internal, s->en.external, s->en.damping, s->en.error);
+}
+
+/* Copy one history variable of every point into out (0 where a model lacks it). */
+static void gather_history_field(const nm_solver *s, int which, double *out)
+{
+    int L;
+    for (L = 0; L < s->n; L++) {
+        const nm_material_class *cls = s->mats[s->mdl->mat[L]].cls;
+        int idx = which == 0 ? cls->hist_eps_p : which == 1 ? cls->hist_damage_shear : cls->hist_damage_tension;
+        out[L] = (idx >= 0 && s->hist) ? s->hist[s->hist_off[L] + idx] : 0.0;
+    }
+}
+
+static int write_outputs(nm_case *cs, nm_solver *s, nm_outstate *o, const nm_run_options *opt)
+{
+    const nm_control *c = &cs->ctl;
+    nm_fields f;
+    int i, rc = NM_OK;
+    nm_timer_start(NM_T_OUTPUT);
+    nm_solver_nodal_fields(s);
+    for (i = 0; i < 3 * s->n; i++) o->x[i] = cs->mdl.X[i] + s->u_node[i];
+    memset(&f, 0, sizeof f);
+    f.n = s->n;
+    f.step = s->step;
+    f.time = s->t;
+    f.x = o->x;
+    f.u = s->u_node;
+    f.v = s->v_node;
+    f.sig = s->sig;
+    f.eps = s->eps;
+    if (o->eps_p) {
+        gather_history_field(s, 0, o->eps_p);
+        gather_history_field(s, 1, o->dmg_s);
+        gather_history_field(s, 2, o->dmg_t);
+        f.eps_p = o->eps_p;
+        f.dmg_s = o->dmg_s;
+        f.dmg_t = o->dmg_t;
+    }
+    f.body = o->body_id;
+    f.mat = o->mat_id;
+    f.idid = 3;
+    if (c->idisp && rc == NM_OK) rc = nm_write_disp(opt->outdir, &f, c->lbinary);
+    if (c->isigep && rc == NM_OK) rc = nm_write_sigep(opt->outdir, &f, c->lbinary);
+    if (opt->vtk && rc == NM_OK) rc = nm_vtk_write_step(&o->vtk, &f);
+    write_history_row(o->history, s);
+    nm_timer_stop(NM_T_OUTPUT);
+    return rc;
+}
+
+static int write_start_files(nm_case *cs, const nm_run_options *opt)
+{
+    const nm_control *c = &cs->ctl;
+    const nm_model *m = &cs->mdl;
+    int rc = NM_OK;
+    nm_timer_start(NM_T_OUTPUT);
+    if (c->imass) rc = nm_write_nodal_mass(opt->outdir, m->n, m->mass);
+    if (c->isupp && rc == NM_OK) {
+        /* SupportSize.OUT: the scaled sizes (dila times the body factor), manual ch. 2 */
+        double *sz = nm_alloc(3 * (size_t)m->n, sizeof(double), "support sizes");
+        int i, d;
+        for (i = 0; i < m->n; i++)
+            for (d = 0; d < 3; d++)
+                sz[3 * i + d] = m->dila[3 * i + d] * c->body[m->body[i]].scale;
+        rc = nm_write_support_size(opt->outdir, m->n, sz);
+        nm_free(sz);
+    }
+    if (c->iecho && rc == NM_OK) rc = nm_write_model_echo(opt->outdir, c, m);
+    nm_timer_stop(NM_T_OUTPUT);
+    return rc;
+}
+
+static void init_outstate(nm_outstate *o, const nm_case *cs, const nm_solver *s, const nm_run_options *opt)
+{
+    int i, n = cs->mdl.n;
+    memset(o, 0, sizeof *o);
+    nm_vtk_series_init(&o->vtk, opt->outdir, "nmap");
+    o->x = nm_alloc(3 * (size_t)n, sizeof(double), "output coordinates");
+    if (s->hist) {
+        o->eps_p = nm_alloc(3 * (size_t)n, sizeof(double), "output history fields");
+        o->dmg_s = o->eps_p + n;
+        o->dmg_t = o->dmg_s + n;
+    }
+    o->body_id = nm_alloc(2 * (size_t)n, sizeof(int), "output ids");
+    o->mat_id = o->body_id + n;
+    for (i = 0; i < n; i++) {
+        o->body_id[i] = cs->ctl.body[cs->mdl.body[i]].id;
+        o->mat_id[i] = cs->ctl.mat[cs->mdl.mat[i]].id;
+    }
+}
+
+static void free_outstate(nm_outstate *o)
+{
+    nm_vtk_series_free(&o->vtk);
+    if (o->history) fclose(o->history);
+    nm_free(o->x);
+    nm_free(o->eps_p);
+    nm_free(o->body_id);
+}
+
+static void print_progress(const nm_solver *s, double elapsed)
+{
+    double left = s->step > 0 ? elapsed * (double)(s->nstep - s->step) / (double)s->step : 0.0;
+    fprintf(stderr, "\rstep %d/%d  t = %.4e  dt = %.3e  KE = %.4e  IE = %.4e  energy error = %.2e  ETA %.0f s   ",
+            s->step, s->nstep, s->t, s->dt, s->en.kinetic, s->en.internal, s->en.error, left);
+    fflush(stderr);
+}
+
+int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
+{
+    nm_solver s;
+    nm_outstate o;
+    double t0, last_progress;
+    int rc, nstep;
+    memset(rep, 0, sizeof *rep);
+    if (nm_make_dir(opt->outdir) != NM_OK) return NM_ERR;
+    if (nm_solver_init(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode) != NM_OK)
+        return NM_ERR;
+    nstep = s.nstep;
+    if (opt->max_steps > 0 && opt->max_steps < nstep) nstep = opt->max_steps;
+    init_outstate(&o, cs, &s, opt);
+    rc = open_history(&o, opt->outdir);
+    if (rc == NM_OK) rc = write_start_files(cs, opt);
+    if (rc == NM_OK) rc = write_outputs(cs, &s, &o, opt);
+    if (rc == NM_OK) rep->outputs++;
+    if (opt->bar) nm_barcheck_sample(opt->bar, &s);
+    t0 = last_progress = nm_wall_seconds();
+    while (rc == NM_OK && s.step < nstep) {
+        double now;
+        if (nm_solver_step(&s) != NM_OK) { rc = NM_ERR; break; }
+        if (opt->bar) nm_barcheck_sample(opt->bar, &s);
+        if (s.en.error > rep->max_energy_error && s.step > 10) rep->max_energy_error = s.en.error;
+        if (s.step > 10 && s.en.error > opt->blowup_error) {
+            rc = nm_fail(NULL, 0, "energy blow-up at step %d (t = %.6g): energy-balance error %.3g exceeds %.3g "
+                                  "(KE %.6g, internal work %.6g, external work %.6g)",
+                         s.step, s.t, s.en.error, opt->blowup_error, s.en.kinetic, s.en.internal, s.en.external);
+            break;
+        }
+        if (s.step % cs->ctl.ioutfreq == 0 || s.step == nstep) {
+            rc = write_outputs(cs, &s, &o, opt);
+            rep->outputs++;
+        }
+        now = nm_wall_seconds();
+        if (opt->progress && now - last_progress >= 1.0) {
+            print_progress(&s, now - t0);
+            last_progress = now;
+        }
+    }
+    if (opt->progress) {
+        print_progress(&s, nm_wall_seconds() - t0);
+        fputc('\n', stderr);
+    }
+    if (rc != NM_OK && s.step > 0) {
+        /* leave the last state for inspection: restart files come with the restart
+         * issue; until then the failure state is written as an ordinary output step */
+        const char *msg = nm_errmsg();
+        char saved[2048];
+        snprintf(saved, sizeof saved, "%s", msg);
+        nm_clear_error();
+        if (write_outputs(cs, &s, &o, opt) == NM_OK)
+            nm_fail(NULL, 0, "%s\n  the state at step %d was written to %s", saved, s.step, opt->outdir);
+        else
+            nm_fail(NULL, 0, "%s", saved);
+    }
+    rep->steps = s.step;
+    rep->wall = nm_wall_seconds() - t0;
+    rep->final_time = s.t;
+    rep->energy = s.en;
+    free_outstate(&o);
+    nm_solver_free(&s);
+    return rc;
+}

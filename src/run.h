@@ -1,0 +1,33 @@
+/* run.h - the time loop of a case: step, write the outputs the control file asks for at
+ * IOUTFREQ, keep history.csv, print a progress line at most once a second, and stop with
+ * a message saying where and why when the run goes unstable. */
+#ifndef NM_RUN_H
+#define NM_RUN_H
+
+#include "case.h"
+#include "solver.h"
+#include "verify_bar.h"
+
+typedef struct {
+    char outdir[1024];      /* where every output goes */
+    int progress;           /* progress line on stderr */
+    int vtk;                /* write .vtu/.pvd */
+    int max_steps;          /* 0: as many as TIMS asks */
+    int bc_mode;            /* NM_BC_* */
+    double dt;              /* step to use (checked by the caller) */
+    nm_barcheck *bar;       /* sample the wave-bar comparison each step, or NULL */
+    double blowup_error;    /* energy-balance error that counts as a blow-up */
+} nm_run_options;
+
+typedef struct {
+    int steps;              /* steps done */
+    double wall;            /* seconds in the loop */
+    double final_time;
+    nm_energy energy;       /* final ledger */
+    double max_energy_error;
+    int outputs;            /* output steps written */
+} nm_run_report;
+
+int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep);
+
+#endif

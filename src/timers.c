@@ -1,0 +1,23 @@
+/* timers.c - see timers.h. */
+#include "platform.h"
+#include "timers.h"
+
+static double started[NM_T_COUNT];
+static double total[NM_T_COUNT];
+
+static const char *const names[NM_T_COUNT] = {
+#define NM_PHASE_NAME(id, name) name,
+    NM_PHASES(NM_PHASE_NAME)
+#undef NM_PHASE_NAME
+};
+
+void nm_timer_start(nm_phase p) { started[p] = nm_wall_seconds(); }
+void nm_timer_stop(nm_phase p) { total[p] += nm_wall_seconds() - started[p]; }
+double nm_timer_total(nm_phase p) { return total[p]; }
+const char *nm_timer_name(nm_phase p) { return names[p]; }
+
+void nm_timers_reset(void)
+{
+    int i;
+    for (i = 0; i < NM_T_COUNT; i++) started[i] = total[i] = 0.0;
+}
