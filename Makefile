@@ -5,7 +5,7 @@
 # across compilers (no FMA contraction); it is added to every compile.
 
 CC      ?= cc
-CFLAGS  ?= -std=c99 -pedantic -Wall -Wextra -O2
+CFLAGS  ?= -std=c99 -pedantic -Wall -Wextra -O3
 DETFLAGS = -ffp-contract=off
 LDLIBS   = -lm
 BUILD   ?= build

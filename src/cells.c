@@ -31,7 +31,6 @@ int nm_cells_write(const nm_cells *c, const char *boun_path, const char *dataid_
 {
     FILE *fp;
     int v, L, f, i, K = 0;
-    double total = 0.0;
     for (f = 0; f < c->nface; f++) {
         int m = c->fv_off[f + 1] - c->fv_off[f];
         if (m > K) K = m;
@@ -46,7 +45,6 @@ int nm_cells_write(const nm_cells *c, const char *boun_path, const char *dataid_
     if (!fp) return nm_fail(dataid_path, 0, "cannot open for writing (%s)", strerror(errno));
     for (L = 0; L < c->ncell; L++) {
         fprintf(fp, "%d %.16E %d\n", L + 1, c->vol[L], c->face_off[L + 1] - c->face_off[L]);
-        total += c->vol[L];
         for (f = c->face_off[L]; f < c->face_off[L + 1]; f++) {
             int s = c->fv_off[f], m = c->fv_off[f + 1] - s;
             fprintf(fp, "%d %23.16E %23.16E %23.16E %.16E", L + 1, c->normal[3 * f],
@@ -56,7 +54,7 @@ int nm_cells_write(const nm_cells *c, const char *boun_path, const char *dataid_
         }
     }
     fprintf(fp, "total number of faces = %d\n", c->nface);
-    fprintf(fp, "total vol. = %.16E\n", total);
+    fprintf(fp, "total vol. = %.16E\n", nm_cells_total_volume(c));
     if (fclose(fp) != 0) return nm_fail(dataid_path, 0, "write failed (%s)", strerror(errno));
     if (nvert_out) *nvert_out = c->nvert;
     if (nv_per_face) *nv_per_face = K;
@@ -71,12 +69,17 @@ void nm_cells_free(nm_cells *c)
     memset(c, 0, sizeof *c);
 }
 
+/* Compensated (Neumaier) sum: a plain sum of 1e5 equal cell volumes drifts by ~1e-12. */
 double nm_cells_total_volume(const nm_cells *c)
 {
-    double s = 0.0;
+    double s = 0.0, comp = 0.0;
     int L;
-    for (L = 0; L < c->ncell; L++) s += c->vol[L];
-    return s;
+    for (L = 0; L < c->ncell; L++) {
+        double v = c->vol[L], t = s + v;
+        comp += fabs(s) >= fabs(v) ? (s - t) + v : (v - t) + s;
+        s = t;
+    }
+    return s + comp;
 }
 
 double nm_cells_max_closure_error(const nm_cells *c, int *worst_cell)

@@ -4,25 +4,28 @@
 
 void nm_hw_from_gradient(const double Lh[9], double deps[6], double Q[9])
 {
-    double w01 = 0.5 * (Lh[1] - Lh[3]);   /* skew part dW_ij = (L_ij - L_ji)/2 */
-    double w12 = 0.5 * (Lh[5] - Lh[7]);
-    double w02 = 0.5 * (Lh[2] - Lh[6]);
-    double A[9], B[9], Ainv[9];
+    /* S = dW/2 = skew(L^)/2 with a = S_01, b = S_02, c = S_12.  The Cayley transform has
+     * the closed form  Q = (I - S)^-1 (I + S) = I + k (S + S^2),  k = 2 / (1 + a^2 + b^2 + c^2),
+     * S^2 = [-a^2-b^2, -bc, ac; -bc, -a^2-c^2, -ab; ac, -ab, -b^2-c^2]. */
+    double a = 0.25 * (Lh[1] - Lh[3]);
+    double b = 0.25 * (Lh[2] - Lh[6]);
+    double c = 0.25 * (Lh[5] - Lh[7]);
+    double k = 2.0 / (1.0 + a * a + b * b + c * c);
     deps[0] = Lh[0];
     deps[1] = Lh[4];
     deps[2] = Lh[8];
     deps[3] = 0.5 * (Lh[1] + Lh[3]);
     deps[4] = 0.5 * (Lh[5] + Lh[7]);
     deps[5] = 0.5 * (Lh[2] + Lh[6]);
-    /* A = I - dW/2, B = I + dW/2, with dW = [0 w01 w02; -w01 0 w12; -w02 -w12 0] */
-    A[0] = 1.0;        A[1] = -0.5 * w01; A[2] = -0.5 * w02;
-    A[3] = 0.5 * w01;  A[4] = 1.0;        A[5] = -0.5 * w12;
-    A[6] = 0.5 * w02;  A[7] = 0.5 * w12;  A[8] = 1.0;
-    B[0] = 1.0;        B[1] = 0.5 * w01;  B[2] = 0.5 * w02;
-    B[3] = -0.5 * w01; B[4] = 1.0;        B[5] = 0.5 * w12;
-    B[6] = -0.5 * w02; B[7] = -0.5 * w12; B[8] = 1.0;
-    nm_inv3(A, Ainv);   /* I - skew is never singular: det = 1 + |w|^2/4 */
-    nm_mul3(Ainv, B, Q);
+    Q[0] = 1.0 - k * (a * a + b * b);
+    Q[1] = k * (a - b * c);
+    Q[2] = k * (b + a * c);
+    Q[3] = k * (-a - b * c);
+    Q[4] = 1.0 - k * (a * a + c * c);
+    Q[5] = k * (c - a * b);
+    Q[6] = k * (-b + a * c);
+    Q[7] = k * (-c - a * b);
+    Q[8] = 1.0 - k * (b * b + c * c);
 }
 
 int nm_hw_increment(const double F0[9], const double F1[9], double deps[6], double Q[9])
@@ -39,38 +42,48 @@ int nm_hw_increment(const double F0[9], const double F1[9], double deps[6], doub
     return 0;
 }
 
-static void voigt_to_full(const double s[6], double m[9])
-{
-    m[0] = s[0]; m[1] = s[3]; m[2] = s[5];
-    m[3] = s[3]; m[4] = s[1]; m[5] = s[4];
-    m[6] = s[5]; m[7] = s[4]; m[8] = s[2];
-}
-
 void nm_rotate_voigt(const double Q[9], double s[6])
 {
-    double S[9], QS[9], R[9];
-    voigt_to_full(s, S);
-    nm_mul3(Q, S, QS);
-    nm_mul3t(QS, Q, R);
-    s[0] = R[0];
-    s[1] = R[4];
-    s[2] = R[8];
-    s[3] = 0.5 * (R[1] + R[3]);
-    s[4] = 0.5 * (R[5] + R[7]);
-    s[5] = 0.5 * (R[2] + R[6]);
+    /* T = Q S (S symmetric, Voigt xx yy zz xy yz xz), then (T Q^T)_ij for i <= j */
+    double T[9];
+    int i;
+    for (i = 0; i < 3; i++) {
+        const double *q = Q + 3 * i;
+        T[3 * i + 0] = q[0] * s[0] + q[1] * s[3] + q[2] * s[5];
+        T[3 * i + 1] = q[0] * s[3] + q[1] * s[1] + q[2] * s[4];
+        T[3 * i + 2] = q[0] * s[5] + q[1] * s[4] + q[2] * s[2];
+    }
+    s[0] = T[0] * Q[0] + T[1] * Q[1] + T[2] * Q[2];
+    s[1] = T[3] * Q[3] + T[4] * Q[4] + T[5] * Q[5];
+    s[2] = T[6] * Q[6] + T[7] * Q[7] + T[8] * Q[8];
+    s[3] = T[0] * Q[3] + T[1] * Q[4] + T[2] * Q[5];
+    s[4] = T[3] * Q[6] + T[4] * Q[7] + T[5] * Q[8];
+    s[5] = T[0] * Q[6] + T[1] * Q[7] + T[2] * Q[8];
 }
 
 double nm_piola_from_cauchy(const double F[9], const double sig[6], double P[9])
 {
-    double Finv[9], S[9];
-    double J = nm_det3(F);
-    int i, j;
-    if (J == 0.0 || nm_inv3(F, Finv) != 0) return 0.0;
-    voigt_to_full(sig, S);
-    /* P_ij = J sigma_ik Finv_jk */
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++)
-            P[3 * i + j] = J * (S[3 * i + 0] * Finv[3 * j + 0] + S[3 * i + 1] * Finv[3 * j + 1]
-                                + S[3 * i + 2] * Finv[3 * j + 2]);
+    /* J F^-T is the cofactor matrix of F, so P = sigma cof(F) needs no division. */
+    double C[9], J;
+    int i;
+    C[0] = F[4] * F[8] - F[5] * F[7];
+    C[1] = F[5] * F[6] - F[3] * F[8];
+    C[2] = F[3] * F[7] - F[4] * F[6];
+    C[3] = F[2] * F[7] - F[1] * F[8];
+    C[4] = F[0] * F[8] - F[2] * F[6];
+    C[5] = F[1] * F[6] - F[0] * F[7];
+    C[6] = F[1] * F[5] - F[2] * F[4];
+    C[7] = F[2] * F[3] - F[0] * F[5];
+    C[8] = F[0] * F[4] - F[1] * F[3];
+    J = F[0] * C[0] + F[1] * C[1] + F[2] * C[2];
+    if (J == 0.0) return 0.0;
+    for (i = 0; i < 3; i++) {
+        double s0 = i == 0 ? sig[0] : i == 1 ? sig[3] : sig[5];
+        double s1 = i == 0 ? sig[3] : i == 1 ? sig[1] : sig[4];
+        double s2 = i == 0 ? sig[5] : i == 1 ? sig[4] : sig[2];
+        P[3 * i + 0] = s0 * C[0] + s1 * C[3] + s2 * C[6];
+        P[3 * i + 1] = s0 * C[1] + s1 * C[4] + s2 * C[7];
+        P[3 * i + 2] = s0 * C[2] + s1 * C[5] + s2 * C[8];
+    }
     return J;
 }

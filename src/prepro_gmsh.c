@@ -476,7 +476,7 @@ static int cmp_member(const void *a, const void *b)
 static void emit_bcs(gmsh *m)
 {
     int i, k;
-    qsort(m->mem, (size_t)m->nmem, sizeof *m->mem, cmp_member);
+    if (m->nmem > 1) qsort(m->mem, (size_t)m->nmem, sizeof *m->mem, cmp_member);
     for (i = 0; i < m->nmem; i++) {
         const member *e = &m->mem[i];
         const phys_group *p = &m->g[e->group];

@@ -11,25 +11,36 @@
  *
  * Polytope: vertices (coordinates relative to x_L, for precision) and faces as
  * vertex polygons, counter-clockwise seen from outside, each with its plane and label
- * (the node J, or -1 for the hull or the box).  A clip classifies vertices as in / on /
- * out with a tolerance, keeps in and on vertices, puts one new vertex on each edge from
- * in to out (shared by the two faces of the edge), drops faces with no inside vertex,
- * and closes the cut by a new face chained from the faces' edges lying in the plane.
- * A plane with no vertex out changes nothing, so a plane through a vertex or an edge
- * (lattices: 8 cells meet at a corner) never makes a sliver face.
+ * (the node J, or -1 for the hull or the box).  A clip classifies each vertex as out
+ * (more than tol beyond the plane) or in (the rest: a vertex within tol of the plane
+ * stays where it is), puts one new vertex on each edge from in to out (shared by the
+ * edge's two faces), drops faces with no vertex in, and closes the cut with the cycles
+ * of the faces' exit -> entry edges.  With two classes every edge of the result is
+ * shared by exactly two faces, whatever the round-off, so each cell is a closed
+ * surface.  A plane with no vertex out changes nothing, so a bisector through a vertex
+ * or an edge (lattices: 8 cells meet at a corner) never makes a sliver face.
  *
  * Output: vertices of all cells are merged into one list through a spatial hash, so a
  * vertex shared by several cells is written once to boun.dat.  Each face's area vector
  * is computed from the merged vertices (Newell's formula), its unit normal and area
  * from it, and the cell volume by the divergence theorem, V = 1/3 sum_f (c_f - x_L).n_f A_f
  * with c_f the face's vertex mean.  Faces left with fewer than three distinct vertices
- * after merging (zero area) are dropped.  Every cell is therefore a closed polygon
- * surface: sum_f n_f A_f = 0 to round-off.
+ * after merging (zero area) are dropped.  Every cell is therefore closed:
+ * sum_f n_f A_f = 0 to round-off, and two neighbour faces with the same vertices are
+ * integrated at the same points by SCNI.
  *
  * Tolerances (all relative, none absolute):
  *   hull coplanarity: 1e-10 x the body's bounding-box diagonal (hull.c);
- *   clip in/on/out:   1e-9 x the distance from x_L to its nearest node of the body;
- *   vertex merging:   1e-8 x the same distance (the smaller of the two cells').
+ *   clip in/out:      1e-9 x the distance from x_L to its nearest node of the body
+ *                     (a node cloud that is a lattice up to noise below this gives the
+ *                     lattice's cells);
+ *   vertex merging:   1e-10 x the same distance (the smaller of the two cells').
+ * The merge tolerance is kept below the clip tolerance on purpose: merging two vertices
+ * that are really distinct moves a face off its neighbour's, and a larger tolerance
+ * (1e-8) let the total volume drift by 2e-10 for lattices jittered by 1e-8 of the
+ * spacing; with 1e-10 the drift stays below 2e-13 in that worst case, at the price of
+ * some unmerged near-duplicate vertices (a vertex whose planes are nearly concurrent is
+ * computed slightly differently by each of its cells).
  * Two nodes of one body closer than the hull tolerance are an error (no bisector).
  *
  * Non-convex bodies: a body's cells fill the convex hull of its nodes, not the body.
@@ -52,7 +63,7 @@
 #include "mem.h"
 
 #define CLIP_TOL_REL  1e-9
-#define MERGE_TOL_REL 1e-8
+#define MERGE_TOL_REL 1e-10
 
 static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 static void cross3(const double *a, const double *b, double *c)
@@ -145,8 +156,6 @@ typedef struct {
     int *xa, *xb, *xid, nx;      /* crossing edges and their new vertex */
     int *cf, *ct, nce;           /* cap edges */
     int *next;
-    double *ang;
-    int *ord;
 } clipws;
 
 static void clipws_reserve(clipws *w, int n)
@@ -163,28 +172,28 @@ static void clipws_reserve(clipws *w, int n)
     w->cf = nm_realloc(w->cf, (size_t)w->cap, sizeof *w->cf, "clip scratch");
     w->ct = nm_realloc(w->ct, (size_t)w->cap, sizeof *w->ct, "clip scratch");
     w->next = nm_realloc(w->next, (size_t)w->cap, sizeof *w->next, "clip scratch");
-    w->ang = nm_realloc(w->ang, (size_t)w->cap, sizeof *w->ang, "clip scratch");
-    w->ord = nm_realloc(w->ord, (size_t)w->cap, sizeof *w->ord, "clip scratch");
 }
 
 static void clipws_free(clipws *w)
 {
     nm_free(w->s); nm_free(w->cls); nm_free(w->map); nm_free(w->ref); nm_free(w->xa);
     nm_free(w->xb); nm_free(w->xid); nm_free(w->cf); nm_free(w->ct); nm_free(w->next);
-    nm_free(w->ang); nm_free(w->ord);
     memset(w, 0, sizeof *w);
 }
 
-/* New vertex on the edge a-b of P (a in, b out or the reverse), shared by both faces. */
+/* New vertex on the edge a-b of P (one end in, the other out), shared by both faces
+ * of the edge.  It is interpolated from the inside end, with the parameter clamped to
+ * the edge (an inside vertex may lie up to tol beyond the plane). */
 static int crossing(const poly *P, poly *Q, clipws *w, int a, int b)
 {
     int i, lo = a < b ? a : b, hi = a < b ? b : a, k, id;
     double t;
     for (i = 0; i < w->nx; i++)
         if (w->xa[i] == lo && w->xb[i] == hi) return w->xid[i];
-    /* interpolate from the inside vertex, so both faces compute the same point */
-    if (w->cls[lo] > 0) { k = lo; lo = hi; hi = k; }
+    if (w->cls[lo] > 0) { k = lo; lo = hi; hi = k; }   /* lo: the inside end */
     t = w->s[lo] / (w->s[lo] - w->s[hi]);
+    if (!(t > 0.0)) t = 0.0;
+    if (t > 1.0) t = 1.0;
     id = Q->nv++;
     for (k = 0; k < 3; k++)
         Q->y[3 * id + k] = P->y[3 * lo + k] + t * (P->y[3 * hi + k] - P->y[3 * lo + k]);
@@ -192,57 +201,45 @@ static int crossing(const poly *P, poly *Q, clipws *w, int a, int b)
     w->xb[w->nx] = a < b ? b : a;
     w->xid[w->nx] = id;
     w->nx++;
-    w->ref[id] = 1;   /* on the plane */
+    w->ref[id] = 1;   /* on the cutting plane */
     return id;
 }
 
-static int cmp_angle(const void *pa, const void *pb, const double *ang)
-{
-    int a = *(const int *)pa, b = *(const int *)pb;
-    if (ang[a] != ang[b]) return ang[a] < ang[b] ? -1 : 1;
-    return (a > b) - (a < b);
-}
-
-/* insertion sort of idx[0..n-1] by key[idx] (the lists are small) */
-static void sort_by_key(int *idx, int n, const double *ang)
-{
-    int i, j, t;
-    for (i = 1; i < n; i++) {
-        t = idx[i];
-        for (j = i; j > 0 && cmp_angle(&idx[j - 1], &t, ang) > 0; j--) idx[j] = idx[j - 1];
-        idx[j] = t;
-    }
-}
-
 /* Clip P by {y : u.y <= off}; result in Q.  Returns 0 when nothing is cut (Q
- * untouched), 1 when Q holds the clipped cell, -1 when nothing is left inside. */
+ * untouched), 1 when Q holds the clipped cell, -1 when nothing is left inside.
+ *
+ * Vertices are either out (u.y - off > tol) or in (the rest, so a vertex within tol of
+ * the plane stays where it is).  With two classes the topology is always consistent:
+ * each new vertex lies on one cut edge, is the exit of one face and the entry of the
+ * other, so the cut edges (exit -> entry of each face, reversed) form closed cycles and
+ * every edge of the result is shared by exactly two faces.  Each cycle becomes a face
+ * (normally there is one; round-off near a degenerate vertex may split it, and a cycle
+ * of two new vertices has no area and is left out). */
 static int clip(const poly *P, poly *Q, clipws *w, const double u[3], double off, int lab, double tol)
 {
-    int v, f, i, nin = 0, nout = 0, nkeep = 0, nvl = P->off[P->nf], start, k;
+    int v, f, i, nin = 0, nout = 0, nvl = P->off[P->nf], start, k;
     clipws_reserve(w, P->nv + nvl + 8);
     for (v = 0; v < P->nv; v++) {
         double s = dot3(u, P->y + 3 * v) - off;
         w->s[v] = s;
-        w->cls[v] = s > tol ? 1 : (s < -tol ? -1 : 0);
+        w->cls[v] = s > tol ? 1 : -1;
         if (w->cls[v] > 0) nout++;
-        else if (w->cls[v] < 0) nin++;
+        else nin++;
     }
     if (nout == 0) return 0;
     if (nin == 0) return -1;
-    poly_reserve(Q, P->nv + nvl, P->nf + 1, 2 * nvl + P->nf + P->nv + 8);
+    poly_reserve(Q, P->nv + nvl, P->nf + nvl / 2 + 1, 2 * nvl + P->nf + P->nv + 8);
     Q->nv = 0;
     for (v = 0; v < P->nv; v++) {
-        if (w->cls[v] <= 0) {
+        if (w->cls[v] < 0) {
             w->map[v] = Q->nv;
-            w->ref[Q->nv] = w->cls[v] == 0;   /* 1: lies on the plane */
+            w->ref[Q->nv] = 0;
             memcpy(Q->y + 3 * Q->nv, P->y + 3 * v, 3 * sizeof *Q->y);
             Q->nv++;
         } else {
             w->map[v] = -1;
         }
     }
-    nkeep = Q->nv;
-    (void)nkeep;
     w->nx = 0;
     w->nce = 0;
     Q->nf = 0;
@@ -254,18 +251,18 @@ static int clip(const poly *P, poly *Q, clipws *w, const double u[3], double off
         k = start;
         for (i = 0; i < n; i++) {
             int a = fv[i], b = fv[(i + 1) % n];
-            if (w->cls[a] <= 0) {
+            if (w->cls[a] < 0) {
                 Q->vl[k++] = w->map[a];
-                if (w->cls[a] < 0) hasin = 1;
+                hasin = 1;
             }
-            if (w->cls[a] * w->cls[b] < 0) Q->vl[k++] = crossing(P, Q, w, a, b);
+            if (w->cls[a] != w->cls[b]) Q->vl[k++] = crossing(P, Q, w, a, b);
         }
-        if (!hasin || k - start < 3) continue;
+        if (!hasin) continue;   /* entirely outside */
         memcpy(Q->pn + 3 * Q->nf, P->pn + 3 * f, 3 * sizeof *Q->pn);
         Q->po[Q->nf] = P->po[f];
         Q->lab[Q->nf] = P->lab[f];
         Q->off[++Q->nf] = k;
-        /* edges of this face lying in the plane bound the cap, traversed reversed */
+        /* exit -> entry pairs of this face bound the cap, traversed reversed */
         for (i = start; i < k; i++) {
             int p = Q->vl[i], q = Q->vl[i + 1 < k ? i + 1 : start];
             if (w->ref[p] && w->ref[q]) {
@@ -275,49 +272,25 @@ static int clip(const poly *P, poly *Q, clipws *w, const double u[3], double off
             }
         }
     }
-    /* the cap face: chain the edges; fall back to an angular sort if they do not chain */
-    start = Q->off[Q->nf];
-    k = start;
-    if (w->nce >= 3) {
-        int ok = 1, cur, steps = 0;
-        for (v = 0; v < Q->nv; v++) w->next[v] = -1;
-        for (i = 0; i < w->nce; i++) {
-            if (w->next[w->cf[i]] >= 0) ok = 0;
-            w->next[w->cf[i]] = w->ct[i];
-        }
-        cur = w->cf[0];
-        while (ok) {
-            Q->vl[k++] = cur;
-            steps++;
-            cur = w->next[cur];
-            if (cur < 0 || steps > w->nce) { ok = 0; break; }
-            if (cur == w->cf[0]) break;
-        }
-        if (!ok || steps != w->nce) {
-            /* angular sort of the plane points about their mean */
-            double c[3] = { 0.0, 0.0, 0.0 }, t1[3], t2[3], len;
-            int m = 0, ax = fabs(u[0]) < fabs(u[1]) ? (fabs(u[0]) < fabs(u[2]) ? 0 : 2) : (fabs(u[1]) < fabs(u[2]) ? 1 : 2);
-            double ea[3] = { 0.0, 0.0, 0.0 };
-            ea[ax] = 1.0;
-            cross3(u, ea, t1);
-            len = sqrt(dot3(t1, t1));
-            for (i = 0; i < 3; i++) t1[i] /= len;
-            cross3(u, t1, t2);
-            for (v = 0; v < Q->nv; v++)
-                if (w->ref[v]) { w->ord[m++] = v; for (i = 0; i < 3; i++) c[i] += Q->y[3 * v + i]; }
-            for (i = 0; i < 3; i++) c[i] /= (double)m;
-            for (i = 0; i < m; i++) {
-                double dv[3];
-                int q = w->ord[i];
-                dv[0] = Q->y[3 * q] - c[0]; dv[1] = Q->y[3 * q + 1] - c[1]; dv[2] = Q->y[3 * q + 2] - c[2];
-                w->ang[q] = atan2(dot3(dv, t2), dot3(dv, t1));
-            }
-            sort_by_key(w->ord, m, w->ang);
-            k = start;
-            for (i = 0; i < m; i++) Q->vl[k++] = w->ord[i];
-        }
+    /* cap faces: the cycles of the cut edges */
+    for (v = 0; v < Q->nv; v++) w->next[v] = -1;
+    for (i = 0; i < w->nce; i++) {
+        if (w->next[w->cf[i]] >= 0) return -2;   /* not a manifold: cannot happen */
+        w->next[w->cf[i]] = w->ct[i];
     }
-    if (k - start >= 3) {
+    for (i = 0; i < w->nce; i++) {
+        int cur = w->cf[i], len = 0;
+        if (w->next[cur] < 0) continue;   /* already used */
+        start = Q->off[Q->nf];
+        k = start;
+        while (cur >= 0 && w->next[cur] >= 0) {
+            int nx = w->next[cur];
+            Q->vl[k++] = cur;
+            w->next[cur] = -1;
+            cur = nx;
+            len++;
+        }
+        if (len < 3) continue;
         memcpy(Q->pn + 3 * Q->nf, u, 3 * sizeof *Q->pn);
         Q->po[Q->nf] = off;
         Q->lab[Q->nf] = lab;
@@ -454,6 +427,18 @@ typedef struct {
 
 typedef struct { double d2; int j; } cand;
 
+/* insertion sort of idx[0..n-1] by key[idx], ties by index (the lists are short) */
+static void sort_by_key(int *idx, int n, const double *key)
+{
+    int i, j, t;
+    for (i = 1; i < n; i++) {
+        t = idx[i];
+        for (j = i; j > 0 && (key[idx[j - 1]] > key[t] || (key[idx[j - 1]] == key[t] && idx[j - 1] > t)); j--)
+            idx[j] = idx[j - 1];
+        idx[j] = t;
+    }
+}
+
 static int cmp_cand(const void *pa, const void *pb)
 {
     const cand *a = pa, *b = pb;
@@ -534,8 +519,9 @@ static int build_cell(const vbody *B, int bid, int li, cellws *w, int *cur, doub
             for (d = 0; d < 3; d++) u[d] = (B->X[3 * j + d] - xl[d]) / dj;
             rc = apply_plane(w, cur, u, 0.5 * dj, B->node[j], tol);
             if (rc < 0)
-                return nm_fail(NULL, 0, "body %d: the Voronoi cell of node %d vanished when clipped by node %d",
-                               bid + 1, B->node[li] + 1, B->node[j] + 1);
+                return nm_fail(NULL, 0, "body %d: the Voronoi cell of node %d %s when clipped by node %d",
+                               bid + 1, B->node[li] + 1, rc == -1 ? "vanished" : "became non-manifold (internal error)",
+                               B->node[j] + 1);
             if (rc > 0) R = poly_radius(&w->P[*cur]);
         }
         if (!first) {
@@ -558,8 +544,8 @@ static int build_cell(const vbody *B, int bid, int li, cellws *w, int *cur, doub
                 if (!(w->hd[g] < R + tol)) continue;
                 rc = apply_plane(w, cur, B->hull.n + 3 * g, w->hd[g], -1, tol);
                 if (rc < 0)
-                    return nm_fail(NULL, 0, "body %d: the Voronoi cell of node %d vanished when clipped by the hull",
-                                   bid + 1, B->node[li] + 1);
+                    return nm_fail(NULL, 0, "body %d: the Voronoi cell of node %d %s when clipped by the hull",
+                                   bid + 1, B->node[li] + 1, rc == -1 ? "vanished" : "became non-manifold (internal error)");
                 if (rc > 0) R = poly_radius(&w->P[*cur]);
             }
         }

@@ -599,3 +599,46 @@ NM_TEST(cells_read_broken_files_give_file_line_errors)
         nm_clear_error();
     }
 }
+
+NM_TEST(voronoi_nearly_degenerate_lattices_stay_closed)
+{
+    /* jitter far below, near and above the clip tolerance (1e-9 of the spacing): the
+     * vertices where 8 cells meet split into tiny features or are snapped */
+    static const double amps[] = { 1e-13, 1e-10, 1e-9, 1e-8, 1e-7, 1e-5 };
+    const int nx = 7, n = nx * nx * nx;
+    const double h = 1.0 / 6.0;
+    int a;
+    for (a = 0; a < (int)(sizeof amps / sizeof amps[0]); a++) {
+        double *X = jittered_box(nx, nx, nx, h, amps[a]);
+        nm_cells c;
+        char what[64];
+        size_t m0 = nm_mem_current();
+        snprintf(what, sizeof what, "lattice jittered by %g h", amps[a]);
+        CHECK(nm_voronoi_build(n, X, NULL, &c) == NM_OK, "%s: %s", what, nm_errmsg());
+        if (c.ncell == n) {
+            check_cells_sane(&c, n, what);
+            CHECK(fabs(nm_cells_total_volume(&c) - 1.0) < 1e-12, "%s: total volume %.17g, expected 1",
+                  what, nm_cells_total_volume(&c));
+            if (amps[a] < 1e-9) CHECK(c.nface == 6 * n, "%s: %d faces, expected the lattice's %d", what, c.nface, 6 * n);
+            nm_cells_free(&c);
+        }
+        nm_free(X);
+        CHECK(nm_mem_current() == m0, "%s: %ld bytes not freed", what, (long)(nm_mem_current() - m0));
+    }
+}
+
+NM_TEST(voronoi_coincident_nodes_are_an_error)
+{
+    double o[3] = { 0.0, 0.0, 0.0 }, *X = lattice(3, 3, 3, 0.5, o);
+    nm_cells c;
+    size_t m0 = nm_mem_current();
+    X[3 * 13] = X[3 * 12];   /* node 14 onto node 13 */
+    X[3 * 13 + 1] = X[3 * 12 + 1];
+    X[3 * 13 + 2] = X[3 * 12 + 2];
+    nm_clear_error();
+    CHECK(nm_voronoi_build(27, X, NULL, &c) == NM_ERR, "coincident nodes accepted");
+    CHECK(strstr(nm_errmsg(), "nodes 13 and 14 coincide") != NULL, "message: %s", nm_errmsg());
+    CHECK(nm_mem_current() == m0, "%ld bytes not freed on the error path", (long)(nm_mem_current() - m0));
+    nm_clear_error();
+    nm_free(X);
+}

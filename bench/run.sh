@@ -1,0 +1,27 @@
+#!/bin/sh
+# make bench: a Lagrangian SCNI elastic block (linear basis, quartic B-spline, 1.01 x the
+# lattice-spacing support, the wave bar's settings) at growing node counts.  Prints, per
+# size: nodes, steps timed, node-steps per second, seconds per step, bytes per node (peak
+# counted memory / nodes), and the one-off build time (Voronoi cells + shape functions).
+# The step is timed from nmap's own per-phase clock (the time loop only).
+set -e
+NMAP=${1:-./nmap}
+dir=build/bench
+mkdir -p $dir
+printf '%9s %7s %16s %14s %15s %12s\n' nodes steps node-steps/s s/step bytes/node build_s
+for spec in "10:2000" "22:300" "47:60"; do
+    n=${spec%%:*}; steps=${spec##*:}
+    nn=$((n * n * n))
+    x1=$(awk "BEGIN{print ($n-1)*0.01}")
+    echo "box 0 0 0 $x1 $x1 $x1 $n $n $n" > $dir/block$n.shape
+    sed "s/NNODES/$nn/" bench/block_input.dat > $dir/block$n.dat
+    $NMAP prepro $dir/block$n.shape $dir/block$n.dat -o $dir/case$n > $dir/prepro$n.log 2>&1
+    $NMAP --quiet --no-vtk --max-steps $steps -o $dir/out$n $dir/case$n > $dir/run$n.log 2>&1
+    awk -v nn=$nn -v steps=$steps '
+        /time loop/        { gsub(/[()s]/, "", $0); for (i = 1; i <= NF; i++) if ($i == "loop") loop = $(i+1) }
+        /node-steps per second/ { rate = $4 }
+        /counted/          { for (i = 1; i <= NF; i++) if ($i == "bytes") bpn = $(i-1); gsub(/\(/, "", bpn) }
+        /^  Voronoi cells/   { vor = $3 }
+        /^  shape functions/ { shp = $3 }
+        END { printf "%9d %7d %16s %14.3e %15s %12.2f\n", nn, steps, rate, loop / steps, bpn, vor + shp }' $dir/run$n.log
+done
