@@ -61,6 +61,9 @@ bench: $(NMAP)
 # Needs python3-vtk9 (installed by .ci/run): ParaView's own reader opens our .vtu/.pvd.
 check-vtk: $(NMAP)
 	sh tests/check_vtk.sh $(NMAP)
+	$(NMAP) prepro examples/wave_bar/bar.shape examples/wave_bar/NMAP_Input.dat -o $(BUILD)/cases/vtkbar
+	$(NMAP) --quiet --max-steps 3000 $(BUILD)/cases/vtkbar > /dev/null
+	sh tests/check_vtk.sh $(BUILD)/cases/vtkbar/out
 
 clean:
 	rm -rf build build-san nmap

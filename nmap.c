@@ -163,6 +163,8 @@ int main(int argc, char **argv)
         printf("wave bar vs exact d'Alembert solution (relative L2 over the history, %d samples):\n", bar.nsample);
         printf("  free end:  displacement %.4e  velocity %.4e\n", eu[0], ev[0]);
         printf("  mid point: displacement %.4e  velocity %.4e\n", eu[1], ev[1]);
+        printf("  fixed end: largest |u^h| at a fixed node %.3e of the free-end amplitude (the condition is\n"
+               "             imposed on the RK coefficients, which do not interpolate)\n", nm_barcheck_fixed_slip(&bar));
         printf("  wall time %.3f s\n", rep.wall);
         nm_barcheck_free(&bar);
     }

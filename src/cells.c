@@ -279,6 +279,11 @@ int nm_cells_read(const char *boun_path, const char *dataid_path, int ncell,
                     L + 1, ncell);
             goto fail;
         }
+        if (starts_with_total(t.line)) {
+            nm_fail(dataid_path, t.lineno, "cell %d of %d: expected a line 'node volume nfaces', found '%s' (the file holds %d cells)",
+                    L + 1, ncell, t.line, L);
+            goto fail;
+        }
         split_line(&k, t.line);
         if (k.ntok != 3) {
             nm_fail(dataid_path, t.lineno, "cell %d: expected a line 'node volume nfaces' (3 values), found %d values",

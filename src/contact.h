@@ -75,6 +75,14 @@ typedef struct {
 } nm_contact_stats;
 
 void nm_contact_get_stats(const nm_contact *ct, nm_contact_stats *st);
+/* The contact normal nm_contact_adjust uses at point L (outward normal of L's body):
+ * level set for ICONTACT 1 and 2, nodal orientation for 3, each falling back to the
+ * other.  Returns 1 when defined (0 also when the list holds no other-body node). */
+int nm_contact_normal(const nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
+                      const double *grad, double n[3]);
+/* The contact object created last and not yet destroyed (NULL if none): lets tests and
+ * the log read the statistics of a run without knowing where the solver keeps it. */
+const nm_contact *nm_contact_current(void);
 /* mu of the pair of body sets (0-based), the mean of their FRIC_COEFF. */
 double nm_contact_mu(const nm_contact *ct, int body_a, int body_b);
 

@@ -2,14 +2,15 @@
  *
  * Method.  A first supporting plane is found by two pivots from the lexicographically
  * smallest point.  Each facet is then completed as a maximal plane: all points within
- * the tolerance eps of it are collected and their 2-D convex hull (monotone chain,
- * collinear points dropped) gives the facet polygon, whose edges are the ridges.  For
+ * the tolerance eps of it are collected and their 2-D convex hull (collinear points
+ * dropped) gives the facet polygon, whose edges are the ridges.  For
  * each ridge not yet shared by two facets, the plane is rotated about the ridge until
  * it meets the next point (a 2-D angular maximum in the plane normal to the ridge), and
  * the facet there is completed the same way unless it is one already found.  Coplanar
  * points therefore never produce split facets, whatever their number.  The cost is
  * O(n) per facet; to keep it small for large clouds, points strictly inside the hull of
- * the extreme points in 26 directions are discarded first.
+ * the extreme points in 26 directions are discarded first.  The facet polygon is a 2-D
+ * gift wrap (see facet_polygon), O(points x vertices) per facet.
  *
  * Tolerance: eps = 1e-10 times the diagonal of the points' bounding box.  Each facet's
  * offset is the largest n.x over all points, so every point is inside every plane.
@@ -42,8 +43,7 @@ typedef struct {
     /* scratch */
     double *s;
     int *S;
-    double *st;        /* [3*n] for the 2-D hull: s, t, id */
-    int *hw;
+    double *st;        /* [2*n] plane coordinates for the 2-D hull */
 } hb;
 
 static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -176,51 +176,50 @@ static double line_dist(const hb *h, int a, int b, int p)
     return le > 0.0 ? norm3(c) / le : norm3(dv);
 }
 
-static int cmp_st(const void *pa, const void *pb)
-{
-    const double *a = pa, *b = pb;
-    if (a[0] != b[0]) return a[0] < b[0] ? -1 : 1;
-    if (a[1] != b[1]) return a[1] < b[1] ? -1 : 1;
-    return (a[2] > b[2]) - (a[2] < b[2]);
-}
-
-/* 2-D cross product of (q - o) and (r - o) and |r - o|. */
-static double turn(const double *o, const double *q, const double *r, double *len)
-{
-    double ax = q[0] - o[0], ay = q[1] - o[1], bx = r[0] - o[0], by = r[1] - o[1];
-    *len = sqrt(bx * bx + by * by);
-    return ax * by - ay * bx;
-}
-
-/* Convex polygon (CCW about nrm) of the k points h->S, in plane coordinates based at
- * point a with in-plane axis t1; collinear points dropped.  Writes local indices to
- * out; returns the count. */
+/* Convex polygon (counter-clockwise about nrm) of the k points h->S, by a 2-D gift
+ * wrap in plane coordinates (axis t1): from a vertex, the next is the point with no
+ * other point to its right (beyond eps); among collinear points the farthest, so
+ * points on an edge are not vertices.  Sorting-based methods are avoided on purpose:
+ * the in-plane coordinates of a lattice column differ by round-off, which a sort
+ * turns into a wrong order.  Writes local indices to out; returns the count. */
 static int facet_polygon(hb *h, int k, int a, const double t1[3], const double nrm[3], int *out)
 {
-    double t2[3], dv[3], len;
-    const double *xa = pt(h, a);
-    int i, m = 0, lower;
+    double t2[3], dv[3], cen[2] = { 0.0, 0.0 }, best = -1.0;
+    const double *xa = pt(h, a), *st = h->st;
+    int i, m = 0, p0 = 0, cur;
     cross3(nrm, t1, t2);
     for (i = 0; i < k; i++) {
         sub3(pt(h, h->S[i]), xa, dv);
-        h->st[3 * i] = dot3(dv, t1);
-        h->st[3 * i + 1] = dot3(dv, t2);
-        h->st[3 * i + 2] = (double)h->S[i];
+        h->st[2 * i] = dot3(dv, t1);
+        h->st[2 * i + 1] = dot3(dv, t2);
+        cen[0] += h->st[2 * i];
+        cen[1] += h->st[2 * i + 1];
     }
-    qsort(h->st, (size_t)k, 3 * sizeof(double), cmp_st);
-    /* monotone chain: hw holds positions into st */
-    for (i = 0; i < k; i++) {
-        while (m >= 2 && turn(h->st + 3 * h->hw[m - 2], h->st + 3 * h->hw[m - 1], h->st + 3 * i, &len) <= h->eps * len) m--;
-        h->hw[m++] = i;
+    cen[0] /= (double)k;
+    cen[1] /= (double)k;
+    for (i = 0; i < k; i++) {   /* the farthest point from the mean is a vertex */
+        double dx = st[2 * i] - cen[0], dy = st[2 * i + 1] - cen[1], d2 = dx * dx + dy * dy;
+        if (d2 > best) { best = d2; p0 = i; }
     }
-    lower = m + 1;
-    for (i = k - 2; i >= 0; i--) {
-        while (m >= lower && turn(h->st + 3 * h->hw[m - 2], h->st + 3 * h->hw[m - 1], h->st + 3 * i, &len) <= h->eps * len) m--;
-        h->hw[m++] = i;
-    }
-    m--;   /* the first point is repeated at the end */
-    for (i = 0; i < m; i++) out[i] = (int)h->st[3 * h->hw[i] + 2];
-    return m < 0 ? 0 : m;
+    cur = p0;
+    do {
+        int q = -1, r;
+        double qx = 0.0, qy = 0.0, lq = 0.0;
+        for (r = 0; r < k; r++) {
+            double rx = st[2 * r] - st[2 * cur], ry = st[2 * r + 1] - st[2 * cur + 1];
+            double lr = sqrt(rx * rx + ry * ry), cr;
+            if (r == cur || lr <= h->eps) continue;
+            if (q < 0) { q = r; qx = rx; qy = ry; lq = lr; continue; }
+            cr = qx * ry - qy * rx;             /* < 0: r right of cur -> q */
+            if (cr < -h->eps * lq || (cr <= h->eps * lq && lr > lq)) {
+                q = r; qx = rx; qy = ry; lq = lr;
+            }
+        }
+        if (q < 0) return 0;
+        out[m++] = h->S[cur];
+        cur = q;
+    } while (cur != p0 && m < k);
+    return cur == p0 ? m : 0;
 }
 
 static void push_ridge(hb *h, int a, int b, int f)
@@ -346,8 +345,7 @@ static int wrap(hb *h)
     if (dg) return dg;
     h->s = nm_alloc((size_t)h->n, sizeof *h->s, "hull scratch");
     h->S = nm_alloc((size_t)h->n, sizeof *h->S, "hull scratch");
-    h->st = nm_alloc(3 * (size_t)h->n, sizeof *h->st, "hull scratch");
-    h->hw = nm_alloc(2 * (size_t)h->n + 2, sizeof *h->hw, "hull scratch");
+    h->st = nm_alloc(2 * (size_t)h->n, sizeof *h->st, "hull scratch");
     h->poff = nm_alloc(1, sizeof *h->poff, "hull polygons");
     h->capf = 0;
     for (p = 1; p < h->n; p++) {   /* lexicographic minimum */
@@ -398,9 +396,9 @@ static int wrap(hb *h)
 
 static void hb_free_scratch(hb *h)
 {
-    nm_free(h->s); nm_free(h->S); nm_free(h->st); nm_free(h->hw);
+    nm_free(h->s); nm_free(h->S); nm_free(h->st);
     nm_free(h->ekey); nm_free(h->rq);
-    h->s = NULL; h->S = NULL; h->st = NULL; h->hw = NULL; h->ekey = NULL; h->rq = NULL;
+    h->s = NULL; h->S = NULL; h->st = NULL; h->ekey = NULL; h->rq = NULL;
     h->ecap = h->ecount = 0; h->rqn = h->rqcap = 0;
 }
 

@@ -88,6 +88,9 @@ int nm_barcheck_init(nm_barcheck *b, const nm_case *cs, const char *csv_path)
     b->mid_nodes = nm_alloc((size_t)b->nmid, sizeof(int), "bar check nodes");
     count_nodes_at(m, axis, best, tol, b->mid_nodes);
     b->xi_mid = b->e * (best - b->x_fixed);
+    b->nfixed = count_nodes_at(m, axis, b->x_fixed, tol, NULL);
+    b->fixed_nodes = nm_alloc((size_t)b->nfixed, sizeof(int), "bar check nodes");
+    count_nodes_at(m, axis, b->x_fixed, tol, b->fixed_nodes);
     if (csv_path) {
         b->csv = fopen(csv_path, "w");
         if (!b->csv) return nm_fail(csv_path, 0, "cannot write");
@@ -134,6 +137,18 @@ void nm_barcheck_sample(nm_barcheck *b, const nm_solver *s)
         b->se_v2[p] += (v[p] - ve[p]) * (v[p] - ve[p]);
     }
     b->nsample++;
+    {   /* u^h at each fixed node, all three components */
+        const nm_smooth *sm = s->sm;
+        int j, k, d;
+        for (j = 0; j < b->nfixed; j++) {
+            int L = b->fixed_nodes[j];
+            for (d = 0; d < 3; d++) {
+                double uh = 0.0;
+                for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) uh += sm->psi[k] * s->d[3 * sm->nb.idx[k] + d];
+                if (fabs(uh) > b->fixed_slip_max) b->fixed_slip_max = fabs(uh);
+            }
+        }
+    }
     if (b->csv)
         fprintf(b->csv, "%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e\n", s->t,
                 u[0], ue[0], v[0], ve[0], u[1], ue[1], v[1], ve[1]);
@@ -148,8 +163,14 @@ void nm_barcheck_errors(const nm_barcheck *b, double err_u[2], double err_v[2])
     }
 }
 
+double nm_barcheck_fixed_slip(const nm_barcheck *b)
+{
+    return b->fixed_slip_max / fabs(b->W0 * b->L / b->c);
+}
+
 void nm_barcheck_free(nm_barcheck *b)
 {
+    nm_free(b->fixed_nodes);
     nm_free(b->free_nodes);
     nm_free(b->mid_nodes);
     if (b->csv) fclose(b->csv);

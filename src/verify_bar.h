@@ -27,6 +27,10 @@ typedef struct {
     /* accumulated error sums: [0] free end, [1] mid point */
     double su2[2], se_u2[2], sv2[2], se_v2[2];
     int nsample;
+    int nfixed;             /* nodes of the fixed end */
+    int *fixed_nodes;
+    double fixed_slip_max;  /* largest |u^h| at a fixed node: the essential condition holds on
+                               the coefficients, not on the approximation (coefficient method) */
     FILE *csv;              /* history of both points, or NULL */
 } nm_barcheck;
 
@@ -36,6 +40,9 @@ int nm_barcheck_init(nm_barcheck *b, const nm_case *cs, const char *csv_path);
 void nm_barcheck_sample(nm_barcheck *b, const nm_solver *s);
 /* Relative L2 errors over the history: u and v at the free end and the mid point. */
 void nm_barcheck_errors(const nm_barcheck *b, double err_u[2], double err_v[2]);
+/* Largest |u^h(X_B)| over the fixed nodes and the history, relative to the exact
+ * free-end amplitude W0 L / c: what imposing the condition on the coefficients costs. */
+double nm_barcheck_fixed_slip(const nm_barcheck *b);
 void nm_barcheck_free(nm_barcheck *b);
 
 #endif

@@ -21,26 +21,23 @@
  * or an edge (lattices: 8 cells meet at a corner) never makes a sliver face.
  *
  * Output: vertices of all cells are merged into one list through a spatial hash, so a
- * vertex shared by several cells is written once to boun.dat.  Each face's area vector
- * is computed from the merged vertices (Newell's formula), its unit normal and area
- * from it, and the cell volume by the divergence theorem, V = 1/3 sum_f (c_f - x_L).n_f A_f
- * with c_f the face's vertex mean.  Faces left with fewer than three distinct vertices
- * after merging (zero area) are dropped.  Every cell is therefore closed:
- * sum_f n_f A_f = 0 to round-off, and two neighbour faces with the same vertices are
- * integrated at the same points by SCNI.
+ * vertex shared by several cells is written once to boun.dat (two vertices of one cell
+ * are never merged, so no face loses a vertex).  Each face's area vector comes from
+ * the cell's own vertices (Newell's formula), its unit normal and area from it, and
+ * the cell volume by the divergence theorem, V = 1/3 sum_f c_f.n_f A_f with c_f the
+ * face's vertex mean relative to x_L.  So every cell is closed, sum_f n_f A_f = 0 to
+ * round-off, and the cells tile the hull to round-off; the merged coordinates in
+ * boun.dat differ from a cell's own by at most the merge tolerance.  (Computing the
+ * areas from the merged coordinates instead made the total volume drift by up to
+ * 2e-10 for lattices jittered by 1e-8 of the spacing: a merged vertex moves a face off
+ * its neighbour's where the two cells computed slightly different vertices.)
  *
  * Tolerances (all relative, none absolute):
  *   hull coplanarity: 1e-10 x the body's bounding-box diagonal (hull.c);
  *   clip in/out:      1e-9 x the distance from x_L to its nearest node of the body
- *                     (a node cloud that is a lattice up to noise below this gives the
+ *                     (a node cloud that is a lattice up to noise below this gets the
  *                     lattice's cells);
- *   vertex merging:   1e-10 x the same distance (the smaller of the two cells').
- * The merge tolerance is kept below the clip tolerance on purpose: merging two vertices
- * that are really distinct moves a face off its neighbour's, and a larger tolerance
- * (1e-8) let the total volume drift by 2e-10 for lattices jittered by 1e-8 of the
- * spacing; with 1e-10 the drift stays below 2e-13 in that worst case, at the price of
- * some unmerged near-duplicate vertices (a vertex whose planes are nearly concurrent is
- * computed slightly differently by each of its cells).
+ *   vertex merging:   1e-8 x the same distance (the smaller of the two cells').
  * Two nodes of one body closer than the hull tolerance are an error (no bisector).
  *
  * Non-convex bodies: a body's cells fill the convex hull of its nodes, not the body.
@@ -63,7 +60,7 @@
 #include "mem.h"
 
 #define CLIP_TOL_REL  1e-9
-#define MERGE_TOL_REL 1e-10
+#define MERGE_TOL_REL 1e-8
 
 static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 static void cross3(const double *a, const double *b, double *c)
@@ -321,6 +318,7 @@ typedef struct {
     int cap, used;
     int *next;             /* [vcap] next (older) vertex of the same bucket */
     double *mt;            /* [vcap] merge tolerance of each vertex */
+    int *owner;            /* [vcap] last cell that took the vertex */
     int vcap;
 } vhash;
 
@@ -360,8 +358,10 @@ static void vh_rehash(vhash *h)
     nm_free(oh);
 }
 
-/* Global number of the vertex at p (merging within tolerance mt); appends to *vx. */
-static int vh_find_or_add(vhash *h, double **vx, int *nvert, int *vxcap, const double p[3], double mt)
+/* Global number of the vertex at p (merging within tolerance mt); appends to *vx.
+ * A vertex already taken by this cell is never taken again, so no face of the cell
+ * loses a vertex. */
+static int vh_find_or_add(vhash *h, double **vx, int *nvert, int *vxcap, const double p[3], double mt, int cell)
 {
     long long b[3], lo[3], hi[3], t3[3];
     int d, v;
@@ -382,7 +382,10 @@ static int vh_find_or_add(vhash *h, double **vx, int *nvert, int *vxcap, const d
                     const double *x = *vx + 3 * v;
                     double dx = x[0] - p[0], dy = x[1] - p[1], dz = x[2] - p[2];
                     double tl = mt < h->mt[v] ? mt : h->mt[v];
-                    if (dx * dx + dy * dy + dz * dz <= tl * tl) return v;
+                    if (h->owner[v] != cell && dx * dx + dy * dy + dz * dz <= tl * tl) {
+                        h->owner[v] = cell;
+                        return v;
+                    }
                 }
             }
     /* new vertex */
@@ -394,10 +397,12 @@ static int vh_find_or_add(vhash *h, double **vx, int *nvert, int *vxcap, const d
         h->vcap = h->vcap ? 2 * h->vcap : 1024;
         h->next = nm_realloc(h->next, (size_t)h->vcap, sizeof *h->next, "vertex hash");
         h->mt = nm_realloc(h->mt, (size_t)h->vcap, sizeof *h->mt, "vertex hash");
+        h->owner = nm_realloc(h->owner, (size_t)h->vcap, sizeof *h->owner, "vertex hash");
     }
     v = (*nvert)++;
     memcpy(*vx + 3 * v, p, 3 * sizeof *p);
     h->mt[v] = mt;
+    h->owner[v] = cell;
     if (2 * (h->used + 1) > h->cap) vh_rehash(h);
     {
         int s = vh_slot(h, b);
@@ -410,7 +415,7 @@ static int vh_find_or_add(vhash *h, double **vx, int *nvert, int *vxcap, const d
 
 static void vh_free(vhash *h)
 {
-    nm_free(h->key); nm_free(h->head); nm_free(h->next); nm_free(h->mt);
+    nm_free(h->key); nm_free(h->head); nm_free(h->next); nm_free(h->mt); nm_free(h->owner);
     memset(h, 0, sizeof *h);
 }
 
@@ -580,7 +585,9 @@ static void out_reserve(outbuf *o, int nface, int nfv)
     }
 }
 
-/* Append the finished cell of global node L to the output, merging its vertices. */
+/* Append the finished cell of global node L to the output.  Areas, normals and the
+ * volume come from the cell's own vertices (so the cell is closed to round-off and the
+ * cells tile exactly); the vertex numbers come from the merged list. */
 static void emit_cell(outbuf *o, vhash *vh, cellws *w, const poly *P, int L, const double *xl, double dnn)
 {
     nm_cells *c = o->c;
@@ -594,36 +601,29 @@ static void emit_cell(outbuf *o, vhash *vh, cellws *w, const poly *P, int L, con
         double p[3];
         int d;
         for (d = 0; d < 3; d++) p[d] = xl[d] + P->y[3 * v + d];
-        w->gid[v] = vh_find_or_add(vh, &c->vx, &c->nvert, &o->vxcap, p, mt);
+        w->gid[v] = vh_find_or_add(vh, &c->vx, &c->nvert, &o->vxcap, p, mt, L);
     }
     out_reserve(o, c->nface + P->nf, c->fv_off[c->nface] + P->off[P->nf]);
     for (f = 0; f < P->nf; f++) {
-        int n = P->off[f + 1] - P->off[f], s = c->fv_off[c->nface], k = s;
+        int n = P->off[f + 1] - P->off[f], s = c->fv_off[c->nface], d;
+        const int *fv = P->vl + P->off[f];
         double N[3] = { 0.0, 0.0, 0.0 }, cen[3] = { 0.0, 0.0, 0.0 }, A;
         for (i = 0; i < n; i++) {
-            int g = w->gid[P->vl[P->off[f] + i]];
-            if (k > s && c->fv[k - 1] == g) continue;
-            c->fv[k++] = g;
-        }
-        while (k - s > 1 && c->fv[k - 1] == c->fv[s]) k--;
-        if (k - s < 3) continue;
-        for (i = s; i < k; i++) {
-            const double *a = c->vx + 3 * c->fv[i], *b = c->vx + 3 * c->fv[i + 1 < k ? i + 1 : s];
-            double pa[3], pb[3], cr[3];
-            int d;
-            for (d = 0; d < 3; d++) { pa[d] = a[d] - xl[d]; pb[d] = b[d] - xl[d]; cen[d] += pa[d]; }
-            cross3(pa, pb, cr);
-            for (d = 0; d < 3; d++) N[d] += 0.5 * cr[d];
+            const double *a = P->y + 3 * fv[i], *b = P->y + 3 * fv[(i + 1) % n];
+            double cr[3];
+            cross3(a, b, cr);
+            for (d = 0; d < 3; d++) { N[d] += 0.5 * cr[d]; cen[d] += a[d]; }
         }
         A = sqrt(dot3(N, N));
-        if (!(A > 0.0)) continue;
-        for (i = 0; i < 3; i++) cen[i] /= (double)(k - s);
+        if (!(A > 0.0)) continue;   /* no area: contributes nothing to any sum */
+        for (d = 0; d < 3; d++) cen[d] /= (double)n;
         vol += dot3(cen, N) / 3.0;
-        for (i = 0; i < 3; i++) c->normal[3 * c->nface + i] = N[i] / A;
+        for (d = 0; d < 3; d++) c->normal[3 * c->nface + d] = N[d] / A;
         c->area[c->nface] = A;
         c->nbr[c->nface] = P->lab[f];
+        for (i = 0; i < n; i++) c->fv[s + i] = w->gid[fv[i]];
         c->nface++;
-        c->fv_off[c->nface] = k;
+        c->fv_off[c->nface] = s + n;
     }
     c->vol[L] = vol;
     c->face_off[L + 1] = c->nface;
@@ -696,7 +696,7 @@ int nm_voronoi_build(int n, const double *X, const int *body, nm_cells *c)
         c->face_off = nm_alloc((size_t)n + 1, sizeof *c->face_off, "cell faces");
         o.c = c;
         o.fcap = o.fvcap = o.vxcap = 0;
-        out_reserve(&o, 8 * n, 40 * n);
+        out_reserve(&o, 4 * n, 16 * n);
         c->fv_off[0] = 0;
         vh.g = 2.0 * MERGE_TOL_REL * maxdiag;
         {   /* bucket numbers must stay well inside long long */
@@ -711,6 +711,15 @@ int nm_voronoi_build(int n, const double *X, const int *body, nm_cells *c)
             double dnn;
             rc = build_cell(bb, body ? body[i] : 0, local[i], &w, &cur, &dnn);
             if (rc == NM_OK) emit_cell(&o, &vh, &w, &w.P[cur], i, X + 3 * i, dnn);
+        }
+        if (rc == NM_OK) {   /* trim the growth headroom */
+            size_t nf = (size_t)c->nface, nfv = (size_t)c->fv_off[c->nface];
+            c->normal = nm_realloc(c->normal, 3 * nf, sizeof *c->normal, "cell faces");
+            c->area = nm_realloc(c->area, nf, sizeof *c->area, "cell faces");
+            c->nbr = nm_realloc(c->nbr, nf, sizeof *c->nbr, "cell faces");
+            c->fv_off = nm_realloc(c->fv_off, nf + 1, sizeof *c->fv_off, "cell faces");
+            c->fv = nm_realloc(c->fv, nfv, sizeof *c->fv, "cell face vertices");
+            c->vx = nm_realloc(c->vx, 3 * (size_t)c->nvert, sizeof *c->vx, "Voronoi vertices");
         }
     }
     for (b = 0; b < nb; b++) {

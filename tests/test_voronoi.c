@@ -563,6 +563,8 @@ NM_TEST(cells_read_broken_files_give_file_line_errors)
     expect_bad_dataid("truncated.id", t, 2, "11: cell 2: expected face 4 of 6, found the end of the file");
     /* a cell missing entirely */
     expect_bad_dataid("short.id", t, 3, "11: cell 2: expected face 4 of 6");
+    /* fewer cells than nodes */
+    expect_bad_dataid("fewer.id", good, 3, "15: cell 3 of 3: expected a line 'node volume nfaces', found 'total number of edges = 12' (the file holds 2 cells)");
     /* more cells than nodes */
     expect_bad_dataid("extra.id", good, 1, "8: expected a line 'total ...'");
     /* wrong total face count */
@@ -609,10 +611,10 @@ NM_TEST(voronoi_nearly_degenerate_lattices_stay_closed)
     const double h = 1.0 / 6.0;
     int a;
     for (a = 0; a < (int)(sizeof amps / sizeof amps[0]); a++) {
+        size_t m0 = nm_mem_current();
         double *X = jittered_box(nx, nx, nx, h, amps[a]);
         nm_cells c;
         char what[64];
-        size_t m0 = nm_mem_current();
         snprintf(what, sizeof what, "lattice jittered by %g h", amps[a]);
         CHECK(nm_voronoi_build(n, X, NULL, &c) == NM_OK, "%s: %s", what, nm_errmsg());
         if (c.ncell == n) {
@@ -641,4 +643,59 @@ NM_TEST(voronoi_coincident_nodes_are_an_error)
     CHECK(nm_mem_current() == m0, "%ld bytes not freed on the error path", (long)(nm_mem_current() - m0));
     nm_clear_error();
     nm_free(X);
+}
+
+/* Rotate x by a about z, then by b about x. */
+static void rotate2(double *x, double a, double b)
+{
+    double c = cos(a), s = sin(a), y0 = c * x[0] - s * x[1], y1 = s * x[0] + c * x[1];
+    x[0] = y0; x[1] = y1;
+    c = cos(b); s = sin(b);
+    y0 = c * x[1] - s * x[2]; y1 = s * x[1] + c * x[2];
+    x[1] = y0; x[2] = y1;
+}
+
+/* Euler characteristic V - E + F of the hull's facet polygons (2 for a closed hull). */
+static int hull_euler(const nm_hull *h, int n)
+{
+    int *seen = nm_alloc((size_t)n, sizeof *seen, "test"), V = 0, i;
+    for (i = 0; i < h->poly_off[h->nplane]; i++) if (!seen[h->poly[i]]) { seen[h->poly[i]] = 1; V++; }
+    nm_free(seen);
+    return V - h->poly_off[h->nplane] / 2 + h->nplane;
+}
+
+NM_TEST(hull_and_cells_of_rotated_lattices)
+{
+    /* a rotated cube lattice (coplanar points with inexact coordinates) and the lattice
+     * points of a ball, rotated (many small coplanar facets) */
+    int shape;
+    for (shape = 0; shape < 2; shape++) {
+        const int R = 4;
+        int n = 0, i, j, k;
+        double *X = nm_alloc(3 * (size_t)(2 * R + 1) * (2 * R + 1) * (2 * R + 1), sizeof *X, "test");
+        nm_hull h;
+        nm_cells c;
+        for (i = -R; i <= R; i++)
+            for (j = -R; j <= R; j++)
+                for (k = -R; k <= R; k++) {
+                    if (shape == 1 && i * i + j * j + k * k > R * R) continue;
+                    X[3 * n] = 0.1 * i; X[3 * n + 1] = 0.1 * j; X[3 * n + 2] = 0.1 * k;
+                    rotate2(X + 3 * n, 0.3, 0.7);
+                    n++;
+                }
+        CHECK(nm_hull_build(X, n, NULL, "body 1", &h) == NM_OK, "%s", nm_errmsg());
+        CHECK(hull_euler(&h, n) == 2, "shape %d: facet polygons do not close (Euler %d)", shape, hull_euler(&h, n));
+        if (shape == 0) {
+            CHECK(h.nplane == 6, "rotated box: %d planes", h.nplane);
+            CHECK_NEAR(nm_hull_volume(&h, X) / (0.8 * 0.8 * 0.8), 1.0, 1e-13);
+        }
+        CHECK(nm_voronoi_build(n, X, NULL, &c) == NM_OK, "%s", nm_errmsg());
+        if (c.ncell == n) {
+            check_cells_sane(&c, n, shape ? "lattice ball" : "rotated box");
+            CHECK_NEAR(nm_cells_total_volume(&c) / nm_hull_volume(&h, X), 1.0, 1e-12);
+            nm_cells_free(&c);
+        }
+        nm_hull_free(&h);
+        nm_free(X);
+    }
 }

@@ -1,0 +1,538 @@
+/* test_contact.c - kernel contact (src/contact.c): unit tests on synthetic data.
+ *
+ * The model and control data are filled by hand (only what contact.c reads: body sets,
+ * FRIC_COEFF, ICONTACT, node bodies, support sizes).  Shape values and gradients for the
+ * normal tests are Shepard functions of a cubic B-spline window on a cubic lattice
+ * (partition of unity, sum of gradients = 0, as the smoothed RK gradients). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "contact.h"
+#include "error.h"
+#include "harness.h"
+#include "kernel.h"
+
+#define MAXN 4096
+
+typedef struct {
+    nm_control c;
+    nm_bodyset bs[3];
+    nm_model m;
+    int body[MAXN];
+    double a[3 * MAXN];
+} scene;
+
+/* A scene of n nodes; bodies[i] gives node i's body; fric per body; support a0. */
+static void scene_init(scene *s, int nbody, int icontact, const double *fric, int n, double a0)
+{
+    int i;
+    memset(s, 0, sizeof *s);
+    s->c.nbody = nbody;
+    s->c.body = s->bs;
+    s->c.icontact = icontact;
+    for (i = 0; i < nbody; i++) {
+        s->bs[i].id = i + 1;
+        s->bs[i].group = i + 1;
+        s->bs[i].scale = 1.0;
+        s->bs[i].fric = fric ? fric[i] : 0.0;
+    }
+    s->m.n = n;
+    s->m.body = s->body;
+    s->m.a = s->a;
+    for (i = 0; i < 3 * n; i++) s->a[i] = a0;
+}
+
+static double dot3(const double *a, const double *b)
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static double nrm3(const double *a)
+{
+    return sqrt(dot3(a, a));
+}
+
+/* deterministic pseudo-random numbers in [-1, 1) */
+static unsigned long long rng_state = 88172645463325252ULL;
+static double urand(void)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return (double)(rng_state >> 11) / 4503599627370496.0 - 1.0;
+}
+
+NM_TEST(contact_create_null_for_one_body_or_no_contact)
+{
+    scene s;
+    nm_contact *ct = (nm_contact *)&s;   /* must be overwritten with NULL */
+    double fric[2] = {0.2, 0.4};
+    scene_init(&s, 1, 2, fric, 4, 1.0);
+    CHECK(nm_contact_create(&s.c, &s.m, &ct) == NM_OK && ct == NULL, "one body must give NULL");
+    scene_init(&s, 2, 0, fric, 4, 1.0);
+    s.body[2] = s.body[3] = 1;
+    ct = (nm_contact *)&s;
+    CHECK(nm_contact_create(&s.c, &s.m, &ct) == NM_OK && ct == NULL, "ICONTACT = 0 must give NULL");
+    s.c.icontact = 1;
+    CHECK(nm_contact_create(&s.c, &s.m, &ct) == NM_OK && ct != NULL, "two bodies, ICONTACT 1: object");
+    if (ct) {
+        CHECK_NEAR(nm_contact_mu(ct, 0, 1), 0.3, 1e-15);
+        CHECK_NEAR(nm_contact_mu(ct, 1, 0), 0.3, 1e-15);
+        CHECK_NEAR(nm_contact_mu(ct, 1, 1), 0.4, 1e-15);
+        CHECK(nm_contact_normal_force(ct) == 0.0 && nm_contact_max_friction_ratio(ct) == 0.0,
+              "fresh statistics must be zero");
+        nm_contact_destroy(ct);
+    }
+    s.body[3] = 5;   /* out of range body index is an error */
+    CHECK(nm_contact_create(&s.c, &s.m, &ct) == NM_ERR && ct == NULL, "bad body index accepted");
+    nm_clear_error();
+}
+
+/* Point L = 0 (body 0, at the origin) with candidates 1..: see the table in the test. */
+NM_TEST(contact_select_keeps_and_releases_by_the_rule)
+{
+    enum { N = 9 };
+    scene s;
+    nm_contact *ct = NULL;
+    double x[3 * N], v[3 * N], sig[6 * N];
+    int cand[N - 1], k;
+    unsigned char keep[N - 1];
+    scene_init(&s, 2, 1, NULL, N, 1.0);
+    memset(x, 0, sizeof x);
+    memset(v, 0, sizeof v);
+    memset(sig, 0, sizeof sig);
+    for (k = 1; k < N; k++) {
+        s.body[k] = 1;
+        x[3 * k] = 0.5;            /* J at +x: n_LJ = -e_x */
+        cand[k - 1] = k;
+    }
+    s.body[1] = 0;               /* 1: own body, separating, no stress: kept */
+    v[3 * 1] = 1.0;
+    v[3 * 2] = -2.0;             /* 2: other body moving toward L (v_L - v_J).n = -2 < 0: kept */
+    v[3 * 3] = 2.0;              /* 3: other body moving away, no stress: released */
+    /* 4: other body at rest relative to L, no stress: released */
+    x[3 * 5] = 0.0;              /* 5: coincident with L: kept */
+    x[3 * 6 + 1] = 0.5;          /* 6: J at +y, separating along y */
+    x[3 * 6] = 0.0;
+    v[3 * 6 + 1] = 1.0;
+    x[3 * 7] = 0.3;              /* 7: separating along x, kept by compression (below) */
+    v[3 * 7] = 1.0;
+    x[3 * 8] = 0.3;              /* 8: separating along x, tension: released */
+    v[3 * 8] = 1.0;
+    CHECK(nm_contact_create(&s.c, &s.m, &ct) == NM_OK && ct, "create");
+    if (!ct) return;
+    /* zero stress at L first */
+    nm_contact_select(ct, 0, N - 1, cand, x, v, sig, keep);
+    CHECK(keep[0] == 1 && keep[1] == 1 && keep[2] == 0 && keep[3] == 0 && keep[4] == 1 && keep[5] == 0,
+          "zero stress: keep = %d %d %d %d %d %d", keep[0], keep[1], keep[2], keep[3], keep[4], keep[5]);
+    CHECK(keep[6] == 0 && keep[7] == 0, "separating pairs with zero stress must be released");
+    /* sigma_xx < 0 at L (compression along x), sigma_yy > 0: every separating or resting
+     * pair along x (candidates 3, 4, 7, 8) is now kept; candidate 6 (along y) sees tension
+     * and stays released */
+    sig[0] = -1.0;
+    sig[1] = 0.5;
+    nm_contact_select(ct, 0, N - 1, cand, x, v, sig, keep);
+    for (k = 0; k < N - 1; k++) {
+        int expect = k == 5 ? 0 : 1;
+        CHECK(keep[k] == expect, "compressed: candidate %d keep %d, expected %d", k + 1, keep[k], expect);
+    }
+    sig[0] = 1.0;
+    nm_contact_select(ct, 0, N - 1, cand, x, v, sig, keep);
+    CHECK(keep[2] == 0 && keep[3] == 0 && keep[5] == 0 && keep[6] == 0 && keep[7] == 0,
+          "tension: separating and resting pairs released (%d %d %d %d %d)", keep[2], keep[3], keep[5], keep[6], keep[7]);
+    CHECK(keep[1] == 1 && keep[4] == 1, "approaching and coincident pairs kept under tension too");
+    /* shear only: n.sigma.n = 0 along x, so a separating pair along x is released */
+    memset(sig, 0, sizeof sig);
+    sig[3] = -1.0;
+    nm_contact_select(ct, 0, N - 1, cand, x, v, sig, keep);
+    CHECK(keep[2] == 0 && keep[3] == 0 && keep[5] == 0 && keep[6] == 0, "pure shear is no compression along n");
+    /* NULL stress (first step) behaves like zero stress */
+    nm_contact_select(ct, 0, N - 1, cand, x, v, NULL, keep);
+    CHECK(keep[1] == 1 && keep[2] == 0 && keep[6] == 0, "NULL stress");
+    nm_contact_destroy(ct);
+}
+
+/* A synthetic list of 10 nodes at point L = 0: nodes 0..4 body 0 (L's), 5..9 body 1.
+ * Gradients random with zero sum; the level-set normal is computed here independently.
+ * The f of the other-body nodes are set so that F_c = fn n + ft t, plus zero-sum noise. */
+typedef struct {
+    int nb[10];
+    double psi[10], grad[30], f[30];
+    double n[3], t[3];
+} synth;
+
+static void synth_build(synth *y, double fn, double ft)
+{
+    double gs[3] = {0, 0, 0}, g[3] = {0, 0, 0}, gn, noise[3] = {0, 0, 0}, tmp[3];
+    int k, d;
+    for (k = 0; k < 10; k++) {
+        y->nb[k] = k;
+        y->psi[k] = 0.1;
+        for (d = 0; d < 3; d++) {
+            y->grad[3 * k + d] = urand();
+            gs[d] += y->grad[3 * k + d];
+        }
+    }
+    for (k = 0; k < 10; k++)
+        for (d = 0; d < 3; d++) y->grad[3 * k + d] -= gs[d] / 10.0;
+    /* make the other body's gradients point mostly along +x so the normal is well defined */
+    for (k = 5; k < 10; k++) {
+        y->grad[3 * k] += 1.0;
+        y->grad[3 * (k - 5)] -= 1.0;
+    }
+    for (k = 0; k < 10; k++)
+        for (d = 0; d < 3; d++) g[d] += (k < 5 ? 1.0 : -1.0) * y->grad[3 * k + d];
+    gn = nrm3(g);
+    for (d = 0; d < 3; d++) y->n[d] = -g[d] / gn;
+    /* a tangent */
+    tmp[0] = 0.0; tmp[1] = 0.0; tmp[2] = 1.0;
+    {
+        double c = dot3(tmp, y->n);
+        for (d = 0; d < 3; d++) y->t[d] = tmp[d] - c * y->n[d];
+        c = nrm3(y->t);
+        for (d = 0; d < 3; d++) y->t[d] /= c;
+    }
+    for (k = 0; k < 10; k++)
+        for (d = 0; d < 3; d++) y->f[3 * k + d] = urand();
+    for (k = 5; k < 10; k++)
+        for (d = 0; d < 3; d++) noise[d] += y->f[3 * k + d];
+    for (k = 5; k < 10; k++)
+        for (d = 0; d < 3; d++)
+            y->f[3 * k + d] += (fn * y->n[d] + ft * y->t[d] - noise[d]) / 5.0;
+}
+
+static void sum_over(const synth *y, int lo, int hi, double F[3])
+{
+    int k;
+    F[0] = F[1] = F[2] = 0.0;
+    for (k = lo; k < hi; k++) {
+        F[0] += y->f[3 * k];
+        F[1] += y->f[3 * k + 1];
+        F[2] += y->f[3 * k + 2];
+    }
+}
+
+/* normal and tangential magnitude of the other body's total */
+static double other_parts(const synth *y, double *ftm, double Ft[3])
+{
+    double F[3], fn;
+    int d;
+    sum_over(y, 5, 10, F);
+    fn = dot3(F, y->n);
+    for (d = 0; d < 3; d++) Ft[d] = F[d] - fn * y->n[d];
+    *ftm = nrm3(Ft);
+    return fn;
+}
+
+static nm_contact *synth_contact(scene *s, int icontact, double mu)
+{
+    nm_contact *ct = NULL;
+    double fric[2];
+    int k;
+    fric[0] = mu * 0.5;   /* mean = mu */
+    fric[1] = mu * 1.5;
+    scene_init(s, 2, icontact, fric, 10, 1.0);
+    for (k = 5; k < 10; k++) s->body[k] = 1;
+    if (nm_contact_create(&s->c, &s->m, &ct) != NM_OK) return NULL;
+    return ct;
+}
+
+NM_TEST(contact_adjust_conserves_momentum_and_removes_tangential_part)
+{
+    scene s;
+    synth y;
+    nm_contact *ct = synth_contact(&s, 2, 0.0);
+    double before[3], after[3], ftm, Ft[3], fn0, fn1, n[3], scale;
+    int trial, d;
+    CHECK(ct != NULL, "create");
+    if (!ct) return;
+    for (trial = 0; trial < 20; trial++) {
+        synth_build(&y, -3.0, 2.0 + trial);
+        sum_over(&y, 0, 10, before);
+        fn0 = other_parts(&y, &ftm, Ft);
+        CHECK(nm_contact_normal(ct, 0, 10, y.nb, y.psi, y.grad, n) == 1, "normal defined");
+        for (d = 0; d < 3; d++) CHECK_NEAR(n[d], y.n[d], 1e-14);
+        nm_contact_begin_step(ct);
+        nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
+        sum_over(&y, 0, 10, after);
+        scale = 0.0;
+        for (d = 0; d < 3; d++) scale += fabs(before[d]) + 10.0;   /* |f_k| ~ 1..10 */
+        for (d = 0; d < 3; d++)
+            CHECK(fabs(after[d] - before[d]) <= 1e-14 * scale, "momentum: component %d changed by %g",
+                  d, after[d] - before[d]);
+        fn1 = other_parts(&y, &ftm, Ft);
+        CHECK(ftm <= 1e-13 * (2.0 + trial), "frictionless: tangential part left %g", ftm);
+        CHECK_NEAR(fn1, fn0, 1e-13);
+        CHECK(nm_contact_max_friction_ratio(ct) <= 1.0, "ratio %g", nm_contact_max_friction_ratio(ct));
+        CHECK_NEAR(nm_contact_normal_force(ct), 3.0, 1e-13);
+    }
+    nm_contact_destroy(ct);
+}
+
+NM_TEST(contact_adjust_coulomb_cap_stick_and_slip)
+{
+    scene s;
+    synth y;
+    nm_contact *ct = synth_contact(&s, 2, 0.3);
+    double f0[30], ftm, Ft[3], Ft0[3], ftm0, fn, before[3], after[3];
+    nm_contact_stats st;
+    int k, d;
+    CHECK(ct != NULL, "create");
+    if (!ct) return;
+    CHECK_NEAR(nm_contact_mu(ct, 0, 1), 0.3, 1e-15);
+    /* stick: |F_t| = 0.5 < 0.3 * 2: nothing changes */
+    synth_build(&y, -2.0, 0.5);
+    memcpy(f0, y.f, sizeof f0);
+    nm_contact_begin_step(ct);
+    nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
+    for (k = 0; k < 30; k++) CHECK(y.f[k] == f0[k], "stick changed f[%d] by %g", k, y.f[k] - f0[k]);
+    fn = other_parts(&y, &ftm, Ft);
+    CHECK(ftm <= 0.3 * fabs(fn), "stick: |Ft| %g > mu |Fn| %g", ftm, 0.3 * fabs(fn));
+    nm_contact_get_stats(ct, &st);
+    CHECK(st.slip == 0 && st.tension == 0 && st.points == 1 && st.pairs == 1, "stick stats");
+    CHECK_NEAR(nm_contact_max_friction_ratio(ct), 0.5 / 0.6, 1e-10);   /* round-off allowance 1e-12 |F| */
+    /* slip: |F_t| = 5 > 0.3 * 2: capped to 0.6 along the same direction, F_n unchanged */
+    synth_build(&y, -2.0, 5.0);
+    sum_over(&y, 0, 10, before);
+    other_parts(&y, &ftm0, Ft0);
+    nm_contact_begin_step(ct);
+    nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
+    fn = other_parts(&y, &ftm, Ft);
+    CHECK_NEAR(fn, -2.0, 1e-13);
+    CHECK(ftm <= 0.3 * fabs(fn) * (1.0 + 1e-12), "slip: |Ft| %.17g > mu |Fn| %.17g", ftm, 0.3 * fabs(fn));
+    CHECK_NEAR(ftm, 0.6, 1e-13);
+    for (d = 0; d < 3; d++) CHECK_NEAR(Ft[d] / ftm, Ft0[d] / ftm0, 1e-12);
+    sum_over(&y, 0, 10, after);
+    for (d = 0; d < 3; d++) CHECK(fabs(after[d] - before[d]) <= 1e-13, "slip momentum %g", after[d] - before[d]);
+    nm_contact_get_stats(ct, &st);
+    CHECK(st.slip == 1, "slip counted (%d)", st.slip);
+    CHECK(nm_contact_max_friction_ratio(ct) <= 1.0 && nm_contact_max_friction_ratio(ct) > 0.999,
+          "slip ratio %.17g", nm_contact_max_friction_ratio(ct));
+    CHECK_NEAR(st.fn_sum, 2.0, 1e-12);
+    CHECK_NEAR(st.ft_sum, 0.6, 1e-12);
+    nm_contact_destroy(ct);
+}
+
+NM_TEST(contact_adjust_drops_tensile_normal_force)
+{
+    scene s;
+    synth y;
+    nm_contact *ct = synth_contact(&s, 3, 0.3);   /* ICONTACT 3 without positions: level set */
+    double F[3], before[3], after[3];
+    nm_contact_stats st;
+    int d;
+    CHECK(ct != NULL, "create");
+    if (!ct) return;
+    synth_build(&y, +2.0, 1.0);    /* F_c.n > 0: tension across the interface */
+    sum_over(&y, 0, 10, before);
+    nm_contact_begin_step(ct);
+    nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
+    sum_over(&y, 5, 10, F);
+    CHECK(nrm3(F) <= 1e-13, "tensile pair: other body still receives %g", nrm3(F));
+    sum_over(&y, 0, 10, after);
+    for (d = 0; d < 3; d++) CHECK(fabs(after[d] - before[d]) <= 1e-13, "momentum %g", after[d] - before[d]);
+    nm_contact_get_stats(ct, &st);
+    CHECK(st.tension == 1 && st.fallbacks == 1, "tension %d fallbacks %d", st.tension, st.fallbacks);
+    CHECK(st.fn_sum <= 1e-13 && nm_contact_max_friction_ratio(ct) <= 1.0, "stats after release");
+    nm_contact_destroy(ct);
+}
+
+NM_TEST(contact_adjust_natural_contact_changes_nothing)
+{
+    scene s;
+    synth y;
+    nm_contact *ct = synth_contact(&s, 1, 0.3);
+    double f0[30];
+    int k;
+    CHECK(ct != NULL, "create");
+    if (!ct) return;
+    synth_build(&y, -2.0, 5.0);
+    memcpy(f0, y.f, sizeof f0);
+    nm_contact_begin_step(ct);
+    nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
+    for (k = 0; k < 30; k++) CHECK(y.f[k] == f0[k], "ICONTACT 1 changed f[%d]", k);
+    CHECK_NEAR(nm_contact_normal_force(ct), 2.0, 1e-12);
+    nm_contact_destroy(ct);
+}
+
+/* ---- normals on a lattice split by a plane ------------------------------------------ */
+
+#define LAT 13   /* lattice points per direction, spacing 1 */
+
+typedef struct {
+    scene s;
+    double x[3 * LAT * LAT * LAT];
+    nm_kernel kern;
+} lattice;
+
+/* Body 1 where p.(x - c) > 0, body 0 elsewhere (plane through c with unit normal p). */
+static void lattice_build(lattice *lt, int icontact, const double p[3], const double c[3], double a0)
+{
+    int i, j, k, id = 0;
+    scene_init(&lt->s, 2, icontact, NULL, LAT * LAT * LAT, a0);
+    for (i = 0; i < LAT; i++)
+        for (j = 0; j < LAT; j++)
+            for (k = 0; k < LAT; k++, id++) {
+                double *xi = lt->x + 3 * id;
+                xi[0] = i;
+                xi[1] = j;
+                xi[2] = k;
+                lt->s.body[id] =
+                    p[0] * (xi[0] - c[0]) + p[1] * (xi[1] - c[1]) + p[2] * (xi[2] - c[2]) > 0.0 ? 1 : 0;
+            }
+    nm_kernel_from_ispline(3, &lt->kern);   /* cubic, rectangular */
+}
+
+/* Shepard functions at node L over every node whose support covers x_L. */
+static int shepard(const lattice *lt, int L, int *nb, double *psi, double *grad)
+{
+    int I, cnt = 0, k, d;
+    double W = 0.0, dW[3] = {0, 0, 0}, w[512], dw[3 * 512];
+    const double *xL = lt->x + 3 * L;
+    for (I = 0; I < lt->s.m.n; I++) {
+        double z[3], g[3], wi;
+        for (d = 0; d < 3; d++) z[d] = xL[d] - lt->x[3 * I + d];
+        wi = nm_window(&lt->kern, z, lt->s.a + 3 * I, g);
+        if (wi <= 0.0 && g[0] == 0.0 && g[1] == 0.0 && g[2] == 0.0) continue;
+        if (cnt == 512) return -1;
+        nb[cnt] = I;
+        w[cnt] = wi;
+        for (d = 0; d < 3; d++) {
+            dw[3 * cnt + d] = g[d];
+            dW[d] += g[d];
+        }
+        W += wi;
+        cnt++;
+    }
+    for (k = 0; k < cnt; k++) {
+        psi[k] = w[k] / W;
+        for (d = 0; d < 3; d++) grad[3 * k + d] = (dw[3 * k + d] * W - w[k] * dW[d]) / (W * W);
+    }
+    return cnt;
+}
+
+/* Largest angle (degrees) between the contact normal and the plane normal (outward of
+ * the node's body) over the interior nodes within dist of the plane.  *count: nodes. */
+static double worst_angle(lattice *lt, nm_contact *ct, const double p[3], const double c[3], double dist,
+                          int *count, int *undefined)
+{
+    int L, nb[512], nnb;
+    double psi[512], grad[3 * 512], worst = 0.0;
+    *count = 0;
+    *undefined = 0;
+    for (L = 0; L < lt->s.m.n; L++) {
+        const double *xL = lt->x + 3 * L;
+        double s = p[0] * (xL[0] - c[0]) + p[1] * (xL[1] - c[1]) + p[2] * (xL[2] - c[2]);
+        double n[3], out[3], cosang;
+        int d, inner = 1;
+        for (d = 0; d < 3; d++)
+            if (xL[d] < 3.0 || xL[d] > LAT - 4.0) inner = 0;   /* away from the lattice's faces */
+        if (!inner || fabs(s) > dist) continue;
+        nnb = shepard(lt, L, nb, psi, grad);
+        if (nnb <= 0) continue;
+        (*count)++;
+        if (!nm_contact_normal(ct, L, nnb, nb, psi, grad, n)) {
+            (*undefined)++;
+            continue;
+        }
+        for (d = 0; d < 3; d++) out[d] = lt->s.body[L] == 0 ? p[d] : -p[d];
+        cosang = dot3(n, out);
+        if (cosang > 1.0) cosang = 1.0;
+        if (acos(cosang) * 180.0 / 3.14159265358979323846 > worst)
+            worst = acos(cosang) * 180.0 / 3.14159265358979323846;
+    }
+    return worst;
+}
+
+static void normal_case(int icontact, const double p_in[3], const double c[3], double tol_deg, const char *what)
+{
+    lattice *lt = calloc(1, sizeof *lt);
+    nm_contact *ct = NULL;
+    double p[3], pn = nrm3(p_in), worst;
+    int d, count, undefined;
+    if (!lt) {
+        CHECK(0, "out of memory");
+        return;
+    }
+    for (d = 0; d < 3; d++) p[d] = p_in[d] / pn;
+    /* knot spacing 1.5 -> cubic half-width 3: points see 2 layers across the plane */
+    lattice_build(lt, icontact, p, c, 3.0);
+    CHECK(nm_contact_create(&lt->s.c, &lt->s.m, &ct) == NM_OK && ct, "create");
+    if (ct) {
+        nm_contact_set_positions(ct, lt->x);
+        worst = worst_angle(lt, ct, p, c, 1.5, &count, &undefined);
+        printf("  %s: %d points within 1.5 spacings of the plane, worst angle %.3g deg (tolerance %g)\n",
+               what, count, worst, tol_deg);
+        CHECK(count >= 20, "%s: only %d points tested", what, count);
+        CHECK(undefined == 0, "%s: normal undefined at %d points", what, undefined);
+        CHECK(worst <= tol_deg, "%s: worst angle %g deg > %g", what, worst, tol_deg);
+        nm_contact_destroy(ct);
+    }
+    free(lt);
+}
+
+/* Axis-aligned plane between two lattice layers: the lattice is symmetric about every
+ * point's tangential lines, so the normal is exact to round-off (tolerance 1e-6 deg).
+ * Tilted plane through the lattice (normal (1, 2, 2)/3): the interface is a staircase on
+ * the scale of the spacing and the normal an average over a support of +-3 spacings.
+ * Measured worst angles over the 177 points within 1.5 spacings: level set 1.37 deg,
+ * orientation 3.93 deg; tolerances 3 and 6 deg. */
+NM_TEST(contact_levelset_normal_of_two_half_spaces)
+{
+    const double px[3] = {1.0, 0.0, 0.0}, cx[3] = {6.5, 6.0, 6.0};
+    const double pt[3] = {1.0, 2.0, 2.0}, ctilt[3] = {6.2, 6.1, 6.05};
+    normal_case(2, px, cx, 1e-6, "level set, plane x = 6.5");
+    normal_case(2, pt, ctilt, 3.0, "level set, tilted plane (1,2,2)/3");
+}
+
+NM_TEST(contact_orientation_normal_of_two_half_spaces)
+{
+    const double px[3] = {0.0, 0.0, 1.0}, cx[3] = {6.0, 6.0, 5.5};
+    const double pt[3] = {1.0, 2.0, 2.0}, ctilt[3] = {6.2, 6.1, 6.05};
+    normal_case(3, px, cx, 1e-6, "orientation, plane z = 5.5");
+    normal_case(3, pt, ctilt, 6.0, "orientation, tilted plane (1,2,2)/3");
+}
+
+/* Frictionless adjustment on the split lattice: the force the other body receives is
+ * along the plane normal afterwards (the normal, used end to end through adjust). */
+NM_TEST(contact_frictionless_lattice_force_along_plane_normal)
+{
+    lattice *lt = calloc(1, sizeof *lt);
+    nm_contact *ct = NULL;
+    const double p[3] = {1.0, 0.0, 0.0}, c[3] = {6.5, 6.0, 6.0};
+    int nb[512], nnb, L, k, d, tested = 0;
+    double psi[512], grad[3 * 512], f[3 * 512];
+    const double sig[6] = {-2.0, -0.5, -0.7, 0.9, 0.2, -0.4};   /* compressive along x, with shear */
+    if (!lt) return;
+    lattice_build(lt, 2, p, c, 3.0);
+    CHECK(nm_contact_create(&lt->s.c, &lt->s.m, &ct) == NM_OK && ct, "create");
+    if (!ct) {
+        free(lt);
+        return;
+    }
+    for (L = 0; L < lt->s.m.n; L++) {
+        const double *xL = lt->x + 3 * L;
+        double F[3];
+        if (xL[0] != 6.0 || xL[1] < 4.0 || xL[1] > 8.0 || xL[2] < 4.0 || xL[2] > 8.0) continue;
+        nnb = shepard(lt, L, nb, psi, grad);
+        for (k = 0; k < nnb; k++) {   /* f_k = sigma b_k (V_L = 1) */
+            const double *g = grad + 3 * k;
+            f[3 * k] = sig[0] * g[0] + sig[3] * g[1] + sig[5] * g[2];
+            f[3 * k + 1] = sig[3] * g[0] + sig[1] * g[1] + sig[4] * g[2];
+            f[3 * k + 2] = sig[5] * g[0] + sig[4] * g[1] + sig[2] * g[2];
+        }
+        nm_contact_adjust(ct, L, nnb, nb, psi, grad, NULL, f);
+        F[0] = F[1] = F[2] = 0.0;
+        for (k = 0; k < nnb; k++)
+            if (lt->s.body[nb[k]] == 1)
+                for (d = 0; d < 3; d++) F[d] += f[3 * k + d];
+        CHECK(F[0] < 0.0, "compressive pair lost its normal force (F_x = %g)", F[0]);
+        CHECK(fabs(F[1]) <= 1e-12 * fabs(F[0]) && fabs(F[2]) <= 1e-12 * fabs(F[0]),
+              "tangential part left: %g %g (normal %g)", F[1], F[2], F[0]);
+        tested++;
+    }
+    CHECK(tested == 25, "tested %d points", tested);
+    nm_contact_destroy(ct);
+    free(lt);
+}
