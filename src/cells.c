@@ -205,11 +205,12 @@ static int read_boun(const char *path, int nvert, nm_cells *c)
         }
         c->nvert++;
     }
-    if (nvert > 0 && c->nvert != nvert) {
-        nm_fail(path, t.lineno, "expected %d vertices (the last line of input_coor.dat), found %d",
-                nvert, c->nvert);
-        goto fail;
-    }
+    /* The manual's own pair disagrees (Fig. 21 says 18009 vertices, Fig. 27's boun.dat ends
+     * at line 4509), so a count that differs is a warning; every vertex number in data.id
+     * is still checked against the vertices actually read. */
+    if (nvert > 0 && c->nvert != nvert)
+        nm_warn(path, t.lineno, "input_coor.dat's last line gives %d Voronoi vertices, the file holds %d; "
+                "using the file's", nvert, c->nvert);
     if (c->nvert < 4) {
         nm_fail(path, t.lineno, "expected at least 4 vertices, found %d", c->nvert);
         goto fail;

@@ -1,4 +1,5 @@
-/* test_contact.c - kernel contact (src/contact.c): unit tests on synthetic data.
+/* test_contact.c - kernel contact (src/contact.c): unit tests on synthetic data, then
+ * integration tests with the semi-Lagrangian solver (end of the file).
  *
  * The model and control data are filled by hand (only what contact.c reads: body sets,
  * FRIC_COEFF, ICONTACT, node bodies, support sizes).  Shape values and gradients for the
@@ -8,10 +9,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "case.h"
 #include "contact.h"
 #include "error.h"
 #include "harness.h"
 #include "kernel.h"
+#include "solver.h"
 
 #define MAXN 4096
 
@@ -535,4 +538,254 @@ NM_TEST(contact_frictionless_lattice_force_along_plane_normal)
     CHECK(tested == 25, "tested %d points", tested);
     nm_contact_destroy(ct);
     free(lt);
+}
+
+/* ---- integration tests with the semi-Lagrangian solver -------------------------------
+ *
+ * Cases built with `nmap prepro` from .shape files with two bodies, run in-process
+ * (nm_case_load / nm_case_discretize / nm_solver_init / nm_solver_step).  They need the
+ * semi-Lagrangian solver (src/force_semilag.c); they print a message and skip ONLY when
+ * that file does not exist in the tree. */
+
+static int semilag_missing(const char *test)
+{
+    FILE *f = fopen("src/force_semilag.c", "r");
+    if (f) {
+        fclose(f);
+        return 0;
+    }
+    printf("  SKIP %s: src/force_semilag.c (semi-Lagrangian solver) does not exist yet\n", test);
+    return 1;
+}
+
+/* Control file of two elastic bodies (groups 1 = nodes 1..n1, 2 = the rest), LSEMI = 1. */
+static void write_two_body_control(const char *path, int n1, int n2, int icontact, double scale, double fric,
+                                   double E, double nu, double rho, double tend, double dt,
+                                   const double v1[3], const double v2[3])
+{
+    char text[4096];
+    snprintf(text, sizeof text,
+             "* RKPM Parameter\n# NORDER ISPLINE IDILA CMESH\n1 3 1 H\n# DCJP\n0.5 0.5 0.5\n"
+             "* Logical Parameters\n1 0 0 0 1 0 %d\n10\n"
+             "* Output Control\n1000000 1 1 0 0 0 0 0\n"
+             "* Node Group Definition\n2\n1 1 1 %d 1\n2 1 %d %d 1\n"
+             "* Body Set\n2\n1 1 %.17g %.17g\n2 2 %.17g %.17g\n"
+             "* Material Set\n2\n1 1 1\n2 1 2\n1 %.17g %.17g %.17g 0.0\n2 %.17g %.17g %.17g 0.0\n"
+             "* Time Integration\n0.0 %.17g %.17g\n0.5\n0 0\n0 0\n0 0 0\n"
+             "* Initial Displacement\n0\n"
+             "* Initial Velocity\n2\n1 1 %.17g %.17g %.17g\n2 2 %.17g %.17g %.17g\n"
+             "* End\n",
+             icontact, n1, n1 + 1, n1 + n2, scale, fric, scale, fric, E, nu, rho, E, nu, rho, tend, dt,
+             v1[0], v1[1], v1[2], v2[0], v2[1], v2[2]);
+    nm_test_write_file(path, text);
+}
+
+static int build_case(const char *name, const char *shape, const char *control_path, char *dir, size_t cap)
+{
+    char sh[1024];
+    snprintf(dir, cap, "%s/%s", nm_test_tmpdir, name);
+    snprintf(sh, sizeof sh, "%s/%s.shape", nm_test_tmpdir, name);
+    nm_test_write_file(sh, shape);
+    nm_test_system("rm -rf %s", dir);
+    return nm_test_system("%s prepro %s %s -o %s > %s/%s.prepro.log 2>&1", nm_test_nmap, sh, control_path, dir,
+                          nm_test_tmpdir, name);
+}
+
+static int open_case(const char *dir, nm_case *cs)
+{
+    nm_case_options opt = {0, 0};
+    if (nm_case_load(dir, cs) != NM_OK) return NM_ERR;
+    return nm_case_discretize(cs, &opt);
+}
+
+/* Momentum of the nodes [lo, hi) (all three components). */
+static void momentum(const nm_solver *s, int lo, int hi, double P[3])
+{
+    int i;
+    P[0] = P[1] = P[2] = 0.0;
+    for (i = lo; i < hi; i++) {
+        P[0] += s->mdl->mass[i] * s->v[3 * i];
+        P[1] += s->mdl->mass[i] * s->v[3 * i + 1];
+        P[2] += s->mdl->mass[i] * s->v[3 * i + 2];
+    }
+}
+
+/* Smallest distance between a node of [a0, a1) and one of [b0, b1), current x = X + d. */
+static double closest_approach(const nm_solver *s, int a0, int a1, int b0, int b1)
+{
+    const double *X = s->mdl->X;
+    double best = HUGE_VAL;
+    int i, j, d;
+    for (i = a0; i < a1; i++)
+        for (j = b0; j < b1; j++) {
+            double r2 = 0.0;
+            for (d = 0; d < 3; d++) {
+                double z = X[3 * i + d] + s->d[3 * i + d] - X[3 * j + d] - s->d[3 * j + d];
+                r2 += z * z;
+            }
+            if (r2 < best) best = r2;
+        }
+    return sqrt(best);
+}
+
+/* Two identical elastic bars (length L = 1, 0.2 x 0.2 section, spacing h = 0.05, 21 x 5 x 5
+ * nodes each), E = 1e4, nu = 0, rho = 1 (c = 100), moving toward each other at 2 each;
+ * the facing particle layers start 2h apart.  Cubic kernel, knot 0.501 h x body scale 1.5:
+ * support half-width 1.5 h, which is the contact length scale.  dt = 0.2 h / c.
+ * 1-D theory for identical bars: contact lasts 2L/c = 0.02 and the velocities reverse.
+ * Checks: total momentum (3 components) zero to 1e-12 M v0 at every step; the contact
+ * duration (steps where the force on bar 1, dP/dt, exceeds 2 % of its peak) within 25 %
+ * of 2L/c (the gap element adds compliance at the start and end); bar 1's mean velocity
+ * after separation within 15 % of -v0; the closest approach of the two bodies'
+ * particles never below 0.5 h (the half-spacing volumes of the particles overlap by at
+ * most half a spacing). */
+static void two_bars(int icontact)
+{
+    const double h = 0.05, E = 1.0e4, rho = 1.0, v0 = 2.0, L = 1.0;
+    const double c = sqrt(E / rho), dt = 0.2 * h / c, tend = 0.045;
+    const double va[3] = {v0, 0.0, 0.0}, vb[3] = {-v0, 0.0, 0.0};
+    char ctl[512], dir[512], name[64];
+    nm_case cs;
+    nm_solver s;
+    int n1 = 21 * 5 * 5, n, step, first = -1, last = -1, rc = NM_OK, nstep;
+    double M1 = 0.0, Mtot = 0.0, P[3], P1[3], P1old, dmin = HUGE_VAL, perr = 0.0, fpeak = 0.0, *force;
+    snprintf(name, sizeof name, "bars%d", icontact);
+    snprintf(ctl, sizeof ctl, "%s/%s_ctl.dat", nm_test_tmpdir, name);
+    write_two_body_control(ctl, n1, n1, icontact, 1.5, 0.0, E, 0.0, rho, tend, dt, va, vb);
+    CHECK(build_case(name, "box 0 0 0 1 0.2 0.2 21 5 5\nbox 1.1 0 0 2.1 0.2 0.2 21 5 5\n", ctl, dir, sizeof dir) == 0,
+          "prepro failed (see %s/%s.prepro.log)", nm_test_tmpdir, name);
+    if (open_case(dir, &cs) != NM_OK) {
+        CHECK(0, "case: %s", nm_errmsg());
+        nm_clear_error();
+        return;
+    }
+    n = cs.mdl.n;
+    CHECK(n == 2 * n1, "nodes %d", n);
+    if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT) != NM_OK) {
+        CHECK(0, "init: %s", nm_errmsg());
+        nm_clear_error();
+        nm_case_free(&cs);
+        return;
+    }
+    CHECK(nm_contact_current() != NULL, "the solver created no contact object");
+    for (step = 0; step < n; step++) {
+        Mtot += cs.mdl.mass[step];
+        if (step < n1) M1 += cs.mdl.mass[step];
+    }
+    nstep = s.nstep;
+    force = calloc((size_t)nstep + 1, sizeof(double));
+    momentum(&s, 0, n1, P1);
+    P1old = P1[0];
+    for (step = 1; step <= nstep && rc == NM_OK && force; step++) {
+        double e;
+        rc = nm_solver_step(&s);
+        if (rc != NM_OK) break;
+        momentum(&s, 0, n, P);
+        e = sqrt(P[0] * P[0] + P[1] * P[1] + P[2] * P[2]);
+        if (e > perr) perr = e;
+        momentum(&s, 0, n1, P1);
+        force[step] = (P1[0] - P1old) / dt;
+        P1old = P1[0];
+        if (fabs(force[step]) > fpeak) fpeak = fabs(force[step]);
+        e = closest_approach(&s, n1 - 25 * 3, n1, n1, n1 + 25 * 3);   /* the three facing layers */
+        if (e < dmin) dmin = e;
+    }
+    CHECK(rc == NM_OK, "step %d: %s", step, nm_errmsg());
+    nm_clear_error();
+    if (force && rc == NM_OK) {
+        double T, v1;
+        for (step = 1; step <= nstep; step++)
+            if (fabs(force[step]) > 0.02 * fpeak) {
+                if (first < 0) first = step;
+                last = step;
+            }
+        T = (double)(last - first + 1) * dt;
+        v1 = P1[0] / M1;
+        printf("  ICONTACT %d: max |P| %.3g (M v0 = %.3g), contact %d..%d = %.4g s (2L/c = %.4g, ratio %.3f),\n"
+               "    bar 1 final velocity %.4g (-v0 = %.4g), closest approach %.4g h, peak force %.4g\n",
+               icontact, perr, Mtot * v0, first, last, T, 2.0 * L / c, T / (2.0 * L / c), v1, -v0, dmin / h, fpeak);
+        CHECK(perr <= 1e-12 * Mtot * v0, "momentum error %.3g > 1e-12 M v0", perr);
+        CHECK(first > 0 && last < nstep, "contact must start and end within the run (%d..%d of %d)", first, last,
+              nstep);
+        CHECK(fabs(T / (2.0 * L / c) - 1.0) <= 0.25, "contact duration %.4g vs 2L/c %.4g", T, 2.0 * L / c);
+        CHECK(fabs(v1 + v0) <= 0.15 * v0, "rebound velocity %.4g, expected %.4g", v1, -v0);
+        CHECK(dmin >= 0.5 * h, "closest approach %.4g h < 0.5 h", dmin / h);
+    }
+    free(force);
+    nm_solver_free(&s);
+    nm_case_free(&cs);
+}
+
+NM_TEST(contact_two_bars_natural_kernel_contact)
+{
+    if (semilag_missing("contact_two_bars_natural_kernel_contact")) return;
+    two_bars(1);
+}
+
+NM_TEST(contact_two_bars_levelset_contact)
+{
+    if (semilag_missing("contact_two_bars_levelset_contact")) return;
+    two_bars(2);
+}
+
+/* A 5 x 5 x 5 block (spacing 0.05) thrown at v = (2, 0, -2) onto a plate of fixed
+ * particles (25 x 13 x 3), both FRIC_COEFF 0.3 (mu = 0.3), ICONTACT = 2, no gravity; the
+ * facing layers start 2h apart.  The impulse needed to stop the sliding (M vx) exceeds
+ * mu times the normal impulse (about 2 M vz), so the block slides through the impact.
+ * Checks: at every step the largest |F_t| / (mu |F_n|) of the statistics is <= 1 (+1e-9);
+ * contact happens (normal force > 0 on some steps, slip recorded); friction decelerates
+ * the block (tangential momentum decreases). */
+NM_TEST(contact_block_sliding_on_frictional_plate)
+{
+    const double E = 1.0e4, rho = 1.0, h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
+    const double vb[3] = {2.0, 0.0, -2.0}, vp[3] = {0.0, 0.0, 0.0};
+    char ctl[512], dir[512];
+    nm_case cs;
+    nm_solver s;
+    int nb = 125, np = 25 * 13 * 3, step, rc = NM_OK, contact_steps = 0, slips = 0;
+    double worst = 0.0, P0[3], P[3], fnmax = 0.0;
+    if (semilag_missing("contact_block_sliding_on_frictional_plate")) return;
+    snprintf(ctl, sizeof ctl, "%s/slide_ctl.dat", nm_test_tmpdir);
+    write_two_body_control(ctl, nb, np, 2, 1.5, mu, E, 0.0, rho, 0.03, dt, vb, vp);
+    CHECK(build_case("slide",
+                     "box 0.5 0.2 0.2 0.7 0.4 0.4 5 5 5\nbox 0 0 0 1.2 0.6 0.1 25 13 3\n"
+                     "fix z=0 xyz\nfix z=0.05 xyz\nfix z=0.1 xyz\n",
+                     ctl, dir, sizeof dir) == 0,
+          "prepro failed (see %s/slide.prepro.log)", nm_test_tmpdir);
+    if (open_case(dir, &cs) != NM_OK) {
+        CHECK(0, "case: %s", nm_errmsg());
+        nm_clear_error();
+        return;
+    }
+    if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT) != NM_OK) {
+        CHECK(0, "init: %s", nm_errmsg());
+        nm_clear_error();
+        nm_case_free(&cs);
+        return;
+    }
+    CHECK(nm_contact_current() != NULL, "the solver created no contact object");
+    momentum(&s, 0, nb, P0);
+    for (step = 1; step <= s.nstep && rc == NM_OK; step++) {
+        nm_contact_stats st;
+        rc = nm_solver_step(&s);
+        if (rc != NM_OK) break;
+        nm_contact_get_stats(nm_contact_current(), &st);
+        if (st.fn_sum > 0.0) contact_steps++;
+        if (st.fn_sum > fnmax) fnmax = st.fn_sum;
+        slips += st.slip;
+        if (st.ratio_max > worst) worst = st.ratio_max;
+    }
+    CHECK(rc == NM_OK, "step %d: %s", step, nm_errmsg());
+    nm_clear_error();
+    momentum(&s, 0, nb, P);
+    printf("  sliding block: %d contact steps, %d slipping pairs, worst |Ft|/(mu|Fn|) %.6f, peak normal sum %.4g,\n"
+           "    block momentum change (%.4g, %.4g, %.4g) of (%.4g, 0, %.4g): |dPx| / (mu dPz) = %.3f\n",
+           contact_steps, slips, worst, fnmax, P[0] - P0[0], P[1] - P0[1], P[2] - P0[2], P0[0], P0[2],
+           fabs(P[0] - P0[0]) / (mu * fabs(P[2] - P0[2])));
+    CHECK(worst <= 1.0 + 1e-9, "Coulomb violated: |Ft| / (mu |Fn|) = %.17g", worst);
+    CHECK(contact_steps > 10 && slips > 0, "no contact happened (%d steps, %d slips)", contact_steps, slips);
+    CHECK(P[0] < P0[0], "friction must slow the block down (Px %.4g -> %.4g)", P0[0], P[0]);
+    CHECK(P[2] > P0[2], "the plate must push the block up (Pz %.4g -> %.4g)", P0[2], P[2]);
+    nm_solver_free(&s);
+    nm_case_free(&cs);
 }

@@ -461,8 +461,16 @@ NM_TEST(cells_write_read_round_trip)
     }
     /* nvert and nv_per_face checks against input_coor.dat's numbers */
     nm_clear_error();
-    CHECK(nm_cells_read(bp, dp, n, nv + 1, K, &r) == NM_ERR, "wrong vertex count accepted");
-    CHECK(strstr(nm_errmsg(), "rt_boun.dat:") != NULL, "message: %s", nm_errmsg());
+    /* a vertex count that disagrees with input_coor.dat's last line is a warning naming
+     * the file (the manual's own Fig. 21 / Fig. 27 pair disagrees); the file's count is used */
+    {
+        int w0 = nm_warn_count();
+        CHECK(nm_cells_read(bp, dp, n, nv + 1, K, &r) == NM_OK, "%s", nm_errmsg());
+        CHECK(nm_warn_count() == w0 + 1 && strstr(nm_last_warning(), "rt_boun.dat:") != NULL,
+              "warning: %s", nm_last_warning());
+        CHECK(r.nvert == nv, "vertices read %d, expected %d", r.nvert, nv);
+        nm_cells_free(&r);
+    }
     nm_clear_error();
     CHECK(nm_cells_read(bp, dp, n, nv, K + 1, &r) == NM_ERR, "wrong vertices-per-face accepted");
     CHECK(strstr(nm_errmsg(), "rt_data.id:2:") != NULL, "message: %s", nm_errmsg());

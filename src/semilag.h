@@ -1,0 +1,124 @@
+/* semilag.h - state of the semi-Lagrangian RKPM path (LSEMI = 1, manual ch. 5 eqs.
+ * 13-28): particles at x_I = X_I + d_I, RK shape functions and SNNI cells rebuilt on the
+ * current configuration every step (snni.c), neighbour candidates searched every IBOXSW
+ * steps in an enlarged box (this file), and the internal force (force_semilag.c).
+ *
+ * Candidate lists.  At a search, point L's candidates are the nodes I with
+ *     |xs_Ld - xs_Id| < a_Id + hs_L/2 + margin   in every direction (rectangular), or
+ *     |xs_L - xs_I|   < a_I  + hs_L/2 + margin   (spherical),
+ * xs, hs being the positions and cell sides at the search.  A node that covers one of
+ * L's cell points now satisfies |x_Ld - x_Id| < a_Id + h_L/2, so it is a candidate as
+ * long as
+ *     D + max_L (h_L - hs_L)/2 <= margin,
+ * D bounding every pair's relative displacement since the search: the per-direction
+ * range (max - min over all nodes) of x - xs, its largest component (rectangular) or its
+ * length (spherical).  A rigid translation gives D = 0.  The bound is checked every step
+ * (nm_slcand_drift, O(n)); when it is exceeded the lists are rebuilt at once (an "early"
+ * search, counted and reported), so a node can never be missed.
+ *
+ * Margin: at each search, margin = 2 Vr dt IBOXSW (Vr the largest per-direction range
+ * of the velocities, the rate at which D grows) plus 0.05 of the smallest cell side
+ * (room for cells that grow), capped at the mean cell side.
+ *
+ * LSUPADJ = 1: at every search each node's support is re-levelled so that it keeps its
+ * initial ratio to the local spacing: a_I = a0_I * l_I / l0_I, with l_I the mean
+ * distance from I to its 6 nearest nodes of the same body (among its candidates), l0_I
+ * the same at the start, and the ratio l_I / l0_I clamped to [0.5, 2] (a particle that
+ * flies off alone keeps at most twice its support).  The lists are then searched again
+ * with the new supports.
+ */
+#ifndef NM_SEMILAG_H
+#define NM_SEMILAG_H
+
+#include "contact.h"
+#include "control.h"
+#include "material.h"
+#include "model.h"
+#include "neighbor.h"
+#include "rkshape.h"
+#include "snni.h"
+
+/* Stabilization of the nodal integration's zero-energy modes (force_semilag.c). */
+enum { NM_STAB_NONE = 0, NM_STAB_SUBCELL = 1 };
+
+typedef struct {
+    int stabilize;      /* NM_STAB_* */
+    double stab_coef;   /* c of the sub-cell stabilization (default 1) */
+    double dt_safety;   /* adaptive step = safety * alpha * min h/c; 0 keeps dt fixed */
+    double dt_crit0;    /* stable step of the initial SNNI operator (case.c) */
+} nm_semilag_options;
+
+/* Candidate lists of the enlarged-box search. */
+typedef struct {
+    int n;
+    nm_kernel kern;
+    nm_csr rows;        /* row L: candidate nodes of point L, ascending */
+    double *xs;         /* [3n] positions at the last search */
+    double *hs;         /* [n] cell sides at the last search */
+    double margin;
+    int searches;       /* searches done */
+} nm_slcand;
+
+/* Search (x [3n], supports a [3n], cell sides h [n], margin >= 0); frees older rows. */
+int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, const double *a,
+                     const double *h, double margin);
+/* D + max_L (h_L - hs_L)/2: the lists are complete while this is <= margin. */
+double nm_slcand_drift(const nm_slcand *c, const double *x, const double *h);
+/* The margin rule above, from the velocities v [3n] (may be NULL), dt and IBOXSW. */
+double nm_slcand_margin(int n, const double *v, const double *h, double dt, int iboxsw);
+void nm_slcand_free(nm_slcand *c);
+
+typedef struct nm_semilag {
+    int n;
+    nm_rk rk;
+    int iboxsw;
+    int lsupadj;
+    double *x;          /* [3n] current positions X + d */
+    double *a, *ainv;   /* [3n] current support half-widths and their inverses */
+    double *a0;         /* [3n] initial supports (LSUPADJ) or NULL */
+    double *ell0;       /* [n] initial local spacing (LSUPADJ) or NULL */
+    double *vol, *vol0; /* [n] current and initial cell volumes */
+    double *h;          /* [n] cell sides vol^(1/3) */
+    double *dprev;      /* [3n] coefficients at the previous force evaluation */
+    nm_slcand cand;
+    int since;          /* steps since the last search */
+    int early;          /* searches forced by the drift bound */
+    int first;          /* no force evaluated yet */
+    /* stabilization */
+    int stab;
+    double stab_coef;
+    double *sstab;      /* [18n] sub-cell stresses, 3 directions x Voigt 6 */
+    double *fstab, *fstab_old;   /* [3n] stabilization part of f_int (energy ledger) */
+    /* adaptive time step */
+    int adaptive;
+    double alpha, safety;
+    double hc_min;      /* min_L h_L / c_L at the last force evaluation */
+    double dt_min, dt_max;
+    /* contact (NULL without) */
+    nm_contact *ct;
+    double *sig_prev;   /* [6n] stresses at the start of the step (contact only) */
+    unsigned char *keep;
+    int *sel;
+    int selcap;
+    /* one block of points: rows, shape values, gradients, sub-cell operator, forces */
+    nm_snni_ws *ws;
+    int bcap;
+    int *boff, *bnb;
+    double *bpsi, *bgrad, *bq, *bf;
+} nm_semilag;
+
+/* Allocate the state for the model; positions X + u0. opt may be NULL (defaults: no
+ * stabilization, fixed step). */
+int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material *mats,
+                      const nm_semilag_options *opt, nm_semilag **out);
+void nm_semilag_destroy(nm_semilag *sl);
+
+/* Bring the candidate lists up to date for positions sl->x: a regular search every
+ * IBOXSW steps (or at the first call), an early one when the drift bound exceeds the
+ * margin.  v: velocities for the margin rule.  Returns NM_OK / NM_ERR. */
+int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt);
+
+/* Safety * alpha * min h/c, the adaptive step (0 when not adaptive). */
+double nm_semilag_stable_dt(const nm_semilag *sl);
+
+#endif
