@@ -21,8 +21,8 @@
 typedef struct {
     const char *case_dir;
     char outdir[1024];
-    int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps;
-    double dt_safety;
+    int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps, stabilize;
+    double dt_safety, stab_coef;
 } nm_options;
 
 static void usage(FILE *f)
@@ -45,7 +45,11 @@ static void usage(FILE *f)
         "  --write-cells     write the Voronoi cells used (boun.dat, data.id) into the output dir\n"
         "  --voronoi         build the cells even when the case has boun.dat and data.id\n"
         "  --max-steps N     stop after N steps\n"
-        "  --dt-safety F     stable step = F * 2/omega_max (default 0.9)\n"
+        "  --dt-safety F     stable step = F * 2/omega_max (default 0.9); with LSEMI = 1 the\n"
+        "                    step is re-estimated every step from the current cells\n"
+        "  --stabilize=MODE  LSEMI = 1: stabilization of the nodal integration's zero-energy\n"
+        "                    modes: none (default, as NMAP 1.0) or subcell (modified SNNI)\n"
+        "  --stab-coef C     coefficient of --stabilize=subcell (default 1)\n"
         "  --no-vtk          do not write .vtu/.pvd files\n"
         "  --quiet           no progress line\n"
         "  --help, --version\n");
@@ -67,6 +71,17 @@ static int parse_options(int argc, char **argv, nm_options *o)
         else if (strcmp(a, "--write-cells") == 0) o->write_cells = 1;
         else if (strcmp(a, "--voronoi") == 0) o->force_voronoi = 1;
         else if (strcmp(a, "--no-vtk") == 0) o->vtk = 0;
+        else if (strcmp(a, "--stabilize=none") == 0) o->stabilize = 0;
+        else if (strcmp(a, "--stabilize=subcell") == 0) o->stabilize = 1;
+        else if (strncmp(a, "--stabilize", 11) == 0) {
+            fprintf(stderr, "error: %s: expected --stabilize=none or --stabilize=subcell\n", a);
+            return 2;
+        } else if (strcmp(a, "--stab-coef") == 0 && i + 1 < argc) {
+            char *end;
+            double v = strtod(argv[++i], &end);
+            if (*end || !(v > 0.0 && v < 1e6)) { fprintf(stderr, "error: --stab-coef: expected a positive number, found '%s'\n", argv[i]); return 2; }
+            o->stab_coef = v;
+        }
         else if (strcmp(a, "--quiet") == 0) o->quiet = 1;
         else if (strcmp(a, "--max-steps") == 0 && i + 1 < argc) {
             char *end;
@@ -146,6 +161,9 @@ int main(int argc, char **argv)
     ropt.bc_mode = NM_BC_COEFFICIENT;
     ropt.dt = dt;
     ropt.blowup_error = 0.5;
+    ropt.stabilize = o.stabilize;
+    ropt.stab_coef = o.stab_coef;
+    ropt.dt_safety = o.dt_safety;
     if (o.verify_bar) {
         char csv[1200];
         if (nm_make_dir(o.outdir) != NM_OK) return fail(NULL);

@@ -4,23 +4,23 @@
 #include "error.h"
 #include "mem.h"
 #include "scni.h"
+#include "snni.h"
 #include "timers.h"
 #include "voronoi.h"
 
 int nm_case_refuse_unsupported(const nm_control *c)
 {
     const char *p = c->path;
-    if (c->lsemi == 1)
-        return nm_fail(p, 0, "LSEMI = 1 (semi-Lagrangian RKPM with SNNI) is not implemented in this version; use LSEMI = 0");
     if (c->lfemrk == 1)
         return nm_fail(p, 0, "LFEMRK = 1 (FEM-RKPM coupling) is not implemented in this version");
     if (c->lnew == 0)
         return nm_fail(p, 0, "LNEW = 0 (restart of a previous run) is not implemented in this version");
-    if (c->icontact != 0)
-        return nm_fail(p, 0, "ICONTACT = %d (kernel contact) is not implemented in this version; use ICONTACT = 0",
-                       c->icontact);
-    if (c->lsupadj == 1)
-        return nm_fail(p, 0, "LSUPADJ = 1 (automatic support adjustment) is not implemented in this version");
+    if (c->icontact != 0 && c->lsemi != 1)
+        return nm_fail(p, 0, "ICONTACT = %d (kernel contact) acts in the semi-Lagrangian SNNI path only; "
+                             "set LSEMI = 1 or ICONTACT = 0", c->icontact);
+    if (c->lsupadj == 1 && c->lsemi != 1)
+        return nm_fail(p, 0, "LSUPADJ = 1 (support adjustment at the IBOXSW searches) acts in the semi-Lagrangian "
+                             "path only; set LSEMI = 1 or LSUPADJ = 0");
     if (c->iinterout > 0)
         return nm_fail(p, 0, "IINTEROUT = %d (restart files) is not implemented in this version; set it to 0",
                        c->iinterout);
@@ -69,10 +69,34 @@ static int cells_for_case(nm_case *cs, const nm_case_options *opt)
     return NM_OK;
 }
 
+/* LSEMI = 1: no Voronoi cells; XVOL.dat gives the volumes (mass rho V0) and the SNNI
+ * operator of the initial configuration X + u0 gives the stable step. */
+static int discretize_semilag(nm_case *cs, const nm_case_options *opt)
+{
+    nm_model *m = &cs->mdl;
+    double *x0;
+    int i, rc;
+    for (i = 0; i < m->n; i++) {
+        if (!(m->vol[i] > 0.0))
+            return nm_fail(cs->files.xvol, i + 1, "node %d: volume %g is not positive", i + 1, m->vol[i]);
+        m->mass[i] = cs->mats[m->mat[i]].rho * m->vol[i];
+    }
+    x0 = nm_alloc(3 * (size_t)m->n, sizeof(double), "initial positions");
+    for (i = 0; i < 3 * m->n; i++) x0[i] = m->X[i] + m->u0[i];
+    nm_timer_start(NM_T_SHAPE);
+    rc = nm_snni_build(&cs->rk, m->n, x0, m->a, m->vol, opt->want_rcond, &cs->sm);
+    nm_timer_stop(NM_T_SHAPE);
+    nm_free(x0);
+    if (rc != NM_OK) return NM_ERR;
+    cs->have_smooth = 1;
+    return nm_stable_timestep(&cs->sm, m, cs->mats, &cs->dt);
+}
+
 int nm_case_discretize(nm_case *cs, const nm_case_options *opt)
 {
     nm_model *m = &cs->mdl;
     int i;
+    if (cs->ctl.lsemi == 1) return discretize_semilag(cs, opt);
     if (cells_for_case(cs, opt) != NM_OK) return NM_ERR;
     for (i = 0; i < m->n; i++) {
         if (!(cs->cells.vol[i] > 0.0))

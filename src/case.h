@@ -33,7 +33,8 @@ typedef struct {
 
 /* Read and check every input of the case in dir; refuse unimplemented options. */
 int nm_case_load(const char *dir, nm_case *cs);
-/* Cells, volumes, masses, shape functions and the stable step. */
+/* Cells, volumes, masses, shape functions and the stable step.  LSEMI = 1: no cells;
+ * volumes from XVOL.dat and the SNNI operator of the initial configuration. */
 int nm_case_discretize(nm_case *cs, const nm_case_options *opt);
 void nm_case_free(nm_case *cs);
 

@@ -5,14 +5,20 @@
  * nm_contact_select (natural kernel contact, eq. 34).  A candidate node J of another body
  * joins L's neighbour set when the pair is in contact, judged from the state at the start
  * of the step (the test would be circular otherwise):
- *     n = (x_L - x_J)/|x_L - x_J|            (points from J to L, eq. 34's n_IJ)
- *     keep J  iff  (v_L - v_J).n < 0          (approaching)
- *              or  n.sigma_prev(L).n < 0      (interface at L in compression along n)
+ *     n  = (x_L - x_J)/|x_L - x_J|           (points from J to L, eq. 34's n_IJ)
+ *     vn = (v_L - v_J).n,  sn = n.sigma_prev(L).n,  tau = 1e-6 x the largest modulus
+ *          (param[0] of the material sets: E, or G for AFC); |sn| <= tau counts as zero
+ *     keep J  iff  sn < -tau                  (interface at L in compression along n)
+ *              or  vn < 0 and sn <= tau       (approaching, and L not in tension along n)
  *     coincident points (|x_L - x_J| <= 1e-9 times the smallest support half-width of
  *     L's body) have no direction: they are kept, since two bodies occupying the same
  *     point have interpenetrated and the gap element is what pushes them apart.
- * Everything else (separating or at rest, with zero or tensile normal stress) is released
- * (the relative-velocity release of chapter 1).  Nodes of L's own body are always kept.
+ * Everything else is released: separating or at rest without compression (the
+ * relative-velocity release of chapter 1), and approaching while L is in tension along n
+ * (a node joining then would feel L's existing tension at once and be pulled in: with the
+ * two bars of the tests this made natural contact sticky and let particles of the two
+ * bodies come within 0.2 h of each other after the rebound).  Nodes of L's own body are
+ * always kept.
  *
  * nm_contact_adjust (frictional kernel contact, ICONTACT = 2, 3).  The contribution f_k
  * that L adds to node k is an internal force (m a = f_ext - f_int).  For every other body
@@ -43,7 +49,7 @@
  * small term being a round-off allowance so that a released pair (both zero up to
  * round-off) and a frictionless pair (F_t = 0 up to round-off) count as <= 1.
  *
- * Calls mem.c only.
+ * Calls mem.c and error.c only.
  */
 #include <math.h>
 #include <string.h>
@@ -57,6 +63,7 @@ struct nm_contact {
     int *body;          /* [n] body set of each node (0-based) */
     double *mu;         /* [nbody * nbody] mean friction coefficient of the pair */
     double *tol;        /* [nbody] coincidence distance of the body's points */
+    double stress_tol;  /* normal stresses within +-stress_tol count as zero in select */
     const double *x;    /* current positions (ICONTACT = 3), not owned, may be NULL */
     nm_contact_stats st;
 };
@@ -89,6 +96,8 @@ int nm_contact_create(const nm_control *c, const nm_model *m, nm_contact **out)
     ct->mu = nm_alloc((size_t)nb * (size_t)nb, sizeof(double), "contact friction pairs");
     for (i = 0; i < nb; i++)
         for (j = 0; j < nb; j++) ct->mu[i * nb + j] = 0.5 * (c->body[i].fric + c->body[j].fric);
+    for (i = 0; i < c->nmat; i++)   /* param[0] is E (types 1-3) or G (4, 5): a modulus */
+        if (1e-6 * fabs(c->mat[i].param[0]) > ct->stress_tol) ct->stress_tol = 1e-6 * fabs(c->mat[i].param[0]);
     ct->tol = nm_alloc((size_t)nb, sizeof(double), "contact coincidence distances");
     for (i = 0; i < nb; i++) ct->tol[i] = -1.0;
     if (m->a) {
@@ -143,7 +152,7 @@ void nm_contact_select(const nm_contact *ct, int L, int ncand, const int *cand,
     double tol2 = ct->tol[bL] * ct->tol[bL];
     for (k = 0; k < ncand; k++) {
         int J = cand[k];
-        double d[3], r2, r, vn, n[3];
+        double d[3], r2, r, vn, n[3], sn;
         if (ct->body[J] == bL) {
             keep[k] = 1;
             continue;
@@ -164,11 +173,8 @@ void nm_contact_select(const nm_contact *ct, int L, int ncand, const int *cand,
         if (v)
             vn = (v[3 * L] - v[3 * J]) * n[0] + (v[3 * L + 1] - v[3 * J + 1]) * n[1]
                + (v[3 * L + 2] - v[3 * J + 2]) * n[2];
-        if (vn < 0.0) {
-            keep[k] = 1;         /* approaching */
-            continue;
-        }
-        keep[k] = (unsigned char)(sig_prev && normal_stress(sig_prev + 6 * L, n) < 0.0);
+        sn = sig_prev ? normal_stress(sig_prev + 6 * L, n) : 0.0;
+        keep[k] = (unsigned char)(sn < -ct->stress_tol || (vn < 0.0 && sn <= ct->stress_tol));
     }
 }
 

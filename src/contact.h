@@ -16,6 +16,8 @@
  *
  * A scene with one body, or ICONTACT = 0, creates no contact object (NULL) and does no
  * contact work at all.
+ * The exact rules (tolerances, coincident points, weights) are in contact.c's header and
+ * docs/notes/contact.md.
  */
 #ifndef NM_CONTACT_H
 #define NM_CONTACT_H

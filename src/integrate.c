@@ -13,11 +13,16 @@
  * Energy (trapezoidal work sums, exact for the central difference up to O(dt^2)):
  *   W_int += (f_int^n + f_int^{n+1})/2 . (d^{n+1} - d^n), likewise W_ext; prescribed dofs
  *   add the work of the boundary that drives them; W_damp += DAMP m v . dd.
+ * Semi-Lagrangian runs (LSEMI = 1, force_semilag.c) may re-estimate dt every step
+ * (dt = safety * alpha * min_L h_L/c_L, never above TIMS(3)); each step then uses its own
+ * dt in the same formulas, the last one is cut to end exactly at TIMS(2), and prescribed
+ * displacements follow the time fraction (t - TIMS(1)) / (TIMS(2) - TIMS(1)).
  */
 #include <math.h>
 #include <string.h>
 #include "error.h"
 #include "mem.h"
+#include "semilag.h"
 #include "solver.h"
 #include "timers.h"
 
@@ -55,6 +60,11 @@ static void allocate_point_history(nm_solver *s)
         const nm_material *mat = &s->mats[s->mdl->mat[L]];
         if (mat->cls->init_history) mat->cls->init_history(mat, s->hist + s->hist_off[L]);
     }
+}
+
+static int internal_force(nm_solver *s)
+{
+    return s->sl ? nm_force_semilag(s, s->d, s->fint) : nm_force_lagrangian(s, s->d, s->fint);
 }
 
 static double kinetic_energy(const nm_solver *s)
@@ -98,6 +108,13 @@ static void solve_acceleration(nm_solver *s, const double *vpred)
 int nm_solver_init(nm_solver *s, const nm_control *c, const nm_model *m,
                    const nm_material *mats, const nm_smooth *sm, double dt, int bc_mode)
 {
+    return nm_solver_init_ex(s, c, m, mats, sm, dt, bc_mode, NULL);
+}
+
+int nm_solver_init_ex(nm_solver *s, const nm_control *c, const nm_model *m,
+                      const nm_material *mats, const nm_smooth *sm, double dt, int bc_mode,
+                      const void *semilag_options)
+{
     int i, k;
     size_t n3;
     memset(s, 0, sizeof *s);
@@ -136,11 +153,18 @@ int nm_solver_init(nm_solver *s, const nm_control *c, const nm_model *m,
         s->damp = nm_alloc((size_t)s->n, sizeof(double), "damping coefficients");
         for (i = 0; i < s->n; i++) s->damp[i] = mats[m->mat[i]].damp;
     }
-    s->F = nm_alloc(9 * (size_t)s->n, sizeof(double), "deformation gradients");
-    s->P = nm_alloc(9 * (size_t)s->n, sizeof(double), "Piola stresses");
+    if (c->lsemi == 1) {
+        /* no total F in the semi-Lagrangian path: its own state instead */
+        if (nm_semilag_create(c, m, mats, (const nm_semilag_options *)semilag_options, &s->sl) != NM_OK)
+            return NM_ERR;
+        s->variable_dt = s->sl->adaptive;
+    } else {
+        s->F = nm_alloc(9 * (size_t)s->n, sizeof(double), "deformation gradients");
+        s->P = nm_alloc(9 * (size_t)s->n, sizeof(double), "Piola stresses");
+        for (i = 0; i < s->n; i++) s->F[9 * i] = s->F[9 * i + 4] = s->F[9 * i + 8] = 1.0;
+    }
     s->sig = nm_alloc(6 * (size_t)s->n, sizeof(double), "stresses");
     s->eps = nm_alloc(6 * (size_t)s->n, sizeof(double), "strains");
-    for (i = 0; i < s->n; i++) s->F[9 * i] = s->F[9 * i + 4] = s->F[9 * i + 8] = 1.0;
     allocate_point_history(s);
     s->work = nm_alloc(3 * n3, sizeof(double), "step scratch");
     s->u_node = nm_alloc(n3, sizeof(double), "nodal displacements");
@@ -151,19 +175,22 @@ int nm_solver_init(nm_solver *s, const nm_control *c, const nm_model *m,
         s->d[k] = m->u0[k];
         s->v[k] = m->dof[k] == NM_DOF_FREE ? m->v0[k] : 0.0;
     }
-    if (nm_force_lagrangian(s, s->d, s->fint) != NM_OK) return NM_ERR;
+    if (internal_force(s) != NM_OK) return NM_ERR;
     if (s->fext) external_force(s, s->fext);
     solve_acceleration(s, s->v);
     s->en.kinetic0 = s->en.kinetic = kinetic_energy(s);
     return NM_OK;
 }
 
-/* Predictor and essential conditions; returns the predicted velocity in vpred. */
-static void predict(nm_solver *s, double *vpred)
+/* Predictor and essential conditions; returns the predicted velocity in vpred.
+ * tnew: the time at the end of the step (used for the prescribed fraction with a
+ * variable step). */
+static void predict(nm_solver *s, double *vpred, double tnew)
 {
     const nm_model *m = s->mdl;
     double dt = s->dt, omg = 1.0 - s->ctl->gamma;
-    double frac = (double)(s->step + 1) / (double)s->nstep;
+    double frac = s->variable_dt ? (tnew - s->ctl->tims[0]) / (s->ctl->tims[1] - s->ctl->tims[0])
+                                 : (double)(s->step + 1) / (double)s->nstep;
     int k, n3 = 3 * s->n;
     for (k = 0; k < n3; k++) {
         switch (m->dof[k]) {
@@ -198,6 +225,8 @@ static void account_work(nm_solver *s, const double *dold, const double *vold)
             double fe = s->fext ? 0.5 * (s->fext[k] + s->fext_old[k]) : 0.0;
             if (dd == 0.0) continue;
             s->en.internal += fi * dd;
+            if (s->sl && s->sl->fstab)
+                s->en.stabilization += 0.5 * (s->sl->fstab[k] + s->sl->fstab_old[k]) * dd;
             s->en.damping += c * m->mass[i] * 0.5 * (s->v[k] + vold[k]) * dd;
             if (m->dof[k] == NM_DOF_PRESCRIBED) {
                 /* The boundary imposes this motion: it supplies the force f_int + c m v - f_ext
@@ -215,14 +244,42 @@ static void account_work(nm_solver *s, const double *dold, const double *vold)
     }
 }
 
+/* The step of a variable-dt run: the semi-Lagrangian estimate, never above TIMS(3), cut
+ * to end at TIMS(2); returns the time at the end of the step. */
+static double choose_variable_step(nm_solver *s)
+{
+    double dt = nm_semilag_stable_dt(s->sl), left = s->ctl->tims[1] - s->t;
+    if (!(dt > 0.0) || !isfinite(dt)) dt = s->dt;
+    if (dt > s->ctl->tims[2]) dt = s->ctl->tims[2];
+    if (dt >= left || left - dt < 1e-6 * dt) {
+        s->dt = left;
+        return s->ctl->tims[1];
+    }
+    s->dt = dt;
+    return s->t + dt;
+}
+
+int nm_solver_done(const nm_solver *s)
+{
+    if (s->variable_dt) return !(s->t < s->ctl->tims[1]);
+    return s->step >= s->nstep;
+}
+
 int nm_solver_step(nm_solver *s)
 {
     size_t n3 = 3 * (size_t)s->n;
-    double *dold, *vold, *vpred;
+    double *dold, *vold, *vpred, tnew, gdt;
     int k, rc = NM_OK;
-    double gdt = s->ctl->gamma * s->dt;
 
     nm_timer_start(NM_T_UPDATE);
+    if (s->variable_dt) {
+        tnew = choose_variable_step(s);
+        if (s->dt < s->sl->dt_min) s->sl->dt_min = s->dt;
+        if (s->dt > s->sl->dt_max) s->sl->dt_max = s->dt;
+    } else {
+        tnew = s->ctl->tims[0] + (double)(s->step + 1) * s->dt;
+    }
+    gdt = s->ctl->gamma * s->dt;
     dold = s->work;          /* previous displacement, previous and predicted velocity */
     vold = dold + n3;
     vpred = vold + n3;
@@ -230,12 +287,16 @@ int nm_solver_step(nm_solver *s)
     memcpy(vold, s->v, n3 * sizeof(double));
     memcpy(s->fint_old, s->fint, n3 * sizeof(double));
     if (s->fext) memcpy(s->fext_old, s->fext, n3 * sizeof(double));
-    predict(s, vpred);
-    s->t = s->ctl->tims[0] + (double)(s->step + 1) * s->dt;
+    predict(s, vpred, tnew);
+    s->t = tnew;
     nm_timer_stop(NM_T_UPDATE);
 
     s->step++;
-    if (nm_force_lagrangian(s, s->d, s->fint) != NM_OK) { rc = NM_ERR; goto done; }
+    if (s->variable_dt) {
+        double left = s->ctl->tims[1] - s->t;
+        s->nstep = s->step + (left > 0.0 ? (int)ceil(left / s->dt) : 0);
+    }
+    if (internal_force(s) != NM_OK) { rc = NM_ERR; goto done; }
 
     nm_timer_start(NM_T_UPDATE);
     if (s->fext) external_force(s, s->fext);
@@ -266,6 +327,13 @@ void nm_solver_nodal_fields(nm_solver *s)
 {
     const nm_smooth *sm = s->sm;
     int L, k, d;
+    if (s->sl) {
+        /* semi-Lagrangian: the coefficients are the particles' own displacement and
+         * velocity (x = X + d) */
+        memcpy(s->u_node, s->d, 3 * (size_t)s->n * sizeof(double));
+        memcpy(s->v_node, s->v, 3 * (size_t)s->n * sizeof(double));
+        return;
+    }
     for (L = 0; L < s->n; L++) {
         double u[3] = {0, 0, 0}, v[3] = {0, 0, 0};
         for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
@@ -303,5 +371,6 @@ void nm_solver_free(nm_solver *s)
     nm_free(s->u_node);
     nm_free(s->v_node);
     nm_free(s->work);
+    nm_semilag_destroy(s->sl);
     memset(s, 0, sizeof *s);
 }

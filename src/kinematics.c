@@ -63,27 +63,15 @@ void nm_rotate_voigt(const double Q[9], double s[6])
 
 double nm_piola_from_cauchy(const double F[9], const double sig[6], double P[9])
 {
-    /* J F^-T is the cofactor matrix of F, so P = sigma cof(F) needs no division. */
-    double C[9], J;
-    int i;
-    C[0] = F[4] * F[8] - F[5] * F[7];
-    C[1] = F[5] * F[6] - F[3] * F[8];
-    C[2] = F[3] * F[7] - F[4] * F[6];
-    C[3] = F[2] * F[7] - F[1] * F[8];
-    C[4] = F[0] * F[8] - F[2] * F[6];
-    C[5] = F[1] * F[6] - F[0] * F[7];
-    C[6] = F[1] * F[5] - F[2] * F[4];
-    C[7] = F[2] * F[3] - F[0] * F[5];
-    C[8] = F[0] * F[4] - F[1] * F[3];
-    J = F[0] * C[0] + F[1] * C[1] + F[2] * C[2];
+    /* J F^-T = adj(F)^T (the cofactor matrix), so P_ij = sigma_ik adj_jk: no division. */
+    double A[9], J = nm_adj3(F, A);
+    int i, j;
     if (J == 0.0) return 0.0;
     for (i = 0; i < 3; i++) {
         double s0 = i == 0 ? sig[0] : i == 1 ? sig[3] : sig[5];
         double s1 = i == 0 ? sig[3] : i == 1 ? sig[1] : sig[4];
         double s2 = i == 0 ? sig[5] : i == 1 ? sig[4] : sig[2];
-        P[3 * i + 0] = s0 * C[0] + s1 * C[3] + s2 * C[6];
-        P[3 * i + 1] = s0 * C[1] + s1 * C[4] + s2 * C[7];
-        P[3 * i + 2] = s0 * C[2] + s1 * C[5] + s2 * C[8];
+        for (j = 0; j < 3; j++) P[3 * i + j] = s0 * A[3 * j] + s1 * A[3 * j + 1] + s2 * A[3 * j + 2];
     }
     return J;
 }

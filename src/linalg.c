@@ -85,11 +85,8 @@ double nm_det3(const double m[9])
          + m[2] * (m[3] * m[7] - m[4] * m[6]);
 }
 
-/* inv = adj(m) / det(m); singular when det is 0 (or 1/det overflows / is NaN). */
-int nm_inv3(const double m[9], double inv[9])
+double nm_adj3(const double m[9], double c[9])
 {
-    double c[9], det, r;
-    int i;
     c[0] = m[4] * m[8] - m[5] * m[7];
     c[1] = m[2] * m[7] - m[1] * m[8];
     c[2] = m[1] * m[5] - m[2] * m[4];
@@ -99,7 +96,15 @@ int nm_inv3(const double m[9], double inv[9])
     c[6] = m[3] * m[7] - m[4] * m[6];
     c[7] = m[1] * m[6] - m[0] * m[7];
     c[8] = m[0] * m[4] - m[1] * m[3];
-    det = m[0] * c[0] + m[1] * c[3] + m[2] * c[6];
+    return m[0] * c[0] + m[1] * c[3] + m[2] * c[6];
+}
+
+/* inv = adj(m) / det(m); singular when det is 0 (or 1/det overflows / is NaN). */
+int nm_inv3(const double m[9], double inv[9])
+{
+    double c[9], det, r;
+    int i;
+    det = nm_adj3(m, c);
     if (det == 0.0) return -1;
     r = 1.0 / det;
     if (!(fabs(r) <= 1.7976931348623157e308)) return -1;   /* inf or NaN */

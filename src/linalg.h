@@ -22,6 +22,7 @@ double nm_chol_rcond(int n, const double *a, const double *l);
 
 /* 3x3 helpers, row-major m[3*i+j]. */
 double nm_det3(const double m[9]);
+double nm_adj3(const double m[9], double adj[9]);     /* adjugate (= det m^-1); returns det */
 int nm_inv3(const double m[9], double inv[9]);        /* 0 ok, -1 singular */
 void nm_mul3(const double a[9], const double b[9], double c[9]);     /* c = a b */
 void nm_mul3t(const double a[9], const double b[9], double c[9]);    /* c = a b^T */

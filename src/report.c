@@ -66,9 +66,14 @@ void nm_report_check(FILE *f, const nm_case *cs, double dt_used, int nstep)
                 cs->mats[i].cls->name, cs->mats[i].rho, cs->mats[i].c_dil);
     fprintf(f, "  basis NORDER %d, kernel ISPLINE %d (B-spline degree %d, %s support)\n", c->norder, c->ispline,
             cs->rk.kern.degree, cs->rk.kern.spherical ? "spherical" : "rectangular");
-    fprintf(f, "  integration cells: %s, %d faces, total volume %.9g, total mass %.9g\n",
-            cs->cells_from_files ? "read from boun.dat/data.id" : "Voronoi built by NMAP-C",
-            cs->cells.nface, vol, mass);
+    if (c->lsemi == 1)
+        fprintf(f, "  integration cells: SNNI cubes of side V^(1/3) on the current configuration (volumes from XVOL.dat), "
+                   "total volume %.9g, total mass %.9g; neighbour candidates every IBOXSW = %d steps\n",
+                vol, mass, c->iboxsw);
+    else
+        fprintf(f, "  integration cells: %s, %d faces, total volume %.9g, total mass %.9g\n",
+                cs->cells_from_files ? "read from boun.dat/data.id" : "Voronoi built by NMAP-C",
+                cs->cells.nface, vol, mass);
     neighbour_stats(f, &cs->sm);
     condition_stats(f, &cs->sm);
     fprintf(f, "  stable time step %.6g (2/omega_max, omega_max %.6g after %d power iterations; mode largest at node %d)\n",
@@ -103,6 +108,21 @@ void nm_report_modules(FILE *f, const nm_case *cs)
     const nm_control *c = &cs->ctl;
     int i, any_hist = 0;
     for (i = 0; i < c->nmat; i++) any_hist |= cs->mats[i].cls->nhist > 0;
+    if (c->lsemi == 1) {
+        fprintf(f, "modules used: semi-Lagrangian RK shape functions (rebuilt every step on the current configuration), "
+                   "SNNI cubic cells, enlarged-box neighbour candidates (IBOXSW = %d%s), explicit Newmark with a "
+                   "variable step", c->iboxsw, c->lsupadj == 1 ? ", LSUPADJ support re-levelling" : "");
+        if (c->icontact && c->nbody > 1) fprintf(f, ", kernel contact ICONTACT = %d", c->icontact);
+        for (i = 0; i < c->nmat; i++) fprintf(f, ", %s", cs->mats[i].cls->name);
+        if (c->lgrav) fprintf(f, ", gravity");
+        if (cs->mdl.nforced) fprintf(f, ", nodal forces");
+        if (cs->mdl.nprescribed) fprintf(f, ", prescribed displacements");
+        fprintf(f, "\nmodules not used (neither allocated nor run): Lagrangian SCNI, Voronoi cells%s, FEM coupling%s%s%s\n",
+                c->icontact && c->nbody > 1 ? "" : ", contact",
+                any_hist ? "" : ", material history", c->lgrav || cs->mdl.nforced ? "" : ", external forces",
+                cs->mdl.nprescribed ? "" : ", prescribed displacements");
+        return;
+    }
     fprintf(f, "modules used: RK shape functions (Lagrangian, built once), %s, SCNI, explicit Newmark",
             cs->cells_from_files ? "Voronoi cells from files" : "Voronoi builder");
     for (i = 0; i < c->nmat; i++) fprintf(f, ", %s", cs->mats[i].cls->name);
@@ -123,6 +143,13 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
     fprintf(f, "energy: kinetic %.6g, internal work %.6g, external work %.6g, damping %.6g; "
                "balance error %.3g (largest %.3g)\n", rep->energy.kinetic, rep->energy.internal,
             rep->energy.external, rep->energy.damping, rep->energy.error, rep->max_energy_error);
+    if (rep->semilag) {
+        fprintf(f, "semi-Lagrangian: %d neighbour searches, neighbour lists rebuilt early %d times; "
+                   "step %.4g to %.4g; per point and step %.1f row nodes of %.1f candidates\n",
+                rep->searches, rep->early_searches, rep->dt_min, rep->dt_max, rep->mean_row, rep->mean_candidates);
+        fprintf(f, "stabilization: %s; its work %.6g (part of the internal work)\n",
+                rep->stabilize ? "sub-cell (modified SNNI)" : "none (as NMAP 1.0)", rep->energy.stabilization);
+    }
     fprintf(f, "wall time %.3f s (time loop %.3f s)\n", wall_total, rep->wall);
     for (p = 0; p < NM_T_COUNT; p++) {
         double t = nm_timer_total((nm_phase)p);

@@ -7,6 +7,7 @@
 #include "output.h"
 #include "platform.h"
 #include "run.h"
+#include "semilag.h"
 #include "timers.h"
 
 typedef struct {
@@ -23,14 +24,14 @@ static int open_history(nm_outstate *o, const char *dir)
     snprintf(path, sizeof path, "%s/history.csv", dir);
     o->history = fopen(path, "w");
     if (!o->history) return nm_fail(path, 0, "cannot write");
-    fprintf(o->history, "step,time,dt,kinetic,internal,external,damping,energy_error\n");
+    fprintf(o->history, "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization\n");
     return NM_OK;
 }
 
 static void write_history_row(FILE *f, const nm_solver *s)
 {
-    fprintf(f, "%d,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.3e\n", s->step, s->t, s->dt,
-            s->en.kinetic, s->en.internal, s->en.external, s->en.damping, s->en.error);
+    fprintf(f, "%d,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.3e,%.9e\n", s->step, s->t, s->dt,
+            s->en.kinetic, s->en.internal, s->en.external, s->en.damping, s->en.error, s->en.stabilization);
 }
 
 /* Copy one history variable of every point into out (0 where a model lacks it). */
@@ -142,14 +143,18 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
 {
     nm_solver s;
     nm_outstate o;
+    nm_semilag_options slo;
     double t0, last_progress;
-    int rc, nstep;
+    int rc;
     memset(rep, 0, sizeof *rep);
     if (nm_make_dir(opt->outdir) != NM_OK) return NM_ERR;
-    if (nm_solver_init(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode) != NM_OK)
+    memset(&slo, 0, sizeof slo);
+    slo.stabilize = opt->stabilize;
+    slo.stab_coef = opt->stab_coef;
+    slo.dt_safety = opt->dt_safety > 0.0 ? opt->dt_safety : 0.9;
+    slo.dt_crit0 = cs->dt.dt_crit;
+    if (nm_solver_init_ex(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode, &slo) != NM_OK)
         return NM_ERR;
-    nstep = s.nstep;
-    if (opt->max_steps > 0 && opt->max_steps < nstep) nstep = opt->max_steps;
     init_outstate(&o, cs, &s, opt);
     rc = open_history(&o, opt->outdir);
     if (rc == NM_OK) rc = write_start_files(cs, opt);
@@ -157,8 +162,9 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     if (rc == NM_OK) rep->outputs++;
     if (opt->bar) nm_barcheck_sample(opt->bar, &s);
     t0 = last_progress = nm_wall_seconds();
-    while (rc == NM_OK && s.step < nstep) {
+    while (rc == NM_OK && !nm_solver_done(&s) && !(opt->max_steps > 0 && s.step >= opt->max_steps)) {
         double now;
+        int last;
         if (nm_solver_step(&s) != NM_OK) { rc = NM_ERR; break; }
         if (opt->bar) nm_barcheck_sample(opt->bar, &s);
         if (s.en.error > rep->max_energy_error && s.step > 10) rep->max_energy_error = s.en.error;
@@ -168,7 +174,8 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
                          s.step, s.t, s.en.error, opt->blowup_error, s.en.kinetic, s.en.internal, s.en.external);
             break;
         }
-        if (s.step % cs->ctl.ioutfreq == 0 || s.step == nstep) {
+        last = nm_solver_done(&s) || (opt->max_steps > 0 && s.step >= opt->max_steps);
+        if (s.step % cs->ctl.ioutfreq == 0 || last) {
             rc = write_outputs(cs, &s, &o, opt);
             rep->outputs++;
         }
@@ -198,6 +205,18 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     rep->wall = nm_wall_seconds() - t0;
     rep->final_time = s.t;
     rep->energy = s.en;
+    if (s.sl) {
+        rep->semilag = 1;
+        rep->searches = s.sl->cand.searches;
+        rep->early_searches = s.sl->early;
+        rep->dt_min = s.sl->dt_min < 1e300 ? s.sl->dt_min : s.dt;
+        rep->dt_max = s.sl->dt_max > 0.0 ? s.sl->dt_max : s.dt;
+        rep->stabilize = s.sl->stab;
+        if (s.sl->stat_points > 0.0) {
+            rep->mean_row = s.sl->stat_rows / s.sl->stat_points;
+            rep->mean_candidates = s.sl->stat_cands / s.sl->stat_points;
+        }
+    }
     free_outstate(&o);
     nm_solver_free(&s);
     return rc;

@@ -17,6 +17,10 @@ typedef struct {
     double dt;              /* step to use (checked by the caller) */
     nm_barcheck *bar;       /* sample the wave-bar comparison each step, or NULL */
     double blowup_error;    /* energy-balance error that counts as a blow-up */
+    /* semi-Lagrangian runs (LSEMI = 1) */
+    int stabilize;          /* NM_STAB_* (semilag.h): 0 none (NMAP 1.0), 1 sub-cell */
+    double stab_coef;       /* its coefficient c (0: the default 1) */
+    double dt_safety;       /* dt = safety * alpha * min h/c each step (0: the default 0.9) */
 } nm_run_options;
 
 typedef struct {
@@ -26,6 +30,13 @@ typedef struct {
     nm_energy energy;       /* final ledger */
     double max_energy_error;
     int outputs;            /* output steps written */
+    /* semi-Lagrangian runs */
+    int semilag;            /* 1 when the semi-Lagrangian path ran */
+    int searches;           /* neighbour candidate searches */
+    int early_searches;     /* of which forced early by the drift bound */
+    double dt_min, dt_max;  /* range of the variable step */
+    int stabilize;          /* NM_STAB_* used */
+    double mean_row, mean_candidates;   /* per point and step */
 } nm_run_report;
 
 int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep);

@@ -26,6 +26,7 @@
 #include "scni.h"
 #include "error.h"
 #include "mem.h"
+#include "timers.h"
 
 typedef struct {
     double x[3];     /* quadrature point */
@@ -76,13 +77,14 @@ static void grow_eval(scni_ws *w, int need)
 static void cell_candidates(scni_ws *w, const double lo[3], const double hi[3])
 {
     double cen[3], half[3], r2 = 0.0, R;
-    int k, d, cnt, m = 0, sph = w->rk->kern.spherical;
+    int k, d, cnt, m = 0, sph = w->rk->kern.spherical, switched;
     for (d = 0; d < 3; d++) {
         cen[d] = 0.5 * (lo[d] + hi[d]);
         half[d] = 0.5 * (hi[d] - lo[d]);
         r2 += half[d] * half[d];
     }
     R = (sqrt(r2) + w->rmax) * (1.0 + 1e-9);
+    switched = nm_timer_switch(NM_T_SHAPE, NM_T_NEIGHBOR);
     cnt = nm_grid_within(w->g, cen, R, w->cand, w->ccap);
     if (cnt > w->ccap) {
         while (w->ccap < cnt) w->ccap *= 2;
@@ -90,6 +92,7 @@ static void cell_candidates(scni_ws *w, const double lo[3], const double hi[3])
         w->cand = nm_alloc((size_t)w->ccap, sizeof *w->cand, "SCNI cell candidates");
         cnt = nm_grid_within(w->g, cen, R, w->cand, w->ccap);
     }
+    if (switched) nm_timer_switch(NM_T_NEIGHBOR, NM_T_SHAPE);
     for (k = 0; k < cnt; k++) {             /* keep those whose support meets the box */
         const double *xI = w->X + 3 * w->cand[k], *aI = w->a + 3 * w->cand[k];
         int keep = 1;
@@ -300,7 +303,11 @@ int nm_scni_build(const nm_rk *rk, int n, const double *X, const double *a,
         return nm_fail(NULL, 0, "SCNI: expected shape-function settings, nodes, supports and cells");
     if (c->ncell != n)
         return nm_fail(NULL, 0, "SCNI: expected one cell per node (%d), found %d cells", n, c->ncell);
-    g = nm_grid_build(n, X, a, &rk->kern, 0.0);
+    {
+        int sw = nm_timer_switch(NM_T_SHAPE, NM_T_NEIGHBOR);
+        g = nm_grid_build(n, X, a, &rk->kern, 0.0);
+        if (sw) nm_timer_switch(NM_T_NEIGHBOR, NM_T_SHAPE);
+    }
     if (!g) return nm_fail(NULL, 0, "SCNI: neighbour search for %d nodes", n);
 
     memset(&w, 0, sizeof w);

@@ -84,6 +84,7 @@ typedef struct nm_semilag {
     int since;          /* steps since the last search */
     int early;          /* searches forced by the drift bound */
     int first;          /* no force evaluated yet */
+    double stat_rows, stat_cands, stat_points;   /* sums for the mean row and candidate counts */
     /* stabilization */
     int stab;
     double stab_coef;

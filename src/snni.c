@@ -12,9 +12,11 @@
  *        Psi_I(p) = phi_I(p) H(z_I/s)^T c_p,   c_p = m_p^-1 (1, -o_p/s)
  *    (T^-1 e_0 = (1, -o/s)): one pass over the row accumulates all 7 matrices (10 entries
  *    each), then 7 Cholesky solves of size 4, then one pass for the values;
- *  - the 1-D splines are evaluated without branches from a table of the pieces of the
- *    cardinal B-spline (truncated-power form, kernel.c's functions), so a random
- *    position in the support costs no mispredicted branch.
+ *  - a centre test (one multiply per axis) drops the candidates that cannot cover any of
+ *    the 7 points before any spline is evaluated; the 1-D splines use the mirror
+ *    truncated-power form (no branch on the piece), and the row and the per-point lists
+ *    of covering entries are appended without branches, so a random position in the
+ *    support costs no mispredicted branch.
  * Other kernels and orders (spherical supports, NORDER 0 or 2) use nm_rk_eval at each of
  * the 7 points over the row (the generic path).
  *
@@ -30,15 +32,13 @@
 #include "snni.h"
 
 #define SNNI_PIVOT_TOL 1e-12   /* as rkshape.c: pivot below 1e-12 of the largest diagonal */
-#define SNNI_NCOEF 6           /* polynomial coefficients per piece (degree <= 5) */
-#define SNNI_MAXPIECE 4        /* pieces of a degree-5 spline on u >= 0, plus a zero piece */
 
 typedef struct {
+    int deg;         /* B-spline degree k */
+    int np;          /* terms of the mirror truncated-power form */
     double hk;       /* knot units per unit of t: (k+1)/2 */
-    double shift;    /* 0.5 for even degree (knots at half-integers), 0 for odd */
-    double umax;     /* clamp of u (keeps the piece index small) */
-    int np;          /* pieces on [0, hk); piece np is identically zero */
-    double c[(SNNI_MAXPIECE + 1) * SNNI_NCOEF];   /* highest power first, in r = u - j */
+    double knot[3];  /* hk - i */
+    double wt[3];    /* (-1)^i C(k+1, i) / k! */
 } spline_tab;
 
 struct nm_snni_ws {
@@ -46,11 +46,13 @@ struct nm_snni_ws {
     int fast;          /* NORDER 1 and rectangular */
     spline_tab tab;
     int cap;
-    double *phi;       /* [7 cap] windows at the 7 points, point-major */
-    double *zs;        /* [3 cap] scaled offsets z/s */
+    double *phi;       /* [8 cap] windows at the 7 points, entry-major (8 per entry) */
+    double *qv;        /* [10 cap] products 1, z, zz of the scaled offsets per entry */
+    int *lst;          /* [7 cap] per point: the entries covering it */
+    int *surv;         /* [cap] candidates that pass the centre test */
+    double *tv, *wv;   /* [9 cap] the 1-D arguments t and spline values of the survivors */
     double *psi7;      /* [7 cap] shape values at the 7 points (generic path) */
     double *work;      /* nm_rk_eval scratch (generic path) */
-    int *row;          /* [cap] row nodes (generic path) */
 };
 
 static double binom(int n, int k)
@@ -61,43 +63,72 @@ static double binom(int n, int k)
     return r;
 }
 
-/* Piece j of B_k on u >= 0 as a polynomial in r = u - j: from the truncated-power form
- * B_k(s) = 1/k! sum_i (-1)^i C(k+1, i) (s + (k+1)/2 - i)_+^k, keeping the terms that are
- * positive on the whole piece, each expanded binomially in r. */
+/* The centred cardinal B-spline of kernel.c in its mirror truncated-power form: for
+ * u = |s| >= 0,  B_k(u) = 1/k! sum_{i < (k+1)/2} (-1)^i C(k+1, i) ((k+1)/2 - i - u)_+^k
+ * (at most 3 terms for k <= 5), which needs no branch on the piece. */
 static void build_table(int k, spline_tab *t)
 {
     double fact = 1.0;
-    int i, j, m;
+    int i;
     for (i = 2; i <= k; i++) fact *= (double)i;
+    t->deg = k;
     t->hk = 0.5 * (double)(k + 1);
-    t->shift = (k % 2 == 0) ? 0.5 : 0.0;
-    t->np = (int)floor(t->hk + t->shift);
-    t->umax = t->hk + 1.0;
-    memset(t->c, 0, sizeof t->c);
-    for (j = 0; j < t->np; j++) {
-        double *c = t->c + j * SNNI_NCOEF;
-        for (i = 0; i <= k + 1; i++) {
-            double ci = (double)j + t->hk - (double)i;     /* term (r + ci)^k */
-            double sgn = (i % 2 == 0 ? 1.0 : -1.0) * binom(k + 1, i) / fact;
-            if (ci - t->shift < 0.0) continue;             /* zero on this piece */
-            for (m = 0; m <= k; m++)                       /* coefficient of r^m */
-                c[SNNI_NCOEF - 1 - m] += sgn * binom(k, m) * pow(ci, (double)(k - m));
-        }
+    t->np = 0;
+    for (i = 0; (double)i < t->hk && i < 3; i++) {
+        t->knot[i] = t->hk - (double)i;
+        t->wt[i] = (i % 2 == 0 ? 1.0 : -1.0) * binom(k + 1, i) / fact;
+        t->np++;
     }
 }
 
-/* w(t) of the 1-D kernel scaled to the support [-1, 1]; 0 for |t| >= 1. */
-static double spline_eval(const spline_tab *t, double tt)
+static double ipow(double x, int k)
 {
-    double u = fabs(tt) * t->hk, r;
-    const double *c;
-    int j;
-    if (!(u < t->umax)) u = t->umax;
-    j = (int)(u + t->shift);
-    if (j > t->np) j = t->np;
-    r = u - (double)j;
-    c = t->c + j * SNNI_NCOEF;
-    return ((((c[0] * r + c[1]) * r + c[2]) * r + c[3]) * r + c[4]) * r + c[5];
+    double x2 = x * x;
+    switch (k) {
+    case 1: return x;
+    case 2: return x2;
+    case 3: return x2 * x;
+    case 4: return x2 * x2;
+    default: return x2 * x2 * x;
+    }
+}
+
+/* max(x, 0) without a branch (exact: x + |x| = 2x or 0) */
+static double positive_part(double x)
+{
+    return 0.5 * (x + fabs(x));
+}
+
+/* w(t) of the 1-D kernel scaled to the support [-1, 1] at the m values t[] (0 for
+ * |t| >= 1), one flat branch-free loop per degree (the compiler vectorizes it).
+ * Degrees 3 and 4 are written out. */
+static void spline_many(const spline_tab *T, int m, const double *t, double *w)
+{
+    int j, i;
+    switch (T->deg) {
+    case 4:
+        for (j = 0; j < m; j++) {
+            double u = fabs(t[j]) * 2.5;
+            double a = positive_part(2.5 - u), b = positive_part(1.5 - u), c = positive_part(0.5 - u);
+            a *= a; b *= b; c *= c;
+            w[j] = (a * a - 5.0 * (b * b) + 10.0 * (c * c)) * (1.0 / 24.0);
+        }
+        return;
+    case 3:
+        for (j = 0; j < m; j++) {
+            double u = fabs(t[j]) * 2.0;
+            double a = positive_part(2.0 - u), b = positive_part(1.0 - u);
+            w[j] = (a * a * a - 4.0 * (b * b * b)) * (1.0 / 6.0);
+        }
+        return;
+    default:
+        for (j = 0; j < m; j++) {
+            double u = fabs(t[j]) * T->hk, s = 0.0;
+            for (i = 0; i < T->np; i++) s += T->wt[i] * ipow(positive_part(T->knot[i] - u), T->deg);
+            w[j] = s;
+        }
+        return;
+    }
 }
 
 static int grow(nm_snni_ws *w, int need)
@@ -105,13 +136,17 @@ static int grow(nm_snni_ws *w, int need)
     int cap = w->cap > 0 ? w->cap : 64;
     while (cap < need) cap *= 2;
     if (cap == w->cap) return NM_OK;
-    nm_free(w->phi); nm_free(w->zs); nm_free(w->psi7); nm_free(w->work); nm_free(w->row);
+    nm_free(w->phi); nm_free(w->qv); nm_free(w->lst); nm_free(w->surv); nm_free(w->psi7); nm_free(w->work);
+    nm_free(w->tv); nm_free(w->wv);
     w->cap = cap;
-    w->phi = nm_alloc(7 * (size_t)cap, sizeof(double), "SNNI windows");
-    w->zs = nm_alloc(3 * (size_t)cap, sizeof(double), "SNNI offsets");
+    w->tv = nm_alloc(9 * (size_t)cap, sizeof(double), "SNNI spline arguments");
+    w->wv = nm_alloc(9 * (size_t)cap, sizeof(double), "SNNI spline values");
+    w->phi = nm_alloc(8 * (size_t)cap, sizeof(double), "SNNI windows");
+    w->qv = nm_alloc(10 * (size_t)cap, sizeof(double), "SNNI offset products");
+    w->lst = nm_alloc(7 * (size_t)cap, sizeof(int), "SNNI point lists");
+    w->surv = nm_alloc((size_t)cap, sizeof(int), "SNNI candidates");
     w->psi7 = nm_alloc(7 * (size_t)cap, sizeof(double), "SNNI point values");
     w->work = nm_alloc((size_t)nm_rk_work_size(&w->rk, cap), sizeof(double), "SNNI RK scratch");
-    w->row = nm_alloc((size_t)cap, sizeof(int), "SNNI row");
     return NM_OK;
 }
 
@@ -133,7 +168,8 @@ nm_snni_ws *nm_snni_ws_create(const nm_rk *rk, int cap)
 void nm_snni_ws_destroy(nm_snni_ws *w)
 {
     if (!w) return;
-    nm_free(w->phi); nm_free(w->zs); nm_free(w->psi7); nm_free(w->work); nm_free(w->row);
+    nm_free(w->phi); nm_free(w->qv); nm_free(w->lst); nm_free(w->surv); nm_free(w->psi7); nm_free(w->work);
+    nm_free(w->tv); nm_free(w->wv);
     nm_free(w);
 }
 
@@ -176,113 +212,180 @@ static void combine(const double v[7], const double inv[3], double *psi, double 
         for (d = 0; d < 3; d++) q[d] = (v[2 + 2 * d] - 2.0 * v[0] + v[1 + 2 * d]) * inv[d];
 }
 
+/* Cholesky solve of the 4x4 moment matrix m (packed lower rows 1, x, y, z) for b in
+ * place, with linalg.c's pivot test; returns 0, or -1 when singular. */
+static int chol4_solve(const double m[10], double b[4])
+{
+    double a00 = m[0], a10 = m[1], a11 = m[2], a20 = m[3], a21 = m[4], a22 = m[5];
+    double a30 = m[6], a31 = m[7], a32 = m[8], a33 = m[9];
+    double dmax = a00, th, l00, l10, l11, l20, l21, l22, l30, l31, l32, l33, d, y0, y1, y2, y3;
+    if (a11 > dmax) dmax = a11;
+    if (a22 > dmax) dmax = a22;
+    if (a33 > dmax) dmax = a33;
+    th = SNNI_PIVOT_TOL * dmax;
+    if (!(a00 > th) || !(a00 > 0.0)) return -1;
+    l00 = sqrt(a00);
+    l10 = a10 / l00; l20 = a20 / l00; l30 = a30 / l00;
+    d = a11 - l10 * l10;
+    if (!(d > th) || !(d > 0.0)) return -1;
+    l11 = sqrt(d);
+    l21 = (a21 - l20 * l10) / l11;
+    l31 = (a31 - l30 * l10) / l11;
+    d = a22 - l20 * l20 - l21 * l21;
+    if (!(d > th) || !(d > 0.0)) return -1;
+    l22 = sqrt(d);
+    l32 = (a32 - l30 * l20 - l31 * l21) / l22;
+    d = a33 - l30 * l30 - l31 * l31 - l32 * l32;
+    if (!(d > th) || !(d > 0.0)) return -1;
+    l33 = sqrt(d);
+    y0 = b[0] / l00;
+    y1 = (b[1] - l10 * y0) / l11;
+    y2 = (b[2] - l20 * y0 - l21 * y1) / l22;
+    y3 = (b[3] - l30 * y0 - l31 * y1 - l32 * y2) / l33;
+    b[3] = y3 / l33;
+    b[2] = (y2 - l32 * b[3]) / l22;
+    b[1] = (y1 - l21 * b[2] - l31 * b[3]) / l11;
+    b[0] = (y0 - l10 * b[1] - l20 * b[2] - l30 * b[3]) / l00;
+    return 0;
+}
+
+/* Windows of the surviving candidates at the 7 points (9 one-dimensional splines
+ * each), the row and the per-point lists. */
+static int row_windows(nm_snni_ws *w, const double xc[3], double p[7][3], double invs, int ns,
+                       const int *cand, const double *x, const double *ainv, int *nb, int cnt[7])
+{
+    const spline_tab *T = &w->tab;
+    double *phi = w->phi, *qv = w->qv;
+    int *lst = w->lst, cap = w->cap, j, r = 0, pt;
+    for (pt = 0; pt < 7; pt++) cnt[pt] = 0;
+    /* the 9 arguments of every survivor, tv[9j + 3d + 0, 1, 2] = t at the offsets -h/2,
+     * 0, +h/2 along d, then all splines in one flat loop */
+    for (j = 0; j < ns; j++) {
+        int I = cand[w->surv[j]], d;
+        const double *xi = x + 3 * (size_t)I, *ai = ainv + 3 * (size_t)I;
+        double *tv = w->tv + 9 * (size_t)j;
+        for (d = 0; d < 3; d++) {
+            tv[3 * d] = (p[1 + 2 * d][d] - xi[d]) * ai[d];
+            tv[3 * d + 1] = (xc[d] - xi[d]) * ai[d];
+            tv[3 * d + 2] = (p[2 + 2 * d][d] - xi[d]) * ai[d];
+        }
+    }
+    spline_many(T, 9 * ns, w->tv, w->wv);
+    for (j = 0; j < ns; j++) {
+        int I = cand[w->surv[j]];
+        const double *xi = x + 3 * (size_t)I;
+        const double *tv = w->tv + 9 * (size_t)j, *wv = w->wv + 9 * (size_t)j;
+        double zx, zy, zz, *ph = phi + 8 * (size_t)r, *q = qv + 10 * (size_t)r;
+        int cv[9], cov[7], any, d;
+        for (d = 0; d < 9; d++) cv[d] = fabs(tv[d]) < 1.0;
+        cov[0] = cv[1] & cv[4] & cv[7];
+        cov[1] = cv[0] & cv[4] & cv[7];
+        cov[2] = cv[2] & cv[4] & cv[7];
+        cov[3] = cv[1] & cv[3] & cv[7];
+        cov[4] = cv[1] & cv[5] & cv[7];
+        cov[5] = cv[1] & cv[4] & cv[6];
+        cov[6] = cv[1] & cv[4] & cv[8];
+        any = cov[0] | cov[1] | cov[2] | cov[3] | cov[4] | cov[5] | cov[6];
+        {
+            double w12 = wv[4] * wv[7], w02 = wv[1] * wv[7], w01 = wv[1] * wv[4];
+            ph[0] = wv[1] * w12;
+            ph[1] = wv[0] * w12;
+            ph[2] = wv[2] * w12;
+            ph[3] = wv[3] * w02;
+            ph[4] = wv[5] * w02;
+            ph[5] = wv[6] * w01;
+            ph[6] = wv[8] * w01;
+            ph[7] = 0.0;
+        }
+        zx = (xc[0] - xi[0]) * invs;
+        zy = (xc[1] - xi[1]) * invs;
+        zz = (xc[2] - xi[2]) * invs;
+        q[0] = 1.0; q[1] = zx; q[2] = zx * zx; q[3] = zy; q[4] = zy * zx; q[5] = zy * zy;
+        q[6] = zz; q[7] = zz * zx; q[8] = zz * zy; q[9] = zz * zz;
+        for (pt = 0; pt < 7; pt++) {       /* branch-free appends */
+            lst[pt * cap + cnt[pt]] = r;
+            cnt[pt] += cov[pt];
+        }
+        nb[r] = I;
+        r += any;
+    }
+    return r;
+}
+
 static int row_fast(nm_snni_ws *w, const double xc[3], double p[7][3], const double inv[3], double h,
                     int ncand, const int *cand, const double *x, const double *ainv,
                     int *nb, double *psi, double *grad, double *q, int *nnb, double *rcond)
 {
-    const spline_tab *T = &w->tab;
-    double *phi = w->phi, *zs = w->zs;
-    double m[7][10], cvec[7][4];
-    double invs = 1.0 / h;
-    int cap = w->cap, k, r = 0, pt, i, cnt[7] = {0, 0, 0, 0, 0, 0, 0};
+    double m[7][10], cT[4][8];
+    double invs = 1.0 / h, half = 0.5 * h;
+    int cap = w->cap, k, r, ns = 0, pt, cnt[7], e;
 
-    /* pass 1: windows at the 7 points (9 one-dimensional splines), row membership */
+    /* pass 1: centre test.  A point offset along d has the centre's coordinates on the
+     * other axes, so a node covers some point only if it passes |t0| < 1 on at least two
+     * axes and |z| < a + h/2 on all three (with a little slack for the rounded points). */
     for (k = 0; k < ncand; k++) {
-        int I = cand[k];
-        const double *xi = x + 3 * (size_t)I, *ai = ainv + 3 * (size_t)I;
-        double wm[3], w0[3], wp[3];
-        int cm[3], c0[3], cp[3], cov[7], any = 0, d;
-        for (d = 0; d < 3; d++) {
-            double tm = (p[1 + 2 * d][d] - xi[d]) * ai[d];
-            double t0 = (xc[d] - xi[d]) * ai[d];
-            double tp = (p[2 + 2 * d][d] - xi[d]) * ai[d];
-            cm[d] = fabs(tm) < 1.0;
-            c0[d] = fabs(t0) < 1.0;
-            cp[d] = fabs(tp) < 1.0;
-            wm[d] = spline_eval(T, tm);
-            w0[d] = spline_eval(T, t0);
-            wp[d] = spline_eval(T, tp);
-        }
-        cov[0] = c0[0] & c0[1] & c0[2];
-        cov[1] = cm[0] & c0[1] & c0[2];
-        cov[2] = cp[0] & c0[1] & c0[2];
-        cov[3] = c0[0] & cm[1] & c0[2];
-        cov[4] = c0[0] & cp[1] & c0[2];
-        cov[5] = c0[0] & c0[1] & cm[2];
-        cov[6] = c0[0] & c0[1] & cp[2];
-        for (pt = 0; pt < 7; pt++) { any |= cov[pt]; cnt[pt] += cov[pt]; }
-        if (!any) continue;
-        {
-            double w12 = w0[1] * w0[2], w02 = w0[0] * w0[2], w01 = w0[0] * w0[1];
-            phi[0 * cap + r] = w0[0] * w12;
-            phi[1 * cap + r] = wm[0] * w12;
-            phi[2 * cap + r] = wp[0] * w12;
-            phi[3 * cap + r] = wm[1] * w02;
-            phi[4 * cap + r] = wp[1] * w02;
-            phi[5 * cap + r] = wm[2] * w01;
-            phi[6 * cap + r] = wp[2] * w01;
-        }
-        zs[3 * r] = (xc[0] - xi[0]) * invs;
-        zs[3 * r + 1] = (xc[1] - xi[1]) * invs;
-        zs[3 * r + 2] = (xc[2] - xi[2]) * invs;
-        nb[r++] = I;
+        const double *xi = x + 3 * (size_t)cand[k], *ai = ainv + 3 * (size_t)cand[k];
+        double t0 = fabs((xc[0] - xi[0]) * ai[0]), t1 = fabs((xc[1] - xi[1]) * ai[1]);
+        double t2 = fabs((xc[2] - xi[2]) * ai[2]);
+        int nfail = (t0 >= 1.0) + (t1 >= 1.0) + (t2 >= 1.0);
+        int near = t0 < (1.0 + half * ai[0]) * (1.0 + 1e-9) && t1 < (1.0 + half * ai[1]) * (1.0 + 1e-9)
+                && t2 < (1.0 + half * ai[2]) * (1.0 + 1e-9);
+        w->surv[ns] = k;
+        ns += (nfail <= 1) & near;
     }
+    /* pass 2: windows, the row (ascending: the survivors keep the candidates' order) */
+    r = row_windows(w, xc, p, invs, ns, cand, x, ainv, nb, cnt);
     *nnb = r;
     for (pt = 0; pt < 7; pt++)
         if (cnt[pt] < 4) return singular_point(p[pt], cnt[pt], &w->rk);
 
-    /* pass 2: the 7 moment matrices about z (packed lower triangle, rows 1, x, y, z) */
-    memset(m, 0, sizeof m);
-    for (k = 0; k < r; k++) {
-        double zx = zs[3 * k], zy = zs[3 * k + 1], zz = zs[3 * k + 2];
-        double qv[10];
-        qv[0] = 1.0; qv[1] = zx; qv[2] = zx * zx; qv[3] = zy; qv[4] = zy * zx; qv[5] = zy * zy;
-        qv[6] = zz; qv[7] = zz * zx; qv[8] = zz * zy; qv[9] = zz * zz;
-        for (pt = 0; pt < 7; pt++) {
-            double f = phi[pt * cap + k];
-            double *mp = m[pt];
-            mp[0] += f;          mp[1] += f * qv[1]; mp[2] += f * qv[2]; mp[3] += f * qv[3];
-            mp[4] += f * qv[4];  mp[5] += f * qv[5]; mp[6] += f * qv[6]; mp[7] += f * qv[7];
-            mp[8] += f * qv[8];  mp[9] += f * qv[9];
+    /* pass 3: the 7 moment matrices about z over the entries covering each point */
+    for (pt = 0; pt < 7; pt++) {
+        double acc[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        const int *l = w->lst + pt * cap;
+        int nl = cnt[pt], j;
+        for (j = 0; j < nl; j++) {
+            double f = w->phi[8 * (size_t)l[j] + pt];
+            const double *qq = w->qv + 10 * (size_t)l[j];
+            for (e = 0; e < 10; e++) acc[e] += f * qq[e];
         }
+        for (e = 0; e < 10; e++) m[pt][e] = acc[e];
     }
 
     /* 7 solves m_p c_p = (1, -o_p/s) */
     if (rcond) *rcond = 1e300;
+    for (e = 0; e < 4; e++) cT[e][7] = 0.0;
     for (pt = 0; pt < 7; pt++) {
-        double L[16], A[16];
-        const double *mp = m[pt];
-        int info, d;
-        L[0] = mp[0];
-        L[4] = mp[1]; L[5] = mp[2];
-        L[8] = mp[3]; L[9] = mp[4]; L[10] = mp[5];
-        L[12] = mp[6]; L[13] = mp[7]; L[14] = mp[8]; L[15] = mp[9];
+        double c[4];
+        int d;
+        c[0] = 1.0;
+        for (d = 0; d < 3; d++) c[1 + d] = -(p[pt][d] - xc[d]) * invs;
+        if (chol4_solve(m[pt], c) != 0) return singular_point(p[pt], cnt[pt], &w->rk);
         if (rcond) {
+            double A[16], L[16];
             int a, b;
+            static const int pk[4][4] = {{0, 1, 3, 6}, {1, 2, 4, 7}, {3, 4, 5, 8}, {6, 7, 8, 9}};
             for (a = 0; a < 4; a++)
-                for (b = 0; b <= a; b++) A[4 * a + b] = A[4 * b + a] = L[4 * a + b];
+                for (b = 0; b < 4; b++) A[4 * a + b] = L[4 * a + b] = m[pt][pk[a][b]];
+            if (nm_chol_factor(4, L, SNNI_PIVOT_TOL) == 0) {
+                double rc = nm_chol_rcond(4, A, L);
+                if (rc < *rcond) *rcond = rc;
+            }
         }
-        info = nm_chol_factor(4, L, SNNI_PIVOT_TOL);
-        if (info != 0) return singular_point(p[pt], cnt[pt], &w->rk);
-        if (rcond) {
-            double rc = nm_chol_rcond(4, A, L);
-            if (rc < *rcond) *rcond = rc;
-        }
-        cvec[pt][0] = 1.0;
-        for (d = 0; d < 3; d++) cvec[pt][1 + d] = -(p[pt][d] - xc[d]) * invs;
-        nm_chol_solve(4, L, cvec[pt]);
+        for (e = 0; e < 4; e++) cT[e][pt] = c[e];
     }
 
-    /* pass 3: Psi at the 7 points, combined into psi, grad, q */
+    /* pass 4: Psi at the 7 points, combined into psi, grad, q */
     for (k = 0; k < r; k++) {
-        double zx = zs[3 * k], zy = zs[3 * k + 1], zz = zs[3 * k + 2], v[7];
-        for (pt = 0; pt < 7; pt++) {
-            const double *c = cvec[pt];
-            v[pt] = phi[pt * cap + k] * (c[0] + c[1] * zx + c[2] * zy + c[3] * zz);
-        }
-        combine(v, inv, psi + k, grad + 3 * k, q ? q + 3 * k : NULL);
+        const double *qq = w->qv + 10 * (size_t)k, *ph = w->phi + 8 * (size_t)k;
+        double zx = qq[1], zy = qq[3], zz = qq[6], v[8];
+        int d;
+        for (pt = 0; pt < 8; pt++) v[pt] = ph[pt] * (cT[0][pt] + cT[1][pt] * zx + cT[2][pt] * zy + cT[3][pt] * zz);
+        psi[k] = v[0];
+        for (d = 0; d < 3; d++) grad[3 * k + d] = (v[2 + 2 * d] - v[1 + 2 * d]) * inv[d];
+        if (q)
+            for (d = 0; d < 3; d++) q[3 * k + d] = (v[2 + 2 * d] - 2.0 * v[0] + v[1 + 2 * d]) * inv[d];
     }
-    (void)i;
     return NM_OK;
 }
 

@@ -28,8 +28,12 @@ typedef struct {
     double external;     /* external work, including reaction work on prescribed dofs */
     double damping;      /* work of the mass-proportional damping forces */
     double kinetic0;     /* initial kinetic energy */
+    double stabilization;/* work of the nodal-integration stabilization forces (part of
+                            internal; 0 without stabilization) */
     double error;        /* |KE + Wint + Wdamp - KE0 - Wext| / max(KE, Wint, Wext, KE0) */
 } nm_energy;
+
+struct nm_semilag;   /* semilag.h */
 
 typedef struct {
     /* what the solver works on (not owned) */
@@ -39,10 +43,15 @@ typedef struct {
     const nm_smooth *sm;       /* smoothed gradients on the initial configuration */
     int n;
     int bc_mode;               /* NM_BC_* */
+    /* semi-Lagrangian state (LSEMI = 1, owned); NULL in a Lagrangian run, which
+     * allocates none of it */
+    struct nm_semilag *sl;
 
     /* time */
     double t, dt;              /* current time and step */
-    int step, nstep;           /* steps done / to do */
+    int step, nstep;           /* steps done / to do (an estimate when variable_dt) */
+    int variable_dt;           /* dt re-estimated every step (semi-Lagrangian); the loop
+                                  then ends when t reaches TIMS(2) */
     double fscale, dscale;     /* FCURVE(2)-FCURVE(1), DCURVE(2)-DCURVE(1) */
 
     /* nodal unknowns and forces, [3n] */
@@ -74,6 +83,13 @@ typedef struct {
  * dt is the step to use (already checked against the stable step). */
 int nm_solver_init(nm_solver *s, const nm_control *c, const nm_model *m,
                    const nm_material *mats, const nm_smooth *sm, double dt, int bc_mode);
+/* The same with the semi-Lagrangian options (semilag.h's nm_semilag_options; NULL for
+ * the defaults: no stabilization, fixed dt).  Ignored when LSEMI = 0. */
+int nm_solver_init_ex(nm_solver *s, const nm_control *c, const nm_model *m,
+                      const nm_material *mats, const nm_smooth *sm, double dt, int bc_mode,
+                      const void *semilag_options);
+/* 1 when the run has reached its end (step count, or TIMS(2) with a variable step). */
+int nm_solver_done(const nm_solver *s);
 /* One explicit Newmark step (beta = 0, GAMMA).  NM_ERR on instability, with a message
  * naming the node, the step and the value. */
 int nm_solver_step(nm_solver *s);
@@ -86,5 +102,10 @@ void nm_solver_free(nm_solver *s);
  *   f_I = sum_L V0_L P_L b_I(X_L),  P = J sigma F^-T  (eq. 27 pulled back with eq. 12).
  * Updates F, sig, eps, hist in place. */
 int nm_force_lagrangian(nm_solver *s, const double *d, double *fint);
+
+/* Internal force of the semi-Lagrangian SNNI discretization (force_semilag.c): shape
+ * functions and cells on x = X + d, incremental Hughes-Winget update, cell volumes
+ * carried with det of the incremental deformation gradient, f_I = sum_L V_L sigma_L b_I. */
+int nm_force_semilag(nm_solver *s, const double *d, double *fint);
 
 #endif

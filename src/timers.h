@@ -23,6 +23,10 @@ typedef enum {
 void nm_timer_start(nm_phase p);
 void nm_timer_stop(nm_phase p);
 double nm_timer_total(nm_phase p);       /* seconds */
+/* If phase `from` is running, stop it and start `to` (returns 1); else do nothing (0).
+ * Lets a kernel charge a sub-step (e.g. neighbour queries inside the shape-function
+ * build) to its own phase without double counting. */
+int nm_timer_switch(nm_phase from, nm_phase to);
 const char *nm_timer_name(nm_phase p);
 void nm_timers_reset(void);
 

@@ -56,15 +56,21 @@ NM_TEST(cli_refuses_unimplemented_options)
     nm_test_system("rm -rf %s && mkdir -p %s", dir, dir);
     nm_test_system("%s prepro examples/wave_bar/bar.shape examples/wave_bar/NMAP_Input.dat -o %s > /dev/null 2>&1",
                    nm_test_nmap, dir);
-    /* switch LSEMI on in the copied control file */
-    nm_test_system("sed -i 's/^0 0 0 0 1 0 0$/1 0 0 0 1 0 0/' %s/NMAP_Input.dat", dir);
+    /* FEM-RKPM coupling (LFEMRK = 1) */
+    nm_test_system("sed -i 's/^0 0 0 0 1 0 0$/0 1 0 0 1 0 0/' %s/NMAP_Input.dat", dir);
     snprintf(cmd, sizeof cmd, "--check %s", dir);
     t = run_capture(cmd, &rc);
-    CHECK(rc == 1 && t && strstr(t, "LSEMI = 1") && strstr(t, "not implemented"), "rc %d: %s", rc, t ? t : "");
+    CHECK(rc == 1 && t && strstr(t, "LFEMRK = 1") && strstr(t, "not implemented"), "rc %d: %s", rc, t ? t : "");
     free(t);
-    nm_test_system("sed -i 's/^1 0 0 0 1 0 0$/0 0 0 0 1 0 2/' %s/NMAP_Input.dat", dir);
+    /* restart of a previous run (LNEW = 0) */
+    nm_test_system("sed -i 's/^0 1 0 0 1 0 0$/0 0 0 0 0 0 0/' %s/NMAP_Input.dat", dir);
     t = run_capture(cmd, &rc);
-    CHECK(rc == 1 && t && strstr(t, "ICONTACT = 2"), "rc %d: %s", rc, t ? t : "");
+    CHECK(rc == 1 && t && strstr(t, "LNEW = 0") && strstr(t, "not implemented"), "rc %d: %s", rc, t ? t : "");
+    free(t);
+    /* restart files (IINTEROUT > 0) */
+    nm_test_system("sed -i 's/^0 0 0 0 0 0 0$/0 0 0 0 1 0 0/; s/^1000          1 1 1 1 1 0 0$/1000          1 1 1 1 1 0 50/' %s/NMAP_Input.dat", dir);
+    t = run_capture(cmd, &rc);
+    CHECK(rc == 1 && t && strstr(t, "IINTEROUT = 50"), "rc %d: %s", rc, t ? t : "");
     free(t);
 }
 

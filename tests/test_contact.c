@@ -144,7 +144,8 @@ NM_TEST(contact_select_keeps_and_releases_by_the_rule)
     nm_contact_select(ct, 0, N - 1, cand, x, v, sig, keep);
     CHECK(keep[2] == 0 && keep[3] == 0 && keep[5] == 0 && keep[6] == 0 && keep[7] == 0,
           "tension: separating and resting pairs released (%d %d %d %d %d)", keep[2], keep[3], keep[5], keep[6], keep[7]);
-    CHECK(keep[1] == 1 && keep[4] == 1, "approaching and coincident pairs kept under tension too");
+    CHECK(keep[1] == 0, "approaching while L is in tension along n: released (a joining node would be pulled in)");
+    CHECK(keep[4] == 1, "coincident pair kept under tension too");
     /* shear only: n.sigma.n = 0 along x, so a separating pair along x is released */
     memset(sig, 0, sizeof sig);
     sig[3] = -1.0;
@@ -154,6 +155,34 @@ NM_TEST(contact_select_keeps_and_releases_by_the_rule)
     nm_contact_select(ct, 0, N - 1, cand, x, v, NULL, keep);
     CHECK(keep[1] == 1 && keep[2] == 0 && keep[6] == 0, "NULL stress");
     nm_contact_destroy(ct);
+
+    /* With a material of modulus 1e6, normal stresses within 1e-6 x 1e6 = 1 count as zero:
+     * round-off stress neither keeps a separating pair nor blocks an approaching one. */
+    {
+        nm_matset ms;
+        memset(&ms, 0, sizeof ms);
+        ms.param[0] = 1.0e6;
+        s.c.nmat = 1;
+        s.c.mat = &ms;
+        CHECK(nm_contact_create(&s.c, &s.m, &ct) == NM_OK && ct, "create with a material");
+        if (!ct) return;
+        memset(sig, 0, sizeof sig);
+        sig[0] = -0.5;   /* noise-level compression along x */
+        nm_contact_select(ct, 0, N - 1, cand, x, v, sig, keep);
+        CHECK(keep[2] == 0 && keep[6] == 0 && keep[7] == 0, "noise compression kept a separating pair");
+        sig[0] = -2.0;   /* real compression */
+        nm_contact_select(ct, 0, N - 1, cand, x, v, sig, keep);
+        CHECK(keep[2] == 1 && keep[6] == 1 && keep[7] == 1, "compression 2 > tolerance 1 must keep");
+        sig[0] = 0.5;    /* noise-level tension: approach still counts */
+        nm_contact_select(ct, 0, N - 1, cand, x, v, sig, keep);
+        CHECK(keep[1] == 1 && keep[2] == 0, "noise tension blocked an approaching pair");
+        sig[0] = 2.0;    /* real tension */
+        nm_contact_select(ct, 0, N - 1, cand, x, v, sig, keep);
+        CHECK(keep[1] == 0 && keep[4] == 1, "tension 2 must release the approaching pair");
+        nm_contact_destroy(ct);
+        s.c.nmat = 0;
+        s.c.mat = NULL;
+    }
 }
 
 /* A synthetic list of 10 nodes at point L = 0: nodes 0..4 body 0 (L's), 5..9 body 1.
@@ -632,13 +661,18 @@ static double closest_approach(const nm_solver *s, int a0, int a1, int b0, int b
  * nodes each), E = 1e4, nu = 0, rho = 1 (c = 100), moving toward each other at 2 each;
  * the facing particle layers start 2h apart.  Cubic kernel, knot 0.501 h x body scale 1.5:
  * support half-width 1.5 h, which is the contact length scale.  dt = 0.2 h / c.
- * 1-D theory for identical bars: contact lasts 2L/c = 0.02 and the velocities reverse.
- * Checks: total momentum (3 components) zero to 1e-12 M v0 at every step; the contact
- * duration (steps where the force on bar 1, dP/dt, exceeds 2 % of its peak) within 25 %
- * of 2L/c (the gap element adds compliance at the start and end); bar 1's mean velocity
- * after separation within 15 % of -v0; the closest approach of the two bodies'
- * particles never below 0.5 h (the half-spacing volumes of the particles overlap by at
- * most half a spacing). */
+ * 1-D theory for identical bars: a force rho c v0 A for 2L/c, then the velocities reverse.
+ * The kernel gap element adds a ramp at each end of the pulse, lasting about the time the
+ * surfaces take to cross the insulation layer (measured: about 80 steps, 0.4 x 2L/c, each),
+ * so the duration compared with 2L/c is the full width at half maximum of the force on
+ * bar 1 (dP1/dt), which a symmetric ramp does not change.  Checks:
+ *  - total momentum (3 components) zero to 1e-12 M v0 at every step;
+ *  - the pulse starts and ends within the run (force above 2 % of its peak);
+ *  - half-maximum duration within 10 % of 2L/c;  peak force within 10 % of rho c v0 A;
+ *  - bar 1's mean velocity after separation within 5 % of -v0;
+ *  - the closest approach of the two bodies' particles never below 0.5 h (the
+ *    half-spacing volumes of the particles overlap by at most half a spacing).
+ * Set NM_CONTACT_TRACE to print the history every 10 steps. */
 static void two_bars(int icontact)
 {
     const double h = 0.05, E = 1.0e4, rho = 1.0, v0 = 2.0, L = 1.0;
@@ -689,26 +723,38 @@ static void two_bars(int icontact)
         if (fabs(force[step]) > fpeak) fpeak = fabs(force[step]);
         e = closest_approach(&s, n1 - 25 * 3, n1, n1, n1 + 25 * 3);   /* the three facing layers */
         if (e < dmin) dmin = e;
+        if (getenv("NM_CONTACT_TRACE") && step % 10 == 0) { nm_contact_stats st; nm_contact_get_stats(nm_contact_current(), &st); printf("    step %d force %.4g  P1/M1 %.4f  dist %.3f h  fn %.4g pts %d tension %d\n", step, force[step], P1[0]/M1, e/h, st.fn_sum, st.points, st.tension); }
     }
     CHECK(rc == NM_OK, "step %d: %s", step, nm_errmsg());
     nm_clear_error();
     if (force && rc == NM_OK) {
-        double T, v1;
-        for (step = 1; step <= nstep; step++)
+        double T, Thalf, v1, F1d = rho * c * v0 * 0.2 * 0.2;
+        int h0 = -1, h1 = -1;
+        for (step = 1; step <= nstep; step++) {
             if (fabs(force[step]) > 0.02 * fpeak) {
                 if (first < 0) first = step;
                 last = step;
             }
+            if (fabs(force[step]) >= 0.5 * fpeak) {
+                if (h0 < 0) h0 = step;
+                h1 = step;
+            }
+        }
         T = (double)(last - first + 1) * dt;
+        Thalf = (double)(h1 - h0 + 1) * dt;
         v1 = P1[0] / M1;
-        printf("  ICONTACT %d: max |P| %.3g (M v0 = %.3g), contact %d..%d = %.4g s (2L/c = %.4g, ratio %.3f),\n"
-               "    bar 1 final velocity %.4g (-v0 = %.4g), closest approach %.4g h, peak force %.4g\n",
-               icontact, perr, Mtot * v0, first, last, T, 2.0 * L / c, T / (2.0 * L / c), v1, -v0, dmin / h, fpeak);
+        printf("  ICONTACT %d: max |P| %.3g (M v0 = %.3g); force above 2 %% of peak: steps %d..%d = %.4g s;\n"
+               "    half-maximum duration %.4g s = %.3f x 2L/c (2L/c = %.4g); peak force %.4g (rho c v0 A = %.4g);\n"
+               "    bar 1 final velocity %.4g (-v0 = %.4g); closest approach %.4g h\n",
+               icontact, perr, Mtot * v0, first, last, T, Thalf, Thalf / (2.0 * L / c), 2.0 * L / c, fpeak, F1d,
+               v1, -v0, dmin / h);
         CHECK(perr <= 1e-12 * Mtot * v0, "momentum error %.3g > 1e-12 M v0", perr);
         CHECK(first > 0 && last < nstep, "contact must start and end within the run (%d..%d of %d)", first, last,
               nstep);
-        CHECK(fabs(T / (2.0 * L / c) - 1.0) <= 0.25, "contact duration %.4g vs 2L/c %.4g", T, 2.0 * L / c);
-        CHECK(fabs(v1 + v0) <= 0.15 * v0, "rebound velocity %.4g, expected %.4g", v1, -v0);
+        CHECK(fabs(Thalf / (2.0 * L / c) - 1.0) <= 0.10, "half-maximum duration %.4g vs 2L/c %.4g", Thalf,
+              2.0 * L / c);
+        CHECK(fabs(fpeak / F1d - 1.0) <= 0.10, "peak force %.4g vs rho c v0 A %.4g", fpeak, F1d);
+        CHECK(fabs(v1 + v0) <= 0.05 * v0, "rebound velocity %.4g, expected %.4g", v1, -v0);
         CHECK(dmin >= 0.5 * h, "closest approach %.4g h < 0.5 h", dmin / h);
     }
     free(force);
@@ -728,13 +774,21 @@ NM_TEST(contact_two_bars_levelset_contact)
     two_bars(2);
 }
 
+NM_TEST(contact_two_bars_orientation_contact)
+{
+    if (semilag_missing("contact_two_bars_orientation_contact")) return;
+    two_bars(3);
+}
+
 /* A 5 x 5 x 5 block (spacing 0.05) thrown at v = (2, 0, -2) onto a plate of fixed
  * particles (25 x 13 x 3), both FRIC_COEFF 0.3 (mu = 0.3), ICONTACT = 2, no gravity; the
  * facing layers start 2h apart.  The impulse needed to stop the sliding (M vx) exceeds
  * mu times the normal impulse (about 2 M vz), so the block slides through the impact.
  * Checks: at every step the largest |F_t| / (mu |F_n|) of the statistics is <= 1 (+1e-9);
  * contact happens (normal force > 0 on some steps, slip recorded); friction decelerates
- * the block (tangential momentum decreases). */
+ * the block (tangential momentum decreases), by 0.8 to 1.05 times mu times the normal
+ * impulse.  (Measured: the block rebounds at vz = 2.44 > 2, an energy gain discussed in
+ * docs/notes/contact.md; it is not checked here.) */
 NM_TEST(contact_block_sliding_on_frictional_plate)
 {
     const double E = 1.0e4, rho = 1.0, h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
@@ -786,6 +840,13 @@ NM_TEST(contact_block_sliding_on_frictional_plate)
     CHECK(contact_steps > 10 && slips > 0, "no contact happened (%d steps, %d slips)", contact_steps, slips);
     CHECK(P[0] < P0[0], "friction must slow the block down (Px %.4g -> %.4g)", P0[0], P[0]);
     CHECK(P[2] > P0[2], "the plate must push the block up (Pz %.4g -> %.4g)", P0[2], P[2]);
+    /* body level: the block slides through the whole impact, so its friction impulse is
+     * close to mu times its normal impulse; the level-set normals tilt at the block's edges,
+     * hence the 5 % margin (measured 0.989) */
+    {
+        double r = fabs(P[0] - P0[0]) / (mu * fabs(P[2] - P0[2]));
+        CHECK(r >= 0.8 && r <= 1.05, "friction impulse / (mu normal impulse) = %.4g, expected 0.8..1.05", r);
+    }
     nm_solver_free(&s);
     nm_case_free(&cs);
 }

@@ -1,0 +1,285 @@
+/* force_semilag.c - internal force of the semi-Lagrangian RKPM discretization with SNNI
+ * (manual eqs. 13-31, Fig. 14), the counterpart of force.c.
+ *
+ * The particles sit at x_I = X_I + d_I (the coefficients are particle displacements).
+ * At every evaluation the RK shape functions and the SNNI cells are built on this
+ * current configuration (snni.c) over the candidate lists of semilag.c.  Per point L:
+ *  pass 1 (strain and stress), with the smoothed gradients b_I(x_L) on x^{n+1}:
+ *     G    = sum_I (d_I^{n+1} - d_I^n) (x) b_I(x_L)     (= d(du)/dx^{n+1})
+ *     F_inc = dx^{n+1}/dx^n = (I - G)^-1,  J_inc = 1 / det(I - G)   (det <= 0: inverted)
+ *     L^   = G (I - G/2)^-1                             (= d(du)/dx^{n+1/2}, Hughes-Winget,
+ *                                                         the same L^ as force.c's (F1-F0)Fmid^-1)
+ *     Q, deps from L^ (nm_hw_from_gradient); sigma, eps rotated; material update;
+ *     V_L^{n+1} = V_L^n J_inc, cell side h_L = V_L^(1/3)  (physics.md 5.2)
+ *  pass 2 (force assembly), eq. 27 on the current configuration:
+ *     f_I += V_L sigma_L b_I(x_L)
+ *  scattered in a fixed order (L ascending, row order), so runs are bit-reproducible.
+ * The passes run over blocks of SL_BLOCK points so that the block's rows stay in cache
+ * and the phase timers cost nothing; the order of every sum is that of a point-by-point
+ * loop.
+ *
+ * Kernel-rate term (eqs. 20-26).  Psi*_I = C phi_dot_a, phi_dot_a ~ n.(v - v_I)/a, gives
+ * the term N v of eq. 24.  It is NEGLECTED here: (1) with the lumped (row-sum) mass the
+ * coefficients are the particle velocities and the N term is a convective correction of
+ * order |grad v| a relative to the inertia term's own velocity scale; it vanishes for a
+ * rigid translation (v = v_I makes phi_dot = 0); (2) a consistent N would need the
+ * consistent-mass structure that the lumped explicit scheme does not carry.  The energy
+ * ledger therefore holds without an N-work column.  See docs/notes/semilag.md.
+ *
+ * Contact (contact.h): when the scene has a contact object, nm_contact_select decides
+ * which cross-body candidates join L's list before its shape functions are built, and
+ * nm_contact_adjust acts on L's force contributions before they are scattered.  Without
+ * one no contact code runs.
+ *
+ * Stabilization (optional, NM_STAB_SUBCELL; physics.md 5.3, after the modified nodal
+ * integration of Puso, Chen, Zywicki and Elmer 2008): each cube is split into two halves
+ * along each direction d; the half-cell gradients along d differ from the cell's by
+ * +-q_d, q_d = sum_I d_I q_Id (snni.h), which is blind to linear fields and large for
+ * the odd-even modes that SNNI's face points cannot see.  The energy
+ *     E_stab = sum_L sum_d (c/2) V_L sym(q_d (x) e_d) : C : sym(q_d (x) e_d)
+ * with the elastic tangent C (lambda, G of the point's material) and c = stab_coef is
+ * accumulated incrementally like the stress (rotated with Q): per direction a
+ * stabilization stress S_d += c C : sym(dq_d (x) e_d), force f_I += V_L S_d e_d q_Id.
+ * Its work is kept separately for the ledger (history.csv column "stabilization").
+ *
+ * Calls: semilag.c (lists), snni.c (rows), kinematics.c, linalg.c, contact.c, the
+ * material models, timers.c, error.c.
+ */
+#include <math.h>
+#include <string.h>
+#include "error.h"
+#include "kinematics.h"
+#include "linalg.h"
+#include "mem.h"
+#include "semilag.h"
+#include "solver.h"
+#include "timers.h"
+
+#define SL_BLOCK 32
+
+static void ensure_block(nm_semilag *sl, int need)
+{
+    int cap = sl->bcap > 0 ? sl->bcap : 1024;
+    if (!sl->boff) sl->boff = nm_alloc(SL_BLOCK + 1, sizeof(int), "semi-Lagrangian block rows");
+    if (need <= sl->bcap) return;
+    while (cap < need) cap *= 2;
+    sl->bcap = cap;
+    sl->bnb = nm_realloc(sl->bnb, (size_t)cap, sizeof(int), "semi-Lagrangian block rows");
+    sl->bpsi = nm_realloc(sl->bpsi, (size_t)cap, sizeof(double), "semi-Lagrangian block values");
+    sl->bgrad = nm_realloc(sl->bgrad, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block gradients");
+    sl->bf = nm_realloc(sl->bf, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block forces");
+    if (sl->stab) sl->bq = nm_realloc(sl->bq, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block sub-cell operator");
+    if (sl->ct) {
+        sl->keep = nm_realloc(sl->keep, (size_t)cap, sizeof(unsigned char), "contact selection");
+        sl->sel = nm_realloc(sl->sel, (size_t)cap, sizeof(int), "contact selection");
+    }
+}
+
+/* Row of point L into the block buffers at offset o; returns its length in *nnb. */
+static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int *nnb)
+{
+    const int *cand = sl->cand.rows.idx + sl->cand.rows.off[L];
+    int nc = sl->cand.rows.off[L + 1] - sl->cand.rows.off[L];
+    if (sl->ct) {
+        int k, m = 0;
+        nm_contact_select(sl->ct, L, nc, cand, sl->x, s->v, sl->sig_prev, sl->keep);
+        for (k = 0; k < nc; k++)
+            if (sl->keep[k]) sl->sel[m++] = cand[k];
+        cand = sl->sel;
+        nc = m;
+    }
+    if (nm_snni_row(sl->ws, sl->x + 3 * (size_t)L, sl->h[L], nc, cand, sl->x, sl->a, sl->ainv,
+                    sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o, sl->stab ? sl->bq + 3 * (size_t)o : NULL,
+                    nnb, NULL) != NM_OK)
+        return nm_fail(NULL, 0, "semi-Lagrangian SNNI at node %d (step %d, t = %.6g): %d candidates, cell side %g, "
+                       "support (%g, %g, %g)", L + 1, s->step, s->t, nc, sl->h[L],
+                       sl->a[3 * L], sl->a[3 * L + 1], sl->a[3 * L + 2]);
+    return NM_OK;
+}
+
+/* Increment of the sub-cell stresses of point L (rotated with Q). */
+static void update_stabilization(nm_semilag *sl, const nm_material *mat, int L, int nnb, const int *nb,
+                                 const double *q, const double *d, const double Q[9])
+{
+    double dq[3][3];   /* dq[dir][comp] = sum_k du_comp q_dir */
+    int k, dir, i;
+    memset(dq, 0, sizeof dq);
+    for (k = 0; k < nnb; k++) {
+        const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k], *qk = q + 3 * k;
+        double du0 = dI[0] - pI[0], du1 = dI[1] - pI[1], du2 = dI[2] - pI[2];
+        for (dir = 0; dir < 3; dir++) {
+            dq[dir][0] += du0 * qk[dir];
+            dq[dir][1] += du1 * qk[dir];
+            dq[dir][2] += du2 * qk[dir];
+        }
+    }
+    for (dir = 0; dir < 3; dir++) {
+        double *S = sl->sstab + 18 * (size_t)L + 6 * dir, e[6], tr;
+        /* e = sym(dq (x) e_dir): e_ij = (dq_i delta_j,dir + dq_j delta_i,dir)/2 */
+        memset(e, 0, sizeof e);
+        e[dir] = dq[dir][dir];
+        if (dir == 0) { e[3] = 0.5 * dq[0][1]; e[5] = 0.5 * dq[0][2]; }
+        if (dir == 1) { e[3] = 0.5 * dq[1][0]; e[4] = 0.5 * dq[1][2]; }
+        if (dir == 2) { e[5] = 0.5 * dq[2][0]; e[4] = 0.5 * dq[2][1]; }
+        nm_rotate_voigt(Q, S);
+        tr = mat->lambda * (e[0] + e[1] + e[2]);
+        for (i = 0; i < 3; i++) S[i] += sl->stab_coef * (tr + 2.0 * mat->G * e[i]);
+        for (i = 3; i < 6; i++) S[i] += sl->stab_coef * 2.0 * mat->G * e[i];
+    }
+}
+
+/* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume. */
+static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
+                        const double *q, const double *d)
+{
+    const nm_material *mat = &s->mats[s->mdl->mat[L]];
+    double *sig = s->sig + 6 * (size_t)L, *eps = s->eps + 6 * (size_t)L;
+    double G[9], A[9], B[9], Binv[9], Lh[9], deps[6], Q[9], detA, Vnew, cL;
+    double *hist = s->hist ? s->hist + s->hist_off[L] : NULL;
+    nm_matctx ctx;
+    int k, i;
+    memset(G, 0, sizeof G);
+    for (k = 0; k < nnb; k++) {
+        const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k], *g = grad + 3 * k;
+        for (i = 0; i < 3; i++) {
+            double du = dI[i] - pI[i];
+            G[3 * i + 0] += du * g[0];
+            G[3 * i + 1] += du * g[1];
+            G[3 * i + 2] += du * g[2];
+        }
+    }
+    for (k = 0; k < 9; k++) {
+        A[k] = -G[k];
+        B[k] = -0.5 * G[k];
+    }
+    A[0] += 1.0; A[4] += 1.0; A[8] += 1.0;
+    B[0] += 1.0; B[4] += 1.0; B[8] += 1.0;
+    detA = nm_det3(A);
+    if (!(detA > 0.0) || !isfinite(detA))
+        return nm_fail(NULL, 0, "inverted volume at node %d (step %d, t = %.6g): the incremental deformation "
+                       "gradient has det = 1/det(I - grad du) with det(I - grad du) = %.6g", L + 1, s->step, s->t, detA);
+    if (nm_inv3(B, Binv) != 0)
+        return nm_fail(NULL, 0, "singular mid-step deformation at node %d (step %d, t = %.6g)", L + 1, s->step, s->t);
+    nm_mul3(G, Binv, Lh);
+    nm_hw_from_gradient(Lh, deps, Q);
+    nm_rotate_voigt(Q, sig);
+    nm_rotate_voigt(Q, eps);
+    for (k = 0; k < 6; k++) eps[k] += deps[k];
+    Vnew = sl->vol[L] / detA;
+    ctx.dt = s->dt;
+    ctx.J = Vnew / sl->vol0[L];
+    ctx.h = cbrt(Vnew);
+    ctx.Q = Q;
+    if (mat->cls->update(mat, &ctx, deps, sig, hist) != NM_OK)
+        return nm_fail(NULL, 0, "material update failed at node %d (step %d, t = %.6g)", L + 1, s->step, s->t);
+    for (k = 0; k < 6; k++)
+        if (!isfinite(sig[k]))
+            return nm_fail(NULL, 0, "non-finite stress at node %d (step %d, t = %.6g)", L + 1, s->step, s->t);
+    if (!(Vnew > 0.0) || !isfinite(Vnew))
+        return nm_fail(NULL, 0, "cell volume %g at node %d (step %d, t = %.6g)", Vnew, L + 1, s->step, s->t);
+    sl->vol[L] = Vnew;
+    sl->h[L] = ctx.h;
+    if (sl->stab) update_stabilization(sl, mat, L, nnb, nb, q, d, Q);
+    cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
+    if (cL > 0.0 && sl->h[L] / cL < sl->hc_min) sl->hc_min = sl->h[L] / cL;
+    return NM_OK;
+}
+
+/* Pass 2 at point L: contributions V sigma b (+ stabilization), contact, scatter. */
+static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                           const double *grad, const double *q, double *f, double *fint)
+{
+    const double *S = s->sig + 6 * (size_t)L;
+    double V = sl->vol[L];
+    int k;
+    for (k = 0; k < nnb; k++) {
+        const double *g = grad + 3 * k;
+        double *fk = f + 3 * k;
+        fk[0] = V * (S[0] * g[0] + S[3] * g[1] + S[5] * g[2]);
+        fk[1] = V * (S[3] * g[0] + S[1] * g[1] + S[4] * g[2]);
+        fk[2] = V * (S[5] * g[0] + S[4] * g[1] + S[2] * g[2]);
+    }
+    if (sl->stab) {
+        const double *T = sl->sstab + 18 * (size_t)L;
+        for (k = 0; k < nnb; k++) {
+            const double *qk = q + 3 * k;
+            double *fs = sl->fstab + 3 * (size_t)nb[k], st[3];
+            /* column dir of S_dir: (S_0dir, S_1dir, S_2dir) */
+            st[0] = V * (T[0] * qk[0] + T[6 + 3] * qk[1] + T[12 + 5] * qk[2]);
+            st[1] = V * (T[3] * qk[0] + T[6 + 1] * qk[1] + T[12 + 4] * qk[2]);
+            st[2] = V * (T[5] * qk[0] + T[6 + 4] * qk[1] + T[12 + 2] * qk[2]);
+            f[3 * k] += st[0];
+            f[3 * k + 1] += st[1];
+            f[3 * k + 2] += st[2];
+            fs[0] += st[0];
+            fs[1] += st[1];
+            fs[2] += st[2];
+        }
+    }
+    if (sl->ct) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
+    for (k = 0; k < nnb; k++) {
+        double *fI = fint + 3 * (size_t)nb[k];
+        fI[0] += f[3 * k];
+        fI[1] += f[3 * k + 1];
+        fI[2] += f[3 * k + 2];
+    }
+}
+
+int nm_force_semilag(nm_solver *s, const double *d, double *fint)
+{
+    nm_semilag *sl = s->sl;
+    const nm_model *m = s->mdl;
+    int n = s->n, L0, i, rc = NM_OK;
+
+    for (i = 0; i < 3 * n; i++) sl->x[i] = m->X[i] + d[i];
+    if (nm_semilag_update_lists(sl, m, s->v, s->dt) != NM_OK)
+        return nm_fail(NULL, 0, "semi-Lagrangian neighbour search at step %d (t = %.6g)", s->step, s->t);
+    memset(fint, 0, 3 * (size_t)n * sizeof(double));
+    if (sl->stab) {
+        double *t = sl->fstab_old;
+        sl->fstab_old = sl->fstab;
+        sl->fstab = t;
+        memset(sl->fstab, 0, 3 * (size_t)n * sizeof(double));
+    }
+    if (sl->ct) {
+        memcpy(sl->sig_prev, s->sig, 6 * (size_t)n * sizeof(double));
+        nm_contact_begin_step(sl->ct);
+    }
+    sl->hc_min = HUGE_VAL;
+    for (L0 = 0; L0 < n && rc == NM_OK; L0 += SL_BLOCK) {
+        int L1 = L0 + SL_BLOCK < n ? L0 + SL_BLOCK : n, L;
+        ensure_block(sl, sl->cand.rows.off[L1] - sl->cand.rows.off[L0]);
+        nm_timer_start(NM_T_SHAPE);
+        sl->boff[0] = 0;
+        for (L = L0; L < L1; L++) {
+            int nnb;
+            if ((rc = build_row(s, sl, L, sl->boff[L - L0], &nnb)) != NM_OK) break;
+            sl->boff[L - L0 + 1] = sl->boff[L - L0] + nnb;
+        }
+        sl->stat_rows += (double)sl->boff[L1 - L0];
+        nm_timer_stop(NM_T_SHAPE);
+        if (rc != NM_OK) break;
+        nm_timer_start(NM_T_STRESS);
+        for (L = L0; L < L1; L++) {
+            int o = sl->boff[L - L0];
+            if ((rc = update_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bgrad + 3 * (size_t)o,
+                                   sl->stab ? sl->bq + 3 * (size_t)o : NULL, d)) != NM_OK)
+                break;
+        }
+        nm_timer_stop(NM_T_STRESS);
+        if (rc != NM_OK) break;
+        nm_timer_start(NM_T_FORCE);
+        for (L = L0; L < L1; L++) {
+            int o = sl->boff[L - L0];
+            assemble_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
+                           sl->stab ? sl->bq + 3 * (size_t)o : NULL, sl->bf + 3 * (size_t)o, fint);
+        }
+        nm_timer_stop(NM_T_FORCE);
+    }
+    if (rc != NM_OK) return NM_ERR;
+    sl->stat_cands += (double)sl->cand.rows.off[n];
+    sl->stat_points += (double)n;
+    memcpy(sl->dprev, d, 3 * (size_t)n * sizeof(double));
+    sl->first = 0;
+    return NM_OK;
+}

@@ -1,0 +1,315 @@
+/* semilag.c - the semi-Lagrangian state and its neighbour candidate lists (see
+ * semilag.h for the enlarged-box rule, the drift bound, the margin and LSUPADJ).
+ *
+ * Calls: neighbor.c (grid search, count pass + fill pass rows), contact.c
+ * (nm_contact_create), snni.c (workspace), mem.c, error.c, timers.c.
+ */
+#include <math.h>
+#include <string.h>
+#include "error.h"
+#include "mem.h"
+#include "semilag.h"
+#include "timers.h"
+
+#define SL_SLACK 1e-9   /* relative slack of the reach tests (round-off of the coordinates) */
+
+void nm_slcand_free(nm_slcand *c)
+{
+    if (!c) return;
+    nm_csr_free(&c->rows);
+    nm_free(c->xs);
+    nm_free(c->hs);
+    c->xs = c->hs = NULL;
+}
+
+int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, const double *a,
+                     const double *h, double margin)
+{
+    double *ae, hmax = 0.0;
+    nm_grid *g;
+    int i, L, w, rc;
+
+    if (n < 1 || !x || !a || !h || !(margin >= 0.0))
+        return nm_fail(NULL, 0, "neighbour candidates: expected n >= 1 nodes, supports, cells and a margin >= 0");
+    nm_csr_free(&c->rows);
+    if (c->n != n || !c->xs) {
+        nm_free(c->xs);
+        nm_free(c->hs);
+        c->xs = nm_alloc(3 * (size_t)n, sizeof(double), "candidate search positions");
+        c->hs = nm_alloc((size_t)n, sizeof(double), "candidate search cells");
+    }
+    c->n = n;
+    c->kern = *k;
+    c->margin = margin;
+    for (i = 0; i < n; i++)
+        if (h[i] > hmax) hmax = h[i];
+    /* a grid of supports enlarged by the largest half cell and the margin: its covering
+     * query at x_L returns a superset of L's candidates, filtered below with L's own cell */
+    ae = nm_alloc(3 * (size_t)n, sizeof(double), "enlarged supports");
+    for (i = 0; i < 3 * n; i++) ae[i] = (a[i] + 0.5 * hmax + margin) * (1.0 + 2.0 * SL_SLACK);
+    g = nm_grid_build(n, x, ae, k, 0.0);
+    nm_free(ae);
+    if (!g) return nm_fail(NULL, 0, "neighbour candidates: grid of %d nodes", n);
+    rc = nm_csr_covering(g, n, x, &c->rows);      /* count pass + fill pass */
+    nm_grid_destroy(g);
+    if (rc != NM_OK) return NM_ERR;
+
+    /* exact filter with each point's own cell, compacting the rows in place */
+    for (L = 0, w = 0; L < n; L++) {
+        const double *xL = x + 3 * (size_t)L;
+        int kk, end = c->rows.off[L + 1], beg = c->rows.off[L];
+        double hh = 0.5 * h[L] + margin;
+        c->rows.off[L] = w;
+        for (kk = beg; kk < end; kk++) {
+            int I = c->rows.idx[kk], keep;
+            const double *xI = x + 3 * (size_t)I, *aI = a + 3 * (size_t)I;
+            if (k->spherical) {
+                double dx = xL[0] - xI[0], dy = xL[1] - xI[1], dz = xL[2] - xI[2];
+                double r = (aI[0] + hh) * (1.0 + SL_SLACK);
+                keep = dx * dx + dy * dy + dz * dz < r * r;
+            } else {
+                keep = fabs(xL[0] - xI[0]) < (aI[0] + hh) * (1.0 + SL_SLACK)
+                    && fabs(xL[1] - xI[1]) < (aI[1] + hh) * (1.0 + SL_SLACK)
+                    && fabs(xL[2] - xI[2]) < (aI[2] + hh) * (1.0 + SL_SLACK);
+            }
+            if (keep) c->rows.idx[w++] = I;
+        }
+    }
+    c->rows.off[n] = w;
+    memcpy(c->xs, x, 3 * (size_t)n * sizeof(double));
+    memcpy(c->hs, h, (size_t)n * sizeof(double));
+    c->searches++;
+    return NM_OK;
+}
+
+double nm_slcand_drift(const nm_slcand *c, const double *x, const double *h)
+{
+    double lo[3], hi[3], D = 0.0, grow = 0.0;
+    int i, d;
+    for (d = 0; d < 3; d++) lo[d] = hi[d] = 0.0;
+    for (i = 0; i < c->n; i++) {
+        for (d = 0; d < 3; d++) {
+            double u = x[3 * i + d] - c->xs[3 * i + d];
+            if (u < lo[d]) lo[d] = u;
+            if (u > hi[d]) hi[d] = u;
+            if (!(u == u)) return HUGE_VAL;       /* NaN: force a search (which then fails) */
+        }
+        if (0.5 * (h[i] - c->hs[i]) > grow) grow = 0.5 * (h[i] - c->hs[i]);
+    }
+    /* lo <= 0 <= hi, so hi - lo bounds |u_L - u_I| per direction */
+    if (c->kern.spherical) {
+        for (d = 0; d < 3; d++) D += (hi[d] - lo[d]) * (hi[d] - lo[d]);
+        D = sqrt(D);
+    } else {
+        for (d = 0; d < 3; d++)
+            if (hi[d] - lo[d] > D) D = hi[d] - lo[d];
+    }
+    return D + grow;
+}
+
+double nm_slcand_margin(int n, const double *v, const double *h, double dt, int iboxsw)
+{
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, vr = 0.0, hmin = HUGE_VAL, hmean = 0.0, m;
+    int i, d;
+    if (iboxsw < 1) iboxsw = 1;
+    for (i = 0; i < n; i++) {
+        if (h[i] < hmin) hmin = h[i];
+        hmean += h[i];
+        if (!v) continue;
+        for (d = 0; d < 3; d++) {
+            double s = v[3 * i + d];
+            if (i == 0 || s < lo[d]) lo[d] = s;
+            if (i == 0 || s > hi[d]) hi[d] = s;
+        }
+    }
+    hmean /= (double)(n > 0 ? n : 1);
+    for (d = 0; d < 3; d++) vr += (hi[d] - lo[d]) * (hi[d] - lo[d]);
+    vr = sqrt(vr);
+    m = 2.0 * vr * dt * (double)iboxsw + 0.05 * hmin;
+    if (m > hmean) m = hmean;
+    if (!(m > 0.0)) m = 0.05 * hmean;
+    return m;
+}
+
+/* Mean distance from each node to its (up to) 6 nearest same-body candidates. */
+static void local_spacing(const nm_slcand *c, const double *x, const int *body, double *ell)
+{
+    int L, k, j;
+    for (L = 0; L < c->n; L++) {
+        double best[6];
+        int nb = 0;
+        const double *xL = x + 3 * (size_t)L;
+        for (k = c->rows.off[L]; k < c->rows.off[L + 1]; k++) {
+            int I = c->rows.idx[k];
+            double dx, dy, dz, r;
+            if (I == L || body[I] != body[L]) continue;
+            dx = x[3 * I] - xL[0]; dy = x[3 * I + 1] - xL[1]; dz = x[3 * I + 2] - xL[2];
+            r = sqrt(dx * dx + dy * dy + dz * dz);
+            if (nb < 6) {
+                best[nb++] = r;
+            } else {
+                /* replace the largest kept distance if r is smaller */
+                int imax = 0;
+                for (j = 1; j < 6; j++) if (best[j] > best[imax]) imax = j;
+                if (r < best[imax]) best[imax] = r;
+            }
+        }
+        if (nb == 0) { ell[L] = 0.0; continue; }
+        {
+            double s = 0.0;
+            for (j = 0; j < nb; j++) s += best[j];
+            ell[L] = s / (double)nb;
+        }
+    }
+}
+
+static int search_now(nm_semilag *sl, const nm_model *m, const double *v, double dt)
+{
+    double margin = nm_slcand_margin(sl->n, v, sl->h, dt, sl->iboxsw);
+    int i, d;
+    if (nm_slcand_search(&sl->cand, sl->n, &sl->rk.kern, sl->x, sl->a, sl->h, margin) != NM_OK) return NM_ERR;
+    if (!sl->lsupadj) return NM_OK;
+    if (!sl->ell0) {                     /* the first search fixes the reference spacing */
+        sl->ell0 = nm_alloc((size_t)sl->n, sizeof(double), "initial local spacing");
+        local_spacing(&sl->cand, sl->x, m->body, sl->ell0);
+        return NM_OK;
+    } else {
+        double *ell = nm_alloc((size_t)sl->n, sizeof(double), "local spacing");
+        local_spacing(&sl->cand, sl->x, m->body, ell);
+        for (i = 0; i < sl->n; i++) {
+            double r = (sl->ell0[i] > 0.0 && ell[i] > 0.0) ? ell[i] / sl->ell0[i] : 1.0;
+            if (r < 0.5) r = 0.5;
+            if (r > 2.0) r = 2.0;
+            for (d = 0; d < 3; d++) {
+                sl->a[3 * i + d] = sl->a0[3 * i + d] * r;
+                sl->ainv[3 * i + d] = 1.0 / sl->a[3 * i + d];
+            }
+        }
+        nm_free(ell);
+        /* the candidates depend on the supports: search again with the new ones */
+        sl->cand.searches--;
+        return nm_slcand_search(&sl->cand, sl->n, &sl->rk.kern, sl->x, sl->a, sl->h, margin);
+    }
+}
+
+int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt)
+{
+    int due, rc = NM_OK;
+    nm_timer_start(NM_T_NEIGHBOR);
+    due = sl->first || sl->since >= sl->iboxsw;
+    if (!due && nm_slcand_drift(&sl->cand, sl->x, sl->h) > sl->cand.margin) {
+        due = 1;
+        sl->early++;
+        if (sl->early == 1)
+            nm_warn(NULL, 0, "semi-Lagrangian: particles moved more than the search margin %g within %d steps "
+                             "of the last neighbour search; the lists are rebuilt early (counted in the summary)",
+                    sl->cand.margin, sl->since);
+    }
+    if (due) {
+        rc = search_now(sl, m, v, dt);
+        sl->since = 0;
+    }
+    sl->since++;
+    nm_timer_stop(NM_T_NEIGHBOR);
+    return rc;
+}
+
+double nm_semilag_stable_dt(const nm_semilag *sl)
+{
+    if (!sl->adaptive) return 0.0;
+    return sl->safety * sl->alpha * sl->hc_min;
+}
+
+int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material *mats,
+                      const nm_semilag_options *opt, nm_semilag **out)
+{
+    nm_semilag *sl;
+    int n = m->n, i, d;
+    size_t n3 = 3 * (size_t)n;
+    *out = NULL;
+    sl = nm_alloc(1, sizeof *sl, "semi-Lagrangian state");
+    sl->n = n;
+    if (nm_rk_init(&sl->rk, c->norder, c->ispline) != 0) {
+        nm_free(sl);
+        return nm_fail(c->path, 0, "bad NORDER %d or ISPLINE %d", c->norder, c->ispline);
+    }
+    sl->iboxsw = c->iboxsw > 0 ? c->iboxsw : 1;
+    sl->lsupadj = c->lsupadj == 1;
+    sl->first = 1;
+    sl->x = nm_alloc(n3, sizeof(double), "particle positions");
+    sl->a = nm_alloc(n3, sizeof(double), "current supports");
+    sl->ainv = nm_alloc(n3, sizeof(double), "inverse supports");
+    sl->dprev = nm_alloc(n3, sizeof(double), "previous coefficients");
+    sl->vol = nm_alloc((size_t)n, sizeof(double), "cell volumes");
+    sl->vol0 = nm_alloc((size_t)n, sizeof(double), "initial cell volumes");
+    sl->h = nm_alloc((size_t)n, sizeof(double), "cell sides");
+    for (i = 0; i < (int)n3; i++) {
+        sl->x[i] = m->X[i] + m->u0[i];
+        sl->dprev[i] = m->u0[i];
+        sl->a[i] = m->a[i];
+        if (!(m->a[i] > 0.0)) {
+            nm_semilag_destroy(sl);
+            return nm_fail(NULL, 0, "node %d: support half-width %g, expected > 0", i / 3 + 1, m->a[i]);
+        }
+        sl->ainv[i] = 1.0 / m->a[i];
+    }
+    if (sl->lsupadj) {
+        sl->a0 = nm_alloc(n3, sizeof(double), "initial supports");
+        memcpy(sl->a0, m->a, n3 * sizeof(double));
+    }
+    sl->hc_min = HUGE_VAL;
+    for (i = 0; i < n; i++) {
+        double cL = mats[m->mat[i]].c_dil;
+        if (!(m->vol[i] > 0.0)) {
+            nm_semilag_destroy(sl);
+            return nm_fail(NULL, 0, "node %d: volume %g (XVOL.dat), expected > 0", i + 1, m->vol[i]);
+        }
+        sl->vol[i] = sl->vol0[i] = m->vol[i];
+        sl->h[i] = cbrt(m->vol[i]);
+        if (cL > 0.0 && sl->h[i] / cL < sl->hc_min) sl->hc_min = sl->h[i] / cL;
+    }
+    if (opt && opt->stabilize == NM_STAB_SUBCELL) {
+        sl->stab = NM_STAB_SUBCELL;
+        sl->stab_coef = opt->stab_coef > 0.0 ? opt->stab_coef : 1.0;
+        sl->sstab = nm_alloc(18 * (size_t)n, sizeof(double), "stabilization stresses");
+        sl->fstab = nm_alloc(n3, sizeof(double), "stabilization forces");
+        sl->fstab_old = nm_alloc(n3, sizeof(double), "previous stabilization forces");
+    }
+    if (opt && opt->dt_safety > 0.0 && opt->dt_crit0 > 0.0 && sl->hc_min < HUGE_VAL) {
+        sl->adaptive = 1;
+        sl->safety = opt->dt_safety;
+        sl->alpha = opt->dt_crit0 / sl->hc_min;
+    }
+    sl->dt_min = HUGE_VAL;
+    sl->dt_max = 0.0;
+    if (nm_contact_create(c, m, &sl->ct) != NM_OK) {
+        nm_semilag_destroy(sl);
+        return NM_ERR;
+    }
+    if (sl->ct) {
+        nm_contact_set_positions(sl->ct, sl->x);
+        sl->sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
+    }
+    sl->ws = nm_snni_ws_create(&sl->rk, 256);
+    if (!sl->ws) {
+        nm_semilag_destroy(sl);
+        return NM_ERR;
+    }
+    (void)d;
+    *out = sl;
+    return NM_OK;
+}
+
+void nm_semilag_destroy(nm_semilag *sl)
+{
+    if (!sl) return;
+    nm_free(sl->x); nm_free(sl->a); nm_free(sl->ainv); nm_free(sl->a0); nm_free(sl->ell0);
+    nm_free(sl->vol); nm_free(sl->vol0); nm_free(sl->h); nm_free(sl->dprev);
+    nm_slcand_free(&sl->cand);
+    nm_free(sl->sstab); nm_free(sl->fstab); nm_free(sl->fstab_old);
+    if (sl->ct) nm_contact_destroy(sl->ct);
+    nm_free(sl->sig_prev); nm_free(sl->keep); nm_free(sl->sel);
+    nm_snni_ws_destroy(sl->ws);
+    nm_free(sl->boff); nm_free(sl->bnb); nm_free(sl->bpsi); nm_free(sl->bgrad); nm_free(sl->bq); nm_free(sl->bf);
+    nm_free(sl);
+}
