@@ -63,3 +63,57 @@ NM_TEST(wave_bar_from_gmsh_mesh_matches_builtin_shape)
     CHECK(n == 1 + 10 * 1004, "read %d numbers", n);
     CHECK(diff >= 0.0 && diff < 1e-10, "largest relative difference %.3g", diff);
 }
+
+/* Final height and impact-face radius (cm) from the last DISP file of a Taylor-bar run. */
+static int taylor_geometry(const char *disp, double *height, double *radius)
+{
+    FILE *f = fopen(disp, "r");
+    int n, i, id, idid;
+    double zmin = 1e30, zmax = -1e30, *xyz;
+    if (!f || fscanf(f, "%d", &n) != 1 || n < 1) { if (f) fclose(f); return -1; }
+    xyz = malloc(3 * (size_t)n * sizeof *xyz);
+    for (i = 0; i < n; i++) {
+        double ds, v[3], dt;
+        if (fscanf(f, "%d %lf %lf %lf %lf %d %lf %lf %lf %lf", &id, &xyz[3 * i], &xyz[3 * i + 1], &xyz[3 * i + 2],
+                   &ds, &idid, &v[0], &v[1], &v[2], &dt) != 10) { fclose(f); free(xyz); return -1; }
+        if (xyz[3 * i + 2] < zmin) zmin = xyz[3 * i + 2];
+        if (xyz[3 * i + 2] > zmax) zmax = xyz[3 * i + 2];
+    }
+    fclose(f);
+    *height = 100.0 * (zmax - zmin);
+    *radius = 0.0;
+    for (i = 0; i < n; i++)
+        if (xyz[3 * i + 2] < zmin + 2e-4) {
+            double r = 100.0 * sqrt(xyz[3 * i] * xyz[3 * i] + xyz[3 * i + 1] * xyz[3 * i + 1]);
+            if (r > *radius) *radius = r;
+        }
+    free(xyz);
+    return 0;
+}
+
+/* The Lagrangian Taylor bar (examples/taylor_bar_lagrangian's settings) from a Gmsh hex
+ * O-grid mesh (taylor22.msh, 2,187 nodes) and from the built-in ring cylinder (2,945
+ * nodes): different node sets of similar spacing, so the answers agree to the
+ * discretization error.  Measured: heights 1.638 and 1.634 cm, radii 0.785 and 0.784 cm;
+ * asserted: within 1 % of each other, and heights within 2 % of the experiment's 1.651. */
+NM_TEST(taylor_bar_from_gmsh_mesh_matches_builtin_shape)
+{
+    const char *t = nm_test_tmpdir;
+    char a[512], b[512];
+    double hm = 0, rm = 0, hs = 0, rs = 0;
+    int rc;
+    nm_test_write_file("build/test-tmp/tb_shape.shape", "cylinder 0 0 0 0.00391 0.02346 5 31\nfix z=0 z\n");
+    rc = nm_test_system("sed 's/^1 1 1 6372 1$/1 1 1 2187 1/' examples/taylor_bar_lagrangian/NMAP_Input.dat > %s/tb_msh.dat && "
+                        "sed 's/^1 1 1 6372 1$/1 1 1 2945 1/' examples/taylor_bar_lagrangian/NMAP_Input.dat > %s/tb_shape.dat && "
+                        "%s prepro tests/data/prepro/taylor22.msh %s/tb_msh.dat -o %s/tb_msh > %s/tb.log 2>&1 && "
+                        "%s prepro %s/tb_shape.shape %s/tb_shape.dat -o %s/tb_shape >> %s/tb.log 2>&1 && "
+                        "%s --quiet --no-vtk %s/tb_msh >> %s/tb.log 2>&1 && %s --quiet --no-vtk %s/tb_shape >> %s/tb.log 2>&1",
+                        t, t, nm_test_nmap, t, t, t, nm_test_nmap, t, t, t, t, nm_test_nmap, t, t, nm_test_nmap, t, t);
+    CHECK(rc == 0, "preprocessing or runs failed (see %s/tb.log)", t);
+    snprintf(a, sizeof a, "%s/tb_msh/out/DISP_1500.OUT", t);
+    snprintf(b, sizeof b, "%s/tb_shape/out/DISP_1500.OUT", t);
+    CHECK(taylor_geometry(a, &hm, &rm) == 0 && taylor_geometry(b, &hs, &rs) == 0, "cannot read %s or %s", a, b);
+    CHECK(fabs(hm - hs) <= 0.01 * hs, "heights %.4f (mesh) and %.4f (shape) cm", hm, hs);
+    CHECK(fabs(rm - rs) <= 0.01 * rs, "radii %.4f (mesh) and %.4f (shape) cm", rm, rs);
+    CHECK(fabs(hm - 1.651) <= 0.02 * 1.651 && fabs(hs - 1.651) <= 0.02 * 1.651, "heights %.4f, %.4f vs 1.651 cm", hm, hs);
+}
