@@ -136,6 +136,16 @@ double nm_contact_mu(const nm_contact *ct, int body_a, int body_b)
     return ct->mu[body_a * ct->nbody + body_b];
 }
 
+int nm_contact_kind(const nm_contact *ct)
+{
+    return ct->icontact;
+}
+
+int nm_contact_body(const nm_contact *ct, int i)
+{
+    return ct->body[i];
+}
+
 /* n . sigma . n with sigma in Voigt order xx yy zz xy yz xz (tensor shear). */
 static double normal_stress(const double s[6], const double n[3])
 {

@@ -87,5 +87,9 @@ int nm_contact_normal(const nm_contact *ct, int L, int nnb, const int *nb, const
 const nm_contact *nm_contact_current(void);
 /* mu of the pair of body sets (0-based), the mean of their FRIC_COEFF. */
 double nm_contact_mu(const nm_contact *ct, int body_a, int body_b);
+/* ICONTACT of the contact object (1, 2 or 3). */
+int nm_contact_kind(const nm_contact *ct);
+/* Body set (0-based) of node i as the contact object knows it. */
+int nm_contact_body(const nm_contact *ct, int i);
 
 #endif

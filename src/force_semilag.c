@@ -129,23 +129,66 @@ static void update_stabilization(nm_semilag *sl, const nm_material *mat, int L, 
 }
 
 /* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume. */
-static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
-                        const double *q, const double *d)
+/* Frictionless kernel contact frame of point L (see the header): 1 when L's row holds
+ * nodes of another body, every such pair is frictionless, the contact normal n (outward
+ * normal of L's body) is defined and L's own-body nodes carry a positive share
+ * *wown = sum_own Psi_I(x_L) of the partition of unity. */
+static int contact_frame(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                         const double *grad, double n[3], double *wown)
+{
+    int k, bL, other = 0;
+    double ws = 0.0;
+    if (!sl->ct || !sl->frictionless) return 0;
+    bL = nm_contact_body(sl->ct, L);
+    for (k = 0; k < nnb; k++) {
+        int B = nm_contact_body(sl->ct, nb[k]);
+        if (B == bL) {
+            ws += psi[k];
+        } else {
+            other = 1;
+            if (nm_contact_mu(sl->ct, bL, B) != 0.0) return 0;
+        }
+    }
+    if (!other || !(ws > 0.0)) return 0;
+    if (!nm_contact_normal(sl->ct, L, nnb, nb, psi, grad, n)) return 0;
+    *wown = ws;
+    return 1;
+}
+
+static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                        const double *grad, const double *q, const double *d)
 {
     const nm_material *mat = &s->mats[s->mdl->mat[L]];
     double *sig = s->sig + 6 * (size_t)L, *eps = s->eps + 6 * (size_t)L;
     double G[9], A[9], B[9], Binv[9], Lh[9], deps[6], Q[9], detA, Vnew, cL;
     double *hist = s->hist ? s->hist + s->hist_off[L] : NULL;
     nm_matctx ctx;
-    int k, i;
+    int k, i, fr, bL = 0;
+    double n[3], wown = 0.0, dbar[3] = {0.0, 0.0, 0.0};
+    fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown);
+    if (fr) {   /* own-body increment at x_L: sum_own Psi_I du_I / sum_own Psi_I */
+        bL = nm_contact_body(sl->ct, L);
+        for (k = 0; k < nnb; k++) {
+            const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k];
+            if (nm_contact_body(sl->ct, nb[k]) != bL) continue;
+            for (i = 0; i < 3; i++) dbar[i] += psi[k] * (dI[i] - pI[i]) / wown;
+        }
+    }
     memset(G, 0, sizeof G);
     for (k = 0; k < nnb; k++) {
         const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k], *g = grad + 3 * k;
+        double du[3];
+        for (i = 0; i < 3; i++) du[i] = dI[i] - pI[i];
+        if (fr && nm_contact_body(sl->ct, nb[k]) != bL) {
+            /* the other body's node as L's approximation sees it: its own normal
+             * motion, L's body's tangential motion (no tangential resistance) */
+            double r = n[0] * (dbar[0] - du[0]) + n[1] * (dbar[1] - du[1]) + n[2] * (dbar[2] - du[2]);
+            for (i = 0; i < 3; i++) du[i] = dbar[i] - r * n[i];
+        }
         for (i = 0; i < 3; i++) {
-            double du = dI[i] - pI[i];
-            G[3 * i + 0] += du * g[0];
-            G[3 * i + 1] += du * g[1];
-            G[3 * i + 2] += du * g[2];
+            G[3 * i + 0] += du[i] * g[0];
+            G[3 * i + 1] += du[i] * g[1];
+            G[3 * i + 2] += du[i] * g[2];
         }
     }
     for (k = 0; k < 9; k++) {
@@ -190,14 +233,42 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
                            const double *grad, const double *q, double *f, double *fint)
 {
     const double *S = s->sig + 6 * (size_t)L;
-    double V = sl->vol[L];
-    int k;
+    double V = sl->vol[L], n[3], wown = 0.0;
+    int k, fr;
+    fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown);
     for (k = 0; k < nnb; k++) {
         const double *g = grad + 3 * k;
         double *fk = f + 3 * k;
         fk[0] = V * (S[0] * g[0] + S[3] * g[1] + S[5] * g[2]);
         fk[1] = V * (S[3] * g[0] + S[1] * g[1] + S[4] * g[2]);
         fk[2] = V * (S[5] * g[0] + S[4] * g[1] + S[2] * g[2]);
+    }
+    if (fr) {   /* forces conjugate to the projected kinematics of update_point */
+        int bL = nm_contact_body(sl->ct, L);
+        double go[3] = {0.0, 0.0, 0.0}, t[3], tn;
+        for (k = 0; k < nnb; k++)
+            if (nm_contact_body(sl->ct, nb[k]) != bL) {
+                const double *g = grad + 3 * k;
+                double *fk = f + 3 * k, fn = fk[0] * n[0] + fk[1] * n[1] + fk[2] * n[2];
+                go[0] += g[0];
+                go[1] += g[1];
+                go[2] += g[2];
+                fk[0] = fn * n[0];   /* other body: the normal part only */
+                fk[1] = fn * n[1];
+                fk[2] = fn * n[2];
+            }
+        t[0] = V * (S[0] * go[0] + S[3] * go[1] + S[5] * go[2]);
+        t[1] = V * (S[3] * go[0] + S[1] * go[1] + S[4] * go[2]);
+        t[2] = V * (S[5] * go[0] + S[4] * go[1] + S[2] * go[2]);
+        tn = t[0] * n[0] + t[1] * n[1] + t[2] * n[2];
+        for (k = 0; k < 3; k++) t[k] -= tn * n[k];   /* tangential part of V sigma g_other */
+        for (k = 0; k < nnb; k++)
+            if (nm_contact_body(sl->ct, nb[k]) == bL) {
+                double w = psi[k] / wown;
+                f[3 * k] += w * t[0];
+                f[3 * k + 1] += w * t[1];
+                f[3 * k + 2] += w * t[2];
+            }
     }
     if (sl->stab) {
         const double *T = sl->sstab + 18 * (size_t)L;
@@ -216,7 +287,7 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
             fs[2] += st[2];
         }
     }
-    if (sl->ct) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
+    if (sl->ct && !fr) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
         fI[0] += f[3 * k];
@@ -262,7 +333,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         nm_timer_start(NM_T_STRESS);
         for (L = L0; L < L1; L++) {
             int o = sl->boff[L - L0];
-            if ((rc = update_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bgrad + 3 * (size_t)o,
+            if ((rc = update_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
                                    sl->stab ? sl->bq + 3 * (size_t)o : NULL, d)) != NM_OK)
                 break;
         }

@@ -21,6 +21,8 @@
 #include <math.h>
 #include <string.h>
 #include "error.h"
+#include "kinematics.h"
+#include "linalg.h"
 #include "mem.h"
 #include "semilag.h"
 #include "solver.h"
@@ -159,10 +161,18 @@ int nm_solver_init_ex(nm_solver *s, const nm_control *c, const nm_model *m,
             return NM_ERR;
         s->variable_dt = s->sl->adaptive;
     } else {
+        const nm_semilag_options *o = (const nm_semilag_options *)semilag_options;
+        if (o && o->dt_crit0 > 0.0 && o->dt_safety > 0.0) {
+            s->lag_dt_crit0 = o->dt_crit0;
+            s->lag_safety = o->dt_safety;
+        }
         s->F = nm_alloc(9 * (size_t)s->n, sizeof(double), "deformation gradients");
         s->P = nm_alloc(9 * (size_t)s->n, sizeof(double), "Piola stresses");
         for (i = 0; i < s->n; i++) s->F[9 * i] = s->F[9 * i + 4] = s->F[9 * i + 8] = 1.0;
     }
+    s->variable_from = -1;
+    s->dt_min = HUGE_VAL;
+    s->dt_max = 0.0;
     s->sig = nm_alloc(6 * (size_t)s->n, sizeof(double), "stresses");
     s->eps = nm_alloc(6 * (size_t)s->n, sizeof(double), "strains");
     allocate_point_history(s);
@@ -244,11 +254,38 @@ static void account_work(nm_solver *s, const double *dold, const double *vold)
     }
 }
 
-/* The step of a variable-dt run: the semi-Lagrangian estimate, never above TIMS(3), cut
- * to end at TIMS(2); returns the time at the end of the step. */
+/* Lagrangian stable-step bound of the current configuration.  The smoothed gradients
+ * there are b0 F^-1 and the volumes J V0, so the stiffness of the nodal-integration
+ * operator grows at most like J / sigma_min(F)^2 and omega_max like sqrt(J)/sigma_min(F):
+ *     dt <= safety * (2/omega_max at t = 0) * min_L sigma_min(F_L) / sqrt(J_L).
+ * (The material tangent only softens under plastic flow, so the elastic bound holds.)
+ * It is evaluated every 10 steps with a 5 % margin for the deformation in between. */
+static void update_lagrangian_bound(nm_solver *s)
+{
+    double worst = HUGE_VAL;
+    int L;
+    for (L = 0; L < s->n; L++) {
+        const double *F = s->F + 9 * L;
+        double J = nm_det3(F), r;
+        if (!(J > 0.0)) continue;   /* force.c stops the run on det F <= 0 */
+        r = nm_smallest_singular_value(F) / sqrt(J);
+        if (r < worst) worst = r;
+    }
+    if (worst > 1.0) worst = 1.0;
+    s->lag_dt_bound = 0.95 * s->lag_safety * s->lag_dt_crit0 * worst;
+    if (!s->variable_dt && s->lag_dt_bound < s->dt) {
+        s->variable_dt = 1;
+        s->variable_from = s->step;
+        nm_warn(NULL, 0, "time step: at step %d (t = %.6g) the deformation lowers the stable step below %.6g; "
+                         "the step now follows it (%.6g)", s->step, s->t, s->dt, s->lag_dt_bound);
+    }
+}
+
+/* The step of a variable-dt run: the semi-Lagrangian estimate or the Lagrangian bound,
+ * never above TIMS(3), cut to end at TIMS(2); returns the time at the end of the step. */
 static double choose_variable_step(nm_solver *s)
 {
-    double dt = nm_semilag_stable_dt(s->sl), left = s->ctl->tims[1] - s->t;
+    double dt = s->sl ? nm_semilag_stable_dt(s->sl) : s->lag_dt_bound, left = s->ctl->tims[1] - s->t;
     if (!(dt > 0.0) || !isfinite(dt)) dt = s->dt;
     if (dt > s->ctl->tims[2]) dt = s->ctl->tims[2];
     if (dt >= left || left - dt < 1e-6 * dt) {
@@ -272,14 +309,17 @@ int nm_solver_step(nm_solver *s)
     int k, rc = NM_OK;
 
     nm_timer_start(NM_T_UPDATE);
+    if (!s->sl && s->lag_dt_crit0 > 0.0 && s->step % 10 == 0) update_lagrangian_bound(s);
     if (s->variable_dt) {
         tnew = choose_variable_step(s);
-        if (s->dt < s->sl->dt_min) s->sl->dt_min = s->dt;
-        if (s->dt > s->sl->dt_max) s->sl->dt_max = s->dt;
+        if (s->sl && s->dt < s->sl->dt_min) s->sl->dt_min = s->dt;
+        if (s->sl && s->dt > s->sl->dt_max) s->sl->dt_max = s->dt;
     } else {
         tnew = s->ctl->tims[0] + (double)(s->step + 1) * s->dt;
     }
     gdt = s->ctl->gamma * s->dt;
+    if (s->dt < s->dt_min) s->dt_min = s->dt;
+    if (s->dt > s->dt_max) s->dt_max = s->dt;
     dold = s->work;          /* previous displacement, previous and predicted velocity */
     vold = dold + n3;
     vpred = vold + n3;

@@ -1,4 +1,5 @@
 /* kinematics.c - see kinematics.h (Hughes and Winget 1980, IJNME 15:1862-1867). */
+#include <math.h>
 #include "kinematics.h"
 #include "linalg.h"
 
@@ -74,4 +75,33 @@ double nm_piola_from_cauchy(const double F[9], const double sig[6], double P[9])
         for (j = 0; j < 3; j++) P[3 * i + j] = s0 * A[3 * j] + s1 * A[3 * j + 1] + s2 * A[3 * j + 2];
     }
     return J;
+}
+
+double nm_smallest_singular_value(const double F[9])
+{
+    double C[6], q, p1, p2, p, B[6], r, phi, lmin;
+    int i;
+    /* C = F^T F, Voigt order 00 11 22 01 12 02 */
+    C[0] = F[0] * F[0] + F[3] * F[3] + F[6] * F[6];
+    C[1] = F[1] * F[1] + F[4] * F[4] + F[7] * F[7];
+    C[2] = F[2] * F[2] + F[5] * F[5] + F[8] * F[8];
+    C[3] = F[0] * F[1] + F[3] * F[4] + F[6] * F[7];
+    C[4] = F[1] * F[2] + F[4] * F[5] + F[7] * F[8];
+    C[5] = F[0] * F[2] + F[3] * F[5] + F[6] * F[8];
+    q = (C[0] + C[1] + C[2]) / 3.0;
+    p1 = C[3] * C[3] + C[4] * C[4] + C[5] * C[5];
+    p2 = (C[0] - q) * (C[0] - q) + (C[1] - q) * (C[1] - q) + (C[2] - q) * (C[2] - q) + 2.0 * p1;
+    if (p2 <= 1e-30 * q * q) {
+        lmin = q;   /* C is a multiple of I */
+    } else {
+        p = sqrt(p2 / 6.0);
+        for (i = 0; i < 6; i++) B[i] = (i < 3 ? C[i] - q : C[i]) / p;
+        r = 0.5 * (B[0] * (B[1] * B[2] - B[4] * B[4]) - B[3] * (B[3] * B[2] - B[4] * B[5])
+                   + B[5] * (B[3] * B[4] - B[1] * B[5]));
+        if (r < -1.0) r = -1.0;
+        if (r > 1.0) r = 1.0;
+        phi = acos(r) / 3.0;
+        lmin = q + 2.0 * p * cos(phi + 2.0943951023931954923);   /* + 2 pi / 3 */
+    }
+    return lmin > 0.0 ? sqrt(lmin) : 0.0;
 }

@@ -25,4 +25,8 @@ void nm_rotate_voigt(const double Q[9], double s[6]);
  * or 0 when F is singular (P untouched). */
 double nm_piola_from_cauchy(const double F[9], const double sig[6], double P[9]);
 
+/* Smallest singular value of F: the square root of the smallest eigenvalue of F^T F,
+ * from the closed-form eigenvalues of a symmetric 3x3 matrix (trigonometric method). */
+double nm_smallest_singular_value(const double F[9]);
+
 #endif

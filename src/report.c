@@ -144,12 +144,16 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
                "balance error %.3g (largest %.3g)\n", rep->energy.kinetic, rep->energy.internal,
             rep->energy.external, rep->energy.damping, rep->energy.error, rep->max_energy_error);
     if (rep->semilag) {
+        fprintf(f, "stable step re-estimated on the current configuration %d times\n", rep->restimates);
         fprintf(f, "semi-Lagrangian: %d neighbour searches, neighbour lists rebuilt early %d times; "
                    "step %.4g to %.4g; per point and step %.1f row nodes of %.1f candidates\n",
                 rep->searches, rep->early_searches, rep->dt_min, rep->dt_max, rep->mean_row, rep->mean_candidates);
         fprintf(f, "stabilization: %s; its work %.6g (part of the internal work)\n",
                 rep->stabilize ? "sub-cell (modified SNNI)" : "none (as NMAP 1.0)", rep->energy.stabilization);
     }
+    if (!rep->semilag && rep->variable_from >= 0)
+        fprintf(f, "time step: fixed until step %d, then following the deformation bound: %.4g to %.4g\n",
+                rep->variable_from, rep->dt_min, rep->dt_max);
     fprintf(f, "wall time %.3f s (time loop %.3f s)\n", wall_total, rep->wall);
     for (p = 0; p < NM_T_COUNT; p++) {
         double t = nm_timer_total((nm_phase)p);

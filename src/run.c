@@ -205,6 +205,13 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     rep->wall = nm_wall_seconds() - t0;
     rep->final_time = s.t;
     rep->energy = s.en;
+    rep->variable_from = s.variable_from;
+    if (!s.sl) {
+        rep->dt_min = s.dt_min < 1e300 ? s.dt_min : s.dt;
+        rep->dt_max = s.dt_max > 0.0 ? s.dt_max : s.dt;
+    } else {
+        rep->restimates = s.sl->restimates;
+    }
     if (s.sl) {
         rep->semilag = 1;
         rep->searches = s.sl->cand.searches;

@@ -30,6 +30,8 @@ typedef struct {
     nm_energy energy;       /* final ledger */
     double max_energy_error;
     int outputs;            /* output steps written */
+    int variable_from;      /* Lagrangian: step at which the step became variable, or -1 */
+    int restimates;         /* semi-Lagrangian: stable-step re-estimates */
     /* semi-Lagrangian runs */
     int semilag;            /* 1 when the semi-Lagrangian path ran */
     int searches;           /* neighbour candidate searches */

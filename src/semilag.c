@@ -5,10 +5,12 @@
  * (nm_contact_create), snni.c (workspace), mem.c, error.c, timers.c.
  */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 #include "error.h"
 #include "mem.h"
 #include "semilag.h"
+#include "timestep.h"
 #include "timers.h"
 
 #define SL_SLACK 1e-9   /* relative slack of the reach tests (round-off of the coordinates) */
@@ -192,6 +194,27 @@ static int search_now(nm_semilag *sl, const nm_model *m, const double *v, double
     }
 }
 
+/* The stable step of the discrete operator on the CURRENT configuration: 2/omega_max by
+ * power iteration (timestep.c) on the SNNI operator built at the particles' present
+ * positions, supports and volumes.  Under impact the particle arrangement changes far
+ * more than the cell volumes (plastic flow keeps V), so scaling the initial estimate by
+ * min(h/c) alone is not safe; alpha is re-calibrated here at every search and the step
+ * follows min(h/c) between searches. */
+static int restimate_stable_step(nm_semilag *sl, const nm_model *m)
+{
+    nm_smooth cur;
+    nm_dtinfo info;
+    int rc = nm_snni_build(&sl->rk, sl->n, sl->x, sl->a, sl->vol, 0, &cur);
+    if (rc != NM_OK) return NM_ERR;
+    rc = nm_stable_timestep(&cur, m, sl->mats, &info);
+    nm_smooth_free(&cur);
+    if (rc != NM_OK) return NM_ERR;
+    if (sl->hc_min > 0.0 && sl->hc_min < HUGE_VAL) sl->alpha = info.dt_crit / sl->hc_min;
+    sl->dt_crit_last = info.dt_crit;
+    sl->restimates++;
+    return NM_OK;
+}
+
 int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt)
 {
     int due, rc = NM_OK;
@@ -208,6 +231,7 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
     if (due) {
         rc = search_now(sl, m, v, dt);
         sl->since = 0;
+        if (rc == NM_OK && sl->adaptive && !sl->first) rc = restimate_stable_step(sl, m);
     }
     sl->since++;
     nm_timer_stop(NM_T_NEIGHBOR);
@@ -275,6 +299,7 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
         sl->fstab = nm_alloc(n3, sizeof(double), "stabilization forces");
         sl->fstab_old = nm_alloc(n3, sizeof(double), "previous stabilization forces");
     }
+    sl->mats = mats;
     if (opt && opt->dt_safety > 0.0 && opt->dt_crit0 > 0.0 && sl->hc_min < HUGE_VAL) {
         sl->adaptive = 1;
         sl->safety = opt->dt_safety;
@@ -289,6 +314,8 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
     if (sl->ct) {
         nm_contact_set_positions(sl->ct, sl->x);
         sl->sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
+        /* frictionless pairs of ICONTACT 2, 3: projected kinematics (force_semilag.c) */
+        sl->frictionless = nm_contact_kind(sl->ct) >= 2 && !getenv("NMAP_SL_FORCE_PROJECTION");
     }
     sl->ws = nm_snni_ws_create(&sl->rk, 256);
     if (!sl->ws) {

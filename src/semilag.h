@@ -91,6 +91,9 @@ typedef struct nm_semilag {
     double *sstab;      /* [18n] sub-cell stresses, 3 directions x Voigt 6 */
     double *fstab, *fstab_old;   /* [3n] stabilization part of f_int (energy ledger) */
     /* adaptive time step */
+    const nm_material *mats;   /* for the re-estimate of the stable step at each search */
+    int restimates;            /* stable-step re-estimates done */
+    double dt_crit_last;       /* 2/omega_max of the operator at the last re-estimate */
     int adaptive;
     double alpha, safety;
     double hc_min;      /* min_L h_L / c_L at the last force evaluation */
@@ -98,6 +101,7 @@ typedef struct nm_semilag {
     /* contact (NULL without) */
     nm_contact *ct;
     double *sig_prev;   /* [6n] stresses at the start of the step (contact only) */
+    int frictionless;   /* frictionless kernel contact by projection of the kinematics */
     unsigned char *keep;
     int *sel;
     int selcap;

@@ -50,8 +50,14 @@ typedef struct {
     /* time */
     double t, dt;              /* current time and step */
     int step, nstep;           /* steps done / to do (an estimate when variable_dt) */
-    int variable_dt;           /* dt re-estimated every step (semi-Lagrangian); the loop
-                                  then ends when t reaches TIMS(2) */
+    int variable_dt;           /* dt re-estimated every step (semi-Lagrangian; Lagrangian
+                                  once the deformation bound falls below TIMS(3)); the
+                                  loop then ends when t reaches TIMS(2) */
+    double lag_dt_crit0;       /* Lagrangian: 2/omega_max of the initial operator (0: off) */
+    double lag_safety;         /* Lagrangian: safety factor of the step bound */
+    double lag_dt_bound;       /* Lagrangian: the current bound (see integrate.c) */
+    int variable_from;         /* step at which the Lagrangian step became variable, -1 */
+    double dt_min, dt_max;     /* smallest and largest step taken */
     double fscale, dscale;     /* FCURVE(2)-FCURVE(1), DCURVE(2)-DCURVE(1) */
 
     /* nodal unknowns and forces, [3n] */

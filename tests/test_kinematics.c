@@ -55,3 +55,16 @@ NM_TEST(stress_rotation_and_piola)
     CHECK_NEAR(J, 1.0, 1e-14);
     CHECK_NEAR(P[0], s0[0] * R[0] + s0[3] * R[3] + s0[5] * R[6], 1e-13);   /* (sigma R)_00 */
 }
+
+/* Smallest singular value: a rotated stretch diag(0.5, 1.2, 2) gives 0.5; I gives 1;
+ * a simple shear [1 g 0; 0 1 0; 0 0 1] gives sqrt(1 + g^2/2 - g sqrt(1 + g^2/4)). */
+NM_TEST(smallest_singular_value_of_F)
+{
+    double R[9], U[9] = {0.5, 0, 0, 0, 1.2, 0, 0, 0, 2.0}, F[9], axis[3] = {1, -2, 0.5};
+    double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, S[9] = {1, 0.8, 0, 0, 1, 0, 0, 0, 1}, g = 0.8;
+    rotation_about(axis, 0.7, R);
+    nm_mul3(R, U, F);
+    CHECK_NEAR(nm_smallest_singular_value(F), 0.5, 1e-13);
+    CHECK_NEAR(nm_smallest_singular_value(I), 1.0, 1e-15);
+    CHECK_NEAR(nm_smallest_singular_value(S), sqrt(1 + g * g / 2 - g * sqrt(1 + g * g / 4)), 1e-13);
+}

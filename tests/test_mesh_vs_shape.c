@@ -64,6 +64,23 @@ NM_TEST(wave_bar_from_gmsh_mesh_matches_builtin_shape)
     CHECK(diff >= 0.0 && diff < 1e-10, "largest relative difference %.3g", diff);
 }
 
+/* Path of the DISP file of the highest step in DIR/CASE/out (the run's final state: the
+ * step count depends on the variable time step). */
+static int last_disp(const char *dir, const char *name, char *out, size_t cap)
+{
+    char list[600], *txt, *nl;
+    snprintf(list, sizeof list, "%s/%s_last.txt", dir, name);
+    if (nm_test_system("ls %s/%s/out/DISP_*.OUT | sed 's/.*DISP_\\([0-9]*\\)\\.OUT$/\\1 &/' | sort -n | tail -1 | "
+                       "cut -d' ' -f2 > %s", dir, name, list) != 0) return -1;
+    txt = nm_test_read_file(list);
+    if (!txt) return -1;
+    nl = strchr(txt, '\n');
+    if (nl) *nl = '\0';
+    snprintf(out, cap, "%s", txt);
+    free(txt);
+    return out[0] ? 0 : -1;
+}
+
 /* Final height and impact-face radius (cm) from the last DISP file of a Taylor-bar run. */
 static int taylor_geometry(const char *disp, double *height, double *radius)
 {
@@ -94,7 +111,8 @@ static int taylor_geometry(const char *disp, double *height, double *radius)
 /* The Lagrangian Taylor bar (examples/taylor_bar_lagrangian's settings) from a Gmsh hex
  * O-grid mesh (taylor22.msh, 2,187 nodes) and from the built-in ring cylinder (2,945
  * nodes): different node sets of similar spacing, so the answers agree to the
- * discretization error.  Measured: heights 1.638 and 1.634 cm, radii 0.785 and 0.784 cm;
+ * discretization error.  Measured at dt 3e-8: heights 1.638 and 1.634 cm, radii 0.785 and
+ * 0.784 cm (the example's step now follows the deformation from TIMS 1e-7);
  * asserted: within 1 % of each other, and heights within 2 % of the experiment's 1.651. */
 NM_TEST(taylor_bar_from_gmsh_mesh_matches_builtin_shape)
 {
@@ -110,8 +128,8 @@ NM_TEST(taylor_bar_from_gmsh_mesh_matches_builtin_shape)
                         "%s --quiet --no-vtk %s/tb_msh >> %s/tb.log 2>&1 && %s --quiet --no-vtk %s/tb_shape >> %s/tb.log 2>&1",
                         t, t, nm_test_nmap, t, t, t, nm_test_nmap, t, t, t, t, nm_test_nmap, t, t, nm_test_nmap, t, t);
     CHECK(rc == 0, "preprocessing or runs failed (see %s/tb.log)", t);
-    snprintf(a, sizeof a, "%s/tb_msh/out/DISP_1500.OUT", t);
-    snprintf(b, sizeof b, "%s/tb_shape/out/DISP_1500.OUT", t);
+    CHECK(last_disp(t, "tb_msh", a, sizeof a) == 0 && last_disp(t, "tb_shape", b, sizeof b) == 0,
+          "no DISP files");
     CHECK(taylor_geometry(a, &hm, &rm) == 0 && taylor_geometry(b, &hs, &rs) == 0, "cannot read %s or %s", a, b);
     CHECK(fabs(hm - hs) <= 0.01 * hs, "heights %.4f (mesh) and %.4f (shape) cm", hm, hs);
     CHECK(fabs(rm - rs) <= 0.01 * rs, "radii %.4f (mesh) and %.4f (shape) cm", rm, rs);
