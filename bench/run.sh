@@ -25,3 +25,19 @@ for spec in "10:2000" "22:300" "47:60"; do
         /^  shape functions/ { shp = $3 }
         END { printf "%9d %7d %16s %14.3e %15s %12.2f\n", nn, steps, rate, loop / steps, bpn, vor + shp }' $dir/run$n.log
 done
+
+# The Taylor bar's configuration (semi-Lagrangian RKPM, SNNI, J2, kernel contact with a
+# plate of fixed particles: examples/taylor_bar), timed over the first steps of the
+# impact at growing particle counts.  Shape functions are rebuilt every step here.
+printf '\n%9s %7s %16s %14s %15s  (Taylor bar, semi-Lagrangian SNNI + contact)\n' particles steps node-steps/s s/step bytes/node
+for spec in "4:40" "6:30" "8:20"; do
+    nr=${spec%%:*}; steps=${spec##*:}
+    sh examples/taylor_bar/make_case.sh $nr $dir/taylor$nr $NMAP > /dev/null
+    $NMAP --quiet --no-vtk --max-steps $steps -o $dir/tout$nr $dir/taylor$nr/case > $dir/trun$nr.log 2>&1 || true
+    nn=$(head -1 $dir/taylor$nr/case/input_coor.dat)
+    awk -v steps=$steps -v nn=$nn '
+        /time loop/        { gsub(/[()s]/, "", $0); for (i = 1; i <= NF; i++) if ($i == "loop") loop = $(i+1) }
+        /node-steps per second/ { rate = $4 }
+        /counted/          { for (i = 1; i <= NF; i++) if ($i == "bytes") bpn = $(i-1); gsub(/\(/, "", bpn) }
+        END { printf "%9d %7d %16s %14.3e %15s\n", nn, steps, rate, loop / steps, bpn }' $dir/trun$nr.log
+done

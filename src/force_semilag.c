@@ -27,9 +27,22 @@
  * ledger therefore holds without an N-work column.  See docs/notes/semilag.md.
  *
  * Contact (contact.h): when the scene has a contact object, nm_contact_select decides
- * which cross-body candidates join L's list before its shape functions are built, and
- * nm_contact_adjust acts on L's force contributions before they are scattered.  Without
- * one no contact code runs.
+ * which cross-body candidates join L's list before its shape functions are built.
+ * Frictionless pairs of ICONTACT 2, 3 (mu = 0) are handled in the KINEMATICS (docs/notes/
+ * taylor_sl.md): at a point L whose row holds other-body nodes, with n the contact normal
+ * (nm_contact_normal, outward from L's body) and dbar = sum_own Psi_I du_I / sum_own Psi_I
+ * the increment of L's own body at x_L, each other-body node J enters G with
+ *     du_J' = dbar - n (n.(dbar - du_J))      (its own normal motion, L's tangential one)
+ * so the interface transmits no tangential strain; the forces are the exact conjugates
+ *     own I:   f_I = V sigma b_I + (Psi_I / sum_own Psi) P_t V sigma g_o,  g_o = sum_J b_J
+ *     other J: f_J = n (n . V sigma b_J),   P_t = I - n (x) n,
+ * (sum f = 0: momentum exact; f . du = V sigma : G: energy exact), and nm_contact_adjust is
+ * not called.  The earlier treatment (kept for mu > 0, and for mu = 0 when the environment
+ * variable NMAP_SL_FORCE_PROJECTION is set, for comparisons) projects only the forces:
+ * the strain still sees the tangential slip (a plastic shear layer that acts as friction)
+ * and the modified forces are not conjugate to it, so they do work the ledger does not see:
+ * the Taylor bar blew up at its flaring rim.  ICONTACT 1 adjusts nothing.  Without a
+ * contact object no contact code runs.
  *
  * Stabilization (optional, NM_STAB_SUBCELL; physics.md 5.3, after the modified nodal
  * integration of Puso, Chen, Zywicki and Elmer 2008): each cube is split into two halves

@@ -231,9 +231,16 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
     if (due) {
         rc = search_now(sl, m, v, dt);
         sl->since = 0;
-        if (rc == NM_OK && sl->adaptive && !sl->first) rc = restimate_stable_step(sl, m);
+        /* at every search, early ones included: in an impact the early searches mark the
+         * fast rearrangement of the particles, exactly when the step must follow (the
+         * coarse Taylor bar goes unstable when the estimate is kept for IBOXSW steps) */
+        if (rc == NM_OK && sl->adaptive && !sl->first) {
+            rc = restimate_stable_step(sl, m);
+            sl->since_estimate = 0;
+        }
     }
     sl->since++;
+    sl->since_estimate++;
     nm_timer_stop(NM_T_NEIGHBOR);
     return rc;
 }

@@ -93,6 +93,7 @@ typedef struct nm_semilag {
     /* adaptive time step */
     const nm_material *mats;   /* for the re-estimate of the stable step at each search */
     int restimates;            /* stable-step re-estimates done */
+    int since_estimate;        /* steps since the last re-estimate */
     double dt_crit_last;       /* 2/omega_max of the operator at the last re-estimate */
     int adaptive;
     double alpha, safety;

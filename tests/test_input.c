@@ -63,10 +63,11 @@ static int write_replaced(const char *src, const char *dst, int lineno, const ch
 /* Replace in place the first line starting with prefix. */
 static int replace_line(const char *path, const char *prefix, const char *repl)
 {
-    char tmp[1200];
+    char tmp[1400];
     int line = line_of(path, prefix);
-    if (line == 0) return -1;
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    if (line == 0 || strlen(path) + 5 > sizeof tmp) return -1;
+    memcpy(tmp, path, strlen(path));
+    memcpy(tmp + strlen(path), ".tmp", 5);
     if (write_replaced(path, tmp, line, repl)) return -1;
     return rename(tmp, path);
 }

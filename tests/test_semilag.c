@@ -9,6 +9,7 @@
 #include "case.h"
 #include "error.h"
 #include "harness.h"
+#include "support.h"
 #include "mem.h"
 #include "run.h"
 #include "semilag.h"
@@ -82,23 +83,6 @@ static void write_control(const char *path, int nnode, int lsemi, int iboxsw, do
     nm_test_write_file(path, text);
 }
 
-static int make_case(const char *name, const char *shape, const char *control_path, char *dir, size_t cap)
-{
-    char sh[1024];
-    snprintf(dir, cap, "%s/%s", nm_test_tmpdir, name);
-    snprintf(sh, sizeof sh, "%s/%s.shape", nm_test_tmpdir, name);
-    nm_test_write_file(sh, shape);
-    nm_test_system("rm -rf %s", dir);
-    return nm_test_system("%s prepro %s %s -o %s > %s/%s.prepro.log 2>&1", nm_test_nmap, sh, control_path,
-                          dir, nm_test_tmpdir, name);
-}
-
-static int load_case(const char *dir, nm_case *cs)
-{
-    nm_case_options opt = {0, 0};
-    if (nm_case_load(dir, cs) != NM_OK) return NM_ERR;
-    return nm_case_discretize(cs, &opt);
-}
 
 /* ------------------------------------------------------------------ candidate lists */
 
@@ -230,8 +214,8 @@ NM_TEST(semilag_solver_searches_early_after_jump)
     nm_semilag *sl;
     snprintf(ctl, sizeof ctl, "%s/sljump_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 216, 1, 50, 1.5, 1.0e9, 0.25, 1000.0, 1.0e-3, 1.0e-6, "0");
-    CHECK(make_case("sljump", "box 0 0 0 0.5 0.5 0.5 6 6 6\n", ctl, dir, sizeof dir) == 0, "prepro failed");
-    if (load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+    CHECK(nm_test_make_case("sljump", "box 0 0 0 0.5 0.5 0.5 6 6 6\n", ctl, dir, sizeof dir) == 0, "prepro failed");
+    if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
     memset(&o, 0, sizeof o);
     CHECK(nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, 1.0e-6, NM_BC_COEFFICIENT, &o) == NM_OK,
           "%s", nm_errmsg());
@@ -359,8 +343,8 @@ NM_TEST(semilag_volume_follows_det_of_incremental_deformation)
     int L, n;
     snprintf(ctl, sizeof ctl, "%s/slvol_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 216, 1, 5, 1.5, 1.0e9, 0.25, 1000.0, 1.0e-3, 1.0e-6, "0");
-    CHECK(make_case("slvol", "box 0 0 0 0.5 0.5 0.5 6 6 6\njitter 0.2 3\n", ctl, dir, sizeof dir) == 0, "prepro failed");
-    if (load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+    CHECK(nm_test_make_case("slvol", "box 0 0 0 0.5 0.5 0.5 6 6 6\njitter 0.2 3\n", ctl, dir, sizeof dir) == 0, "prepro failed");
+    if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
     CHECK(nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, 1.0e-6, NM_BC_COEFFICIENT) == NM_OK, "%s", nm_errmsg());
     n = s.n;
     for (L = 0; L < 3 * n; L++) s.d[L] = (lam1 - 1.0) * cs.mdl.X[L];
@@ -427,7 +411,7 @@ NM_TEST(semilag_wave_bar_energy_balance_and_stabilization)
     double err[2] = {0, 0}, bal[2] = {0, 0}, mode[2] = {0, 0};
     snprintf(ctl, sizeof ctl, "%s/slwave_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 1004, 1, 20, 1.5, 29.0e6, 0.0, 0.73395e-3, 1.0e-4, 2.0e-8, "1\n1 1 1000 0 0");
-    CHECK(make_case("slwave", "box 0 0 0 5 0.02 0.02 251 2 2\nfix x=5 xyz\n", ctl, dir, sizeof dir) == 0,
+    CHECK(nm_test_make_case("slwave", "box 0 0 0 5 0.02 0.02 251 2 2\nfix x=5 xyz\n", ctl, dir, sizeof dir) == 0,
           "prepro failed");
     for (stab = 0; stab <= 1; stab++) {
         nm_case cs;
@@ -435,7 +419,7 @@ NM_TEST(semilag_wave_bar_energy_balance_and_stabilization)
         nm_run_report rep;
         nm_barcheck bar;
         double eu[2], ev[2];
-        if (load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+        if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
         memset(&ro, 0, sizeof ro);
         snprintf(ro.outdir, sizeof ro.outdir, "%s/out%d", dir, stab);
         ro.dt = 2.0e-8;

@@ -8,6 +8,7 @@
 #include "case.h"
 #include "error.h"
 #include "harness.h"
+#include "support.h"
 #include "run.h"
 #include "solver.h"
 #include "verify_bar.h"
@@ -33,24 +34,6 @@ static void write_control(const char *path, int nnode, double E, double nu, doub
     nm_test_write_file(path, text);
 }
 
-/* Build a case directory from a shape text and a control file with nmap prepro. */
-static int make_case(const char *name, const char *shape, const char *control_path, char *dir, size_t cap)
-{
-    char sh[1024];
-    snprintf(dir, cap, "%s/%s", nm_test_tmpdir, name);
-    snprintf(sh, sizeof sh, "%s/%s.shape", nm_test_tmpdir, name);
-    nm_test_write_file(sh, shape);
-    nm_test_system("rm -rf %s", dir);
-    return nm_test_system("%s prepro %s %s -o %s > %s/%s.prepro.log 2>&1", nm_test_nmap, sh, control_path,
-                          dir, nm_test_tmpdir, name);
-}
-
-static int load_case(const char *dir, nm_case *cs)
-{
-    nm_case_options opt = {0, 0};
-    if (nm_case_load(dir, cs) != NM_OK) return NM_ERR;
-    return nm_case_discretize(cs, &opt);
-}
 
 /* The manual's wave bar over one period 4L/c (about 1.0e-4 s) at dt = 2e-8.
  * Tolerances: the free-end displacement history must be within 3 % (relative L2) of the
@@ -69,9 +52,9 @@ NM_TEST(wave_bar_matches_dalembert_and_conserves_energy)
     write_control(ctl, 1004, 29.0e6, 0.0, 0.73395e-3, 0.0, 1.0e-4, 2.0e-8, "1\n1 1 1000 0 0", 0, "0 0 0",
                   "0 0", "0 0", 1000000);
     /* group 1 covers every node here; the fixed nodes get no velocity (fixed dofs start at rest) */
-    CHECK(make_case("wave", "box 0 0 0 5 0.02 0.02 251 2 2\nfix x=5 xyz\n", ctl, dir, sizeof dir) == 0,
+    CHECK(nm_test_make_case("wave", "box 0 0 0 5 0.02 0.02 251 2 2\nfix x=5 xyz\n", ctl, dir, sizeof dir) == 0,
           "prepro failed (see %s/wave.prepro.log)", nm_test_tmpdir);
-    if (load_case(dir, &cs) != NM_OK) {
+    if (nm_test_load_case(dir, &cs) != NM_OK) {
         CHECK(0, "case: %s", nm_errmsg());
         return;
     }
@@ -100,7 +83,7 @@ NM_TEST(same_case_twice_gives_identical_bytes)
     snprintf(ctl, sizeof ctl, "%s/det_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 180, 1.0e9, 0.25, 1000.0, 0.0, 2.0e-5, 1.0e-6, "1\n1 1 1.0 -0.5 2.0", 0, "0 0 0",
                   "0 0", "0 0", 5);
-    CHECK(make_case("det", "box 0 0 0 1 0.5 0.4 6 6 5\njitter 0.2 7\nfix x=0 xyz\n", ctl, dir, sizeof dir) == 0,
+    CHECK(nm_test_make_case("det", "box 0 0 0 1 0.5 0.4 6 6 5\njitter 0.2 7\nfix x=0 xyz\n", ctl, dir, sizeof dir) == 0,
           "prepro failed");
     rc1 = nm_test_system("%s --quiet -o %s/run1 %s > %s/det1.log 2>&1", nm_test_nmap, dir, dir, nm_test_tmpdir);
     rc2 = nm_test_system("%s --quiet -o %s/run2 %s > %s/det2.log 2>&1", nm_test_nmap, dir, dir, nm_test_tmpdir);
@@ -122,9 +105,9 @@ NM_TEST(scni_pipeline_patch_test_on_jittered_block)
     int L, k, i, j;
     snprintf(ctl, sizeof ctl, "%s/patch_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 392, 1.0e9, 0.25, 1000.0, 0.0, 1.0e-5, 1.0e-6, "0", 0, "0 0 0", "0 0", "0 0", 5);
-    CHECK(make_case("patch", "box 0 0 0 1 0.8 0.6 8 7 7\njitter 0.3 11\n", ctl, dir, sizeof dir) == 0,
+    CHECK(nm_test_make_case("patch", "box 0 0 0 1 0.8 0.6 8 7 7\njitter 0.3 11\n", ctl, dir, sizeof dir) == 0,
           "prepro failed");
-    if (load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+    if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
     for (L = 0; L < cs.mdl.n; L++) {
         double G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
         for (k = cs.sm.nb.off[L]; k < cs.sm.nb.off[L + 1]; k++) {
@@ -154,9 +137,9 @@ NM_TEST(stable_step_estimate_separates_stable_from_unstable)
     unsigned long seed = 99;
     snprintf(ctl, sizeof ctl, "%s/stab_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 216, 2.0e11, 0.3, 7800.0, 0.0, 1.0, 1.0, "0", 0, "0 0 0", "0 0", "0 0", 5);
-    CHECK(make_case("stab", "box 0 0 0 0.05 0.05 0.05 6 6 6\njitter 0.25 3\n", ctl, dir, sizeof dir) == 0,
+    CHECK(nm_test_make_case("stab", "box 0 0 0 0.05 0.05 0.05 6 6 6\njitter 0.25 3\n", ctl, dir, sizeof dir) == 0,
           "prepro failed");
-    if (load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+    if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
     for (i = 0; i < 2; i++) {
         double factor = i == 0 ? 0.9 : 1.5, ke0 = 0.0, peak = 0.0;
         CHECK(nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, factor * cs.dt.dt_crit, NM_BC_COEFFICIENT) == NM_OK,
@@ -194,8 +177,8 @@ NM_TEST(gravity_accelerates_a_free_block_uniformly)
     nm_run_report rep;
     snprintf(ctl, sizeof ctl, "%s/grav_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 64, 1.0e9, 0.25, 1000.0, 0.0, 1.0e-3, 1.0e-5, "0", 1, "0 0 9.81", "0 0", "0 0", 1000);
-    CHECK(make_case("grav", "box 0 0 0 1 1 1 4 4 4\n", ctl, dir, sizeof dir) == 0, "prepro failed");
-    if (load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+    CHECK(nm_test_make_case("grav", "box 0 0 0 1 1 1 4 4 4\n", ctl, dir, sizeof dir) == 0, "prepro failed");
+    if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
     memset(&ro, 0, sizeof ro);
     snprintf(out, sizeof out, "%s/out", dir);
     snprintf(ro.outdir, sizeof ro.outdir, "%s", out);
@@ -225,8 +208,8 @@ NM_TEST(mass_damping_decays_motion_and_balances_energy)
     int k;
     snprintf(ctl, sizeof ctl, "%s/damp_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 64, 1.0e9, 0.25, 1000.0, c, 0.02, dt, "1\n1 1 2.0 0 0", 0, "0 0 0", "0 0", "0 0", 100000);
-    CHECK(make_case("damp", "box 0 0 0 1 1 1 4 4 4\n", ctl, dir, sizeof dir) == 0, "prepro failed");
-    if (load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+    CHECK(nm_test_make_case("damp", "box 0 0 0 1 1 1 4 4 4\n", ctl, dir, sizeof dir) == 0, "prepro failed");
+    if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
     CHECK(nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT) == NM_OK, "%s", nm_errmsg());
     for (k = 0; k < 2000; k++) CHECK(nm_solver_step(&s) == NM_OK, "%s", nm_errmsg());
     CHECK(fabs(s.v[0] / v0 - exp(-c * s.t)) < 1e-4, "v/v0 = %.9g, exp(-ct) = %.9g", s.v[0] / v0, exp(-c * s.t));
@@ -246,9 +229,9 @@ NM_TEST(prescribed_displacement_in_equal_increments)
     int k, i, N, bad = 0;
     snprintf(ctl, sizeof ctl, "%s/disp_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 80, 1.0e9, 0.25, 1000.0, 0.0, 1.0e-3, 1.0e-5, "0", 0, "0 0 0", "0 0", "0 2", 100000);
-    CHECK(make_case("disp", "box 0 0 0 2 0.5 0.5 5 4 4\nfix x=0 xyz\ndisp x=2 x 0.01\n", ctl, dir, sizeof dir) == 0,
+    CHECK(nm_test_make_case("disp", "box 0 0 0 2 0.5 0.5 5 4 4\nfix x=0 xyz\ndisp x=2 x 0.01\n", ctl, dir, sizeof dir) == 0,
           "prepro failed");
-    if (load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+    if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
     CHECK(cs.mdl.nprescribed == 16, "prescribed nodes %d", cs.mdl.nprescribed);
     CHECK(nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, 1.0e-5, NM_BC_COEFFICIENT) == NM_OK, "%s", nm_errmsg());
     N = s.nstep;

@@ -1,0 +1,24 @@
+/* test_support.c - helpers shared by the end-to-end tests (see support.h).  It holds no
+ * NM_TEST of its own; the name only puts it in the Makefile's test-object list. */
+#include <stdio.h>
+#include "error.h"
+#include "harness.h"
+#include "support.h"
+
+int nm_test_make_case(const char *name, const char *shape, const char *control_path, char *dir, size_t cap)
+{
+    char sh[1024];
+    snprintf(dir, cap, "%s/%s", nm_test_tmpdir, name);
+    snprintf(sh, sizeof sh, "%s/%s.shape", nm_test_tmpdir, name);
+    nm_test_write_file(sh, shape);
+    nm_test_system("rm -rf %s", dir);
+    return nm_test_system("%s prepro %s %s -o %s > %s/%s.prepro.log 2>&1", nm_test_nmap, sh, control_path,
+                          dir, nm_test_tmpdir, name);
+}
+
+int nm_test_load_case(const char *dir, nm_case *cs)
+{
+    nm_case_options opt = {0, 0};
+    if (nm_case_load(dir, cs) != NM_OK) return NM_ERR;
+    return nm_case_discretize(cs, &opt);
+}

@@ -1,0 +1,114 @@
+/* test_taylor_sl.c - the manual's Taylor bar (chapter 6, Table 5) with the semi-Lagrangian
+ * SNNI path, J2 power-law hardening and frictionless level-set kernel contact against a
+ * plate of fixed particles, at a coarse resolution (issue 3: "a coarse Taylor bar runs in
+ * under a minute and lands within a stated tolerance of the experimental height").
+ *
+ * The case is the one examples/taylor_bar/make_case.sh writes (NR = 3 rings: 741 bar
+ * particles in 19 layers at spacing 1.30 mm, 1,156 plate particles; the manual's body
+ * scale 1.6501) with the sub-cell stabilization at c = 0.1: without it this resolution
+ * ends with an inverted cell at the flaring rim at 21.8 us (NR 5 runs without it).  See docs/notes/taylor_sl.md for the
+ * finer resolutions and for what the frictionless contact kinematics changed.
+ */
+#include <stdlib.h>
+#include <string.h>
+#include "harness.h"
+#include "case.h"
+#include "error.h"
+#include "run.h"
+#include "semilag.h"
+
+/* Final bar geometry from DISP file path: extent in z of nodes 1..nbar, largest radius
+ * of the nodes whose initial z is the lowest (the impact face), lowest z of the bar and
+ * highest z of the plate (nodes after nbar).  Returns 0 on success. */
+static int bar_geometry(const char *path, const double *X, int n, int nbar, double *height, double *face_r,
+                        double *gap)
+{
+    FILE *f = fopen(path, "r");
+    char line[1024];
+    int cnt = 0, i;
+    double zmin = HUGE_VAL, zmax = -HUGE_VAL, z0 = HUGE_VAL, r = 0.0, zplate = -HUGE_VAL;
+    double *x;
+    if (!f) return -1;
+    x = calloc(3 * (size_t)n, sizeof(double));
+    if (!x || !fgets(line, sizeof line, f)) { fclose(f); free(x); return -1; }
+    while (fgets(line, sizeof line, f)) {
+        int id;
+        double p[3];
+        if (sscanf(line, "%d %lf %lf %lf", &id, &p[0], &p[1], &p[2]) != 4 || id < 1 || id > n) continue;
+        memcpy(x + 3 * (id - 1), p, sizeof p);
+        cnt++;
+    }
+    fclose(f);
+    if (cnt != n) { free(x); return -1; }
+    for (i = 0; i < nbar; i++) if (X[3 * i + 2] < z0) z0 = X[3 * i + 2];
+    for (i = 0; i < n; i++) {
+        double z = x[3 * i + 2];
+        if (i >= nbar) {
+            if (z > zplate) zplate = z;
+            continue;
+        }
+        if (z < zmin) zmin = z;
+        if (z > zmax) zmax = z;
+        if (fabs(X[3 * i + 2] - z0) < 1e-9) {
+            double ri = sqrt(x[3 * i] * x[3 * i] + x[3 * i + 1] * x[3 * i + 1]);
+            if (ri > r) r = ri;
+        }
+    }
+    *height = zmax - zmin;
+    *face_r = r;
+    *gap = zmin - zplate;
+    free(x);
+    return 0;
+}
+
+/* NR = 3 (1,897 particles), 45 us, --stabilize=subcell --stab-coef 0.1.  Must finish (no
+ * blow-up, no inverted cell), balance energy to 1e-2 (measured 8.5e-4 largest over the
+ * run), end with the bar at rest (kinetic energy below 1 J of the initial 211.6 J; measured
+ * 0.77 J), never let a bar particle into the plate (measured gap 1.3 mm) and land within
+ * 3 % of the experimental height 1.651 cm (measured 1.655 cm).  The impact face must have
+ * spread (radius above 1.4 R0 = 0.547 cm; measured 0.646 cm, below NMAP's 0.819 cm: the
+ * coarse stabilized bar mushrooms too little, see docs/notes/taylor_sl.md). */
+NM_TEST(taylor_bar_semilag_coarse_height)
+{
+    char dir[512], cdir[600], disp[1200];
+    nm_case cs;
+    nm_run_options ro;
+    nm_run_report rep;
+    double H = 0.0, R = 0.0, gap = 0.0, *X;
+    int n, nbar = 0, i;
+    snprintf(dir, sizeof dir, "%s/taylor_sl3", nm_test_tmpdir);
+    nm_test_system("rm -rf %s", dir);
+    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
+          "make_case.sh failed (see %s.log)", dir);
+    snprintf(cdir, sizeof cdir, "%s/case", dir);
+    if (nm_case_load(cdir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+    {
+        nm_case_options opt = {0, 0};
+        if (nm_case_discretize(&cs, &opt) != NM_OK) { CHECK(0, "discretize: %s", nm_errmsg()); nm_case_free(&cs); return; }
+    }
+    n = cs.mdl.n;
+    for (i = 0; i < n; i++) if (cs.mdl.body[i] == 0) nbar = i + 1;
+    CHECK(nbar == 741 && n == 1897, "nodes %d, bar %d", n, nbar);
+    X = malloc(3 * (size_t)n * sizeof(double));
+    memcpy(X, cs.mdl.X, 3 * (size_t)n * sizeof(double));
+    memset(&ro, 0, sizeof ro);
+    snprintf(ro.outdir, sizeof ro.outdir, "%s/out", cdir);
+    ro.dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
+    ro.blowup_error = 0.5;
+    ro.stabilize = NM_STAB_SUBCELL;
+    ro.stab_coef = 0.1;
+    CHECK(nm_run(&cs, &ro, &rep) == NM_OK, "run: %s", nm_errmsg());
+    CHECK(fabs(rep.final_time - 4.5e-5) < 1e-12, "final time %.9g", rep.final_time);
+    snprintf(disp, sizeof disp, "%s/DISP_%03d.OUT", ro.outdir, rep.steps);
+    CHECK(bar_geometry(disp, X, n, nbar, &H, &R, &gap) == 0, "cannot read %s", disp);
+    fprintf(stderr, "  Taylor bar NR 3 semi-Lagrangian: %d steps, height %.4f cm, face radius %.4f cm, gap to the "
+            "plate %.3f mm, energy balance %.3g (largest %.3g), kinetic %.3g J, %.1f s\n", rep.steps, 100 * H,
+            100 * R, 1e3 * gap, rep.energy.error, rep.max_energy_error, rep.energy.kinetic, rep.wall);
+    CHECK(rep.max_energy_error < 1e-2, "energy balance %.3g", rep.max_energy_error);
+    CHECK(rep.energy.kinetic < 1.0, "kinetic energy left %.3g J", rep.energy.kinetic);
+    CHECK(gap > 0.0, "a bar particle entered the plate (gap %.3g m)", gap);
+    CHECK(fabs(H - 0.01651) < 0.03 * 0.01651, "height %.5g m vs the experiment's 0.01651 (3 %%)", H);
+    CHECK(R > 1.4 * 0.00391 && R < 0.0095, "impact-face radius %.5g m", R);
+    free(X);
+    nm_case_free(&cs);
+}
