@@ -37,8 +37,7 @@
  *     own I:   f_I = V sigma b_I + (Psi_I / sum_own Psi) P_t V sigma g_o,  g_o = sum_J b_J
  *     other J: f_J = n (n . V sigma b_J),   P_t = I - n (x) n,
  * (sum f = 0: momentum exact; f . du = V sigma : G: energy exact), and nm_contact_adjust is
- * not called.  The earlier treatment (kept for mu > 0, and for mu = 0 when the environment
- * variable NMAP_SL_FORCE_PROJECTION is set, for comparisons) projects only the forces:
+ * not called.  The earlier treatment (kept for mu > 0) projects only the forces:
  * the strain still sees the tangential slip (a plastic shear layer that acts as friction)
  * and the modified forces are not conjugate to it, so they do work the ledger does not see:
  * the Taylor bar blew up at its flaring rim.  ICONTACT 1 adjusts nothing.  Without a

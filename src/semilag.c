@@ -5,7 +5,6 @@
  * (nm_contact_create), snni.c (workspace), mem.c, error.c, timers.c.
  */
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 #include "error.h"
 #include "mem.h"
@@ -204,14 +203,23 @@ static int restimate_stable_step(nm_semilag *sl, const nm_model *m)
 {
     nm_smooth cur;
     nm_dtinfo info;
+    int sw = nm_timer_switch(NM_T_NEIGHBOR, NM_T_TIMESTEP);
     int rc = nm_snni_build(&sl->rk, sl->n, sl->x, sl->a, sl->vol, 0, &cur);
-    if (rc != NM_OK) return NM_ERR;
-    rc = nm_stable_timestep(&cur, m, sl->mats, &info);
+    if (rc != NM_OK) {
+        if (sw) nm_timer_switch(NM_T_TIMESTEP, NM_T_NEIGHBOR);
+        return NM_ERR;
+    }
+    if (!sl->dt_mode) sl->dt_mode = nm_alloc(3 * (size_t)sl->n, sizeof(double), "stable-step mode");
+    rc = nm_stable_timestep_warm(&cur, m, sl->mats, sl->dt_mode, &info);
     nm_smooth_free(&cur);
-    if (rc != NM_OK) return NM_ERR;
+    if (rc != NM_OK) {
+        if (sw) nm_timer_switch(NM_T_TIMESTEP, NM_T_NEIGHBOR);
+        return NM_ERR;
+    }
     if (sl->hc_min > 0.0 && sl->hc_min < HUGE_VAL) sl->alpha = info.dt_crit / sl->hc_min;
     sl->dt_crit_last = info.dt_crit;
     sl->restimates++;
+    if (sw) nm_timer_switch(NM_T_TIMESTEP, NM_T_NEIGHBOR);
     return NM_OK;
 }
 
@@ -322,7 +330,7 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
         nm_contact_set_positions(sl->ct, sl->x);
         sl->sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
         /* frictionless pairs of ICONTACT 2, 3: projected kinematics (force_semilag.c) */
-        sl->frictionless = nm_contact_kind(sl->ct) >= 2 && !getenv("NMAP_SL_FORCE_PROJECTION");
+        sl->frictionless = nm_contact_kind(sl->ct) >= 2;
     }
     sl->ws = nm_snni_ws_create(&sl->rk, 256);
     if (!sl->ws) {
@@ -339,6 +347,7 @@ void nm_semilag_destroy(nm_semilag *sl)
     if (!sl) return;
     nm_free(sl->x); nm_free(sl->a); nm_free(sl->ainv); nm_free(sl->a0); nm_free(sl->ell0);
     nm_free(sl->vol); nm_free(sl->vol0); nm_free(sl->h); nm_free(sl->dprev);
+    nm_free(sl->dt_mode);
     nm_slcand_free(&sl->cand);
     nm_free(sl->sstab); nm_free(sl->fstab); nm_free(sl->fstab_old);
     if (sl->ct) nm_contact_destroy(sl->ct);

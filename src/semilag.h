@@ -94,6 +94,7 @@ typedef struct nm_semilag {
     const nm_material *mats;   /* for the re-estimate of the stable step at each search */
     int restimates;            /* stable-step re-estimates done */
     int since_estimate;        /* steps since the last re-estimate */
+    double *dt_mode;           /* [3n] dominant mode of the last estimate (warm start) */
     double dt_crit_last;       /* 2/omega_max of the operator at the last re-estimate */
     int adaptive;
     double alpha, safety;

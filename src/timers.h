@@ -8,6 +8,7 @@
     X(VORONOI,  "Voronoi cells")         \
     X(NEIGHBOR, "neighbour search")      \
     X(SHAPE,    "shape functions")       \
+    X(TIMESTEP, "stable-step estimate")  \
     X(STRESS,   "strain and stress")     \
     X(FORCE,    "force assembly")        \
     X(UPDATE,   "time integration")      \

@@ -50,17 +50,34 @@ static void remove_constrained(const nm_model *m, double *w)
         if (m->dof[k] != NM_DOF_FREE) w[k] = 0.0;
 }
 
+static int power_iteration(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                           double *mode, nm_dtinfo *info);
+
 int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                        nm_dtinfo *info)
 {
-    int n = m->n, k, it, best = 0;
+    return power_iteration(sm, m, mats, NULL, info);
+}
+
+int nm_stable_timestep_warm(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                            double *mode, nm_dtinfo *info)
+{
+    return power_iteration(sm, m, mats, mode, info);
+}
+
+static int power_iteration(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                           double *mode, nm_dtinfo *info)
+{
+    int n = m->n, k, it, best = 0, warm = 0;
     double *w = nm_alloc(6 * (size_t)n, sizeof(double), "time-step power iteration");
     double *kw = w + 3 * (size_t)n;
     double lambda = 0.0, prev = -1.0, bestval = -1.0;
     unsigned long seed = 12345UL;
-    for (k = 0; k < 3 * n; k++) {   /* deterministic pseudo-random start */
+    if (mode)
+        for (k = 0; k < 3 * n && !warm; k++) warm = mode[k] != 0.0;
+    for (k = 0; k < 3 * n; k++) {   /* deterministic pseudo-random start, or the old mode */
         seed = seed * 1103515245UL + 12345UL;
-        w[k] = (double)((seed >> 16) & 0x7fff) / 32768.0 - 0.5;
+        w[k] = warm ? mode[k] : (double)((seed >> 16) & 0x7fff) / 32768.0 - 0.5;
     }
     remove_constrained(m, w);
     for (it = 1; it <= 300; it++) {
@@ -82,8 +99,11 @@ int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material
         norm = 1.0 / sqrt(norm);
         for (k = 0; k < 3 * n; k++) w[k] *= norm;
         if (it > 20 && fabs(lambda - prev) <= 1e-4 * lambda) break;
+        if (warm && it >= 5 && fabs(lambda - prev) <= 1e-3 * lambda) break;
+        if (warm && it >= 20) break;   /* re-estimated often: a warm start needs few */
         prev = lambda;
     }
+    if (mode) memcpy(mode, w, 3 * (size_t)n * sizeof(double));
     for (k = 0; k < n; k++) {
         double v = m->mass[k] * (w[3 * k] * w[3 * k] + w[3 * k + 1] * w[3 * k + 1] + w[3 * k + 2] * w[3 * k + 2]);
         if (v > bestval) { bestval = v; best = k; }

@@ -21,4 +21,11 @@ typedef struct {
 int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                        nm_dtinfo *info);
 
+/* The same, warm-started: mode [3n] holds the dominant mode of an earlier estimate (all
+ * zeros the first time) and receives the new one.  From a warm start the iteration stops
+ * after 5 iterations once the Rayleigh quotient changes by < 1e-3 relative, and after 20
+ * at most; the caller re-estimates often, so a slightly low omega is corrected soon. */
+int nm_stable_timestep_warm(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                            double *mode, nm_dtinfo *info);
+
 #endif
