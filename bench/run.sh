@@ -32,9 +32,8 @@ done
 printf '\n%9s %7s %16s %14s %15s  (Taylor bar, semi-Lagrangian SNNI + contact)\n' particles steps node-steps/s s/step bytes/node
 for spec in "4:40" "6:30" "8:20"; do
     nr=${spec%%:*}; steps=${spec##*:}
-    sh examples/taylor_bar/make_case.sh $nr $dir/taylor$nr $NMAP > /dev/null
     # body scale 2.0: supports of 2.5 spacings, as the manual's own Taylor input gives
-    sed -i 's/^1 1 1.6501 0.0$/1 1 2.0 0.0/; s/^2 2 1.6501 0.0$/2 2 2.0 0.0/' $dir/taylor$nr/case/NMAP_Input.dat
+    sh examples/taylor_bar/make_case.sh $nr $dir/taylor$nr $NMAP 2.0 > /dev/null
     $NMAP --quiet --no-vtk --max-steps $steps -o $dir/tout$nr $dir/taylor$nr/case > $dir/trun$nr.log 2>&1 || true
     nn=$(head -1 $dir/taylor$nr/case/input_coor.dat)
     awk -v steps=$steps -v nn=$nn '

@@ -1,13 +1,17 @@
 #!/bin/sh
 # Write the manual's Taylor bar case (chapter 6, Figs. 30-38) at a chosen resolution:
-#   sh examples/taylor_bar/make_case.sh NR OUTDIR [NMAP]
+#   sh examples/taylor_bar/make_case.sh NR OUTDIR [NMAP [SCALE]]
 # NR = rings of the bar's cross-section (spacing R/NR; NR 10 gives 21,167 bar particles,
 # the manual used 24,493).  The bar (radius 0.391 cm, height 2.346 cm, axis z, SI units)
 # stands one spacing above a square plate of fixed particles (4 layers, half-width 1.05 cm,
 # the same spacing) that plays the rigid surface, as in the manual.  Semi-Lagrangian RKPM
 # with SNNI and frictionless level-set kernel contact (ICONTACT 2, FRIC_COEFF 0).
+# SCALE is the body support factor (default the manual's 1.6501).  The manual's own
+# Taylor input has sizes of about 0.61 x the mean spacing, so 1.6501 gave supports of
+# 2.5 spacings there; this preprocessor writes 0.501 x the lattice spacing, so SCALE 2.0
+# gives NMAP's 2.5 spacings (VALIDATION.md uses 2.0; the coarse test uses 1.6501).
 set -e
-NR=${1:?rings}; OUT=${2:?output directory}; NMAP=${3:-./nmap}
+NR=${1:?rings}; OUT=${2:?output directory}; NMAP=${3:-./nmap}; SCALE=${4:-1.6501}
 here=$(cd "$(dirname "$0")" && pwd)
 R=0.00391; H=0.02346
 h=$(awk "BEGIN{print $R/$NR}")
@@ -26,7 +30,8 @@ sed -e "s/NBAR/1/; s/NALL/2/; s/NPLATE1/2/" "$here/NMAP_Input.template" > "$OUT/
 nbar=$(sed -n 's/^  nodes 1-\([0-9]*\): shape 1 .*/\1/p' "$OUT/probe.log")
 nall=$(sed -n 's/^  nodes [0-9]*-\([0-9]*\): shape 2 .*/\1/p' "$OUT/probe.log")
 [ -n "$nbar" ] && [ -n "$nall" ] || { echo "make_case: could not read the node ranges (see $OUT/probe.log)" >&2; exit 1; }
-sed -e "s/NBAR/$nbar/; s/NALL/$nall/; s/NPLATE1/$((nbar + 1))/" "$here/NMAP_Input.template" > "$OUT/NMAP_Input.dat"
+sed -e "s/NBAR/$nbar/; s/NALL/$nall/; s/NPLATE1/$((nbar + 1))/; s/ 1.6501 0.0$/ $SCALE 0.0/" \
+    "$here/NMAP_Input.template" > "$OUT/NMAP_Input.dat"
 rm -rf "$OUT/probe" "$OUT/probe_input.dat" "$OUT/probe.log"
 "$NMAP" prepro "$OUT/taylor.shape" "$OUT/NMAP_Input.dat" -o "$OUT/case" > "$OUT/prepro.log"
 echo "Taylor bar: $nbar bar particles, $((nall - nbar)) plate particles, spacing $h m -> $OUT/case"
