@@ -154,29 +154,33 @@ static void sigep_row(const nm_fields *f, int i, double r[SIGEP_NCOL - 1])
     r[12] = nm_von_mises(r);
 }
 
-int nm_write_disp(const char *dir, const nm_fields *f, int lbinary)
+typedef void (*row_fn)(const nm_fields *f, int i, double *r);
+
+/* One DISP- or SIGEP-style file: the node count, then per node its number and the ncol-1
+ * values of row(); column int_col (0-based among the values, -1 for none) is IDID, written
+ * as an integer in ASCII.  Binary layout in docs/notes/output.md. */
+static int write_node_table(const char *dir, const nm_fields *f, int lbinary, const char *kind,
+                            const char *magic, int ncol, int int_col, row_fn row)
 {
     char name[64], path[2048];
-    double r[DISP_NCOL - 1];
+    double r[SIGEP_NCOL];
     FILE *fp;
     int i, k, ok = 1;
-    if (check_fields(f, "DISP") != NM_OK) return NM_ERR;
-    if (f->n > 0 && !f->x) return nm_fail(NULL, 0, "DISP: coordinates missing");
-    step_name(name, sizeof name, "DISP", f->step);
+    step_name(name, sizeof name, kind, f->step);
     if (open_output(dir, name, path, sizeof path, &fp) != NM_OK) return NM_ERR;
     if (lbinary) {
-        ok = write_bin_header(fp, "NMAPDISP", DISP_NCOL, f->n);
+        ok = write_bin_header(fp, magic, ncol, f->n);
         for (i = 0; i < f->n && ok; i++) {
-            disp_row(f, i, r);
-            ok = write_bin_row(fp, i + 1, r, DISP_NCOL - 1);
+            row(f, i, r);
+            ok = write_bin_row(fp, i + 1, r, ncol - 1);
         }
     } else {
         ok = fprintf(fp, "%10d\n", f->n) > 0;
         for (i = 0; i < f->n && ok; i++) {
-            disp_row(f, i, r);
+            row(f, i, r);
             fprintf(fp, "%10d", i + 1);
-            for (k = 0; k < DISP_NCOL - 1; k++) {
-                if (k == 4) fprintf(fp, " %2d", f->idid);
+            for (k = 0; k < ncol - 1; k++) {
+                if (k == int_col) fprintf(fp, " %2d", f->idid);
                 else fprintf(fp, " % .16E", r[k]);
             }
             ok = fputc('\n', fp) != EOF;
@@ -189,35 +193,17 @@ int nm_write_disp(const char *dir, const nm_fields *f, int lbinary)
     return close_output(fp, path);
 }
 
+int nm_write_disp(const char *dir, const nm_fields *f, int lbinary)
+{
+    if (check_fields(f, "DISP") != NM_OK) return NM_ERR;
+    if (f->n > 0 && !f->x) return nm_fail(NULL, 0, "DISP: coordinates missing");
+    return write_node_table(dir, f, lbinary, "DISP", "NMAPDISP", DISP_NCOL, 4, disp_row);
+}
+
 int nm_write_sigep(const char *dir, const nm_fields *f, int lbinary)
 {
-    char name[64], path[2048];
-    double r[SIGEP_NCOL - 1];
-    FILE *fp;
-    int i, k, ok = 1;
     if (check_fields(f, "SIGEP") != NM_OK) return NM_ERR;
-    step_name(name, sizeof name, "SIGEP", f->step);
-    if (open_output(dir, name, path, sizeof path, &fp) != NM_OK) return NM_ERR;
-    if (lbinary) {
-        ok = write_bin_header(fp, "NMAPSIGE", SIGEP_NCOL, f->n);
-        for (i = 0; i < f->n && ok; i++) {
-            sigep_row(f, i, r);
-            ok = write_bin_row(fp, i + 1, r, SIGEP_NCOL - 1);
-        }
-    } else {
-        ok = fprintf(fp, "%10d\n", f->n) > 0;
-        for (i = 0; i < f->n && ok; i++) {
-            sigep_row(f, i, r);
-            fprintf(fp, "%10d", i + 1);
-            for (k = 0; k < SIGEP_NCOL - 1; k++) fprintf(fp, " % .16E", r[k]);
-            ok = fputc('\n', fp) != EOF;
-        }
-    }
-    if (!ok) {
-        fclose(fp);
-        return nm_fail(path, 0, "cannot write (write error)");
-    }
-    return close_output(fp, path);
+    return write_node_table(dir, f, lbinary, "SIGEP", "NMAPSIGE", SIGEP_NCOL, -1, sigep_row);
 }
 
 /* ---------------------------------------------------------------- NodalMass / SupportSize */
