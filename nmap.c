@@ -60,7 +60,7 @@ static int parse_options(int argc, char **argv, nm_options *o)
     int i;
     memset(o, 0, sizeof *o);
     o->vtk = 1;
-    o->dt_safety = 0.0;   /* 0: the path's default, see default_safety() */
+    o->dt_safety = 0.0;   /* 0: the path's default, nm_default_dt_safety() */
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) { usage(stdout); exit(0); }
@@ -104,17 +104,6 @@ static int parse_options(int argc, char **argv, nm_options *o)
     return 0;
 }
 
-/* The stable-step safety factor when --dt-safety is not given: 0.9 of 2/omega_max for
- * the Lagrangian path; 0.5 for the semi-Lagrangian one, whose estimate (the elastic SNNI
- * operator of the bodies, re-estimated at every neighbour search) leaves out the
- * kernel-contact coupling between bodies: at 0.9 the Taylor bar blows up at its rim next
- * to the plate (NR 5 at scale 2.0, 29 us), at 0.5 it runs (VALIDATION.md 4b).  Guan et al.
- * (2011) show the contact's stability depends on the velocity gradient across it. */
-static double default_safety(const nm_control *c)
-{
-    return c->lsemi == 1 ? 0.5 : 0.9;
-}
-
 static int fail(const char *what)
 {
     fprintf(stderr, "error: %s%s%s\n", what ? what : "", what ? ": " : "", nm_errmsg());
@@ -155,7 +144,7 @@ int main(int argc, char **argv)
     copt.force_voronoi = o.force_voronoi;
     if (nm_case_discretize(&cs, &copt) != NM_OK) return fail(NULL);
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail(NULL);
-    if (!(o.dt_safety > 0.0)) o.dt_safety = default_safety(&cs.ctl);
+    if (!(o.dt_safety > 0.0)) o.dt_safety = nm_default_dt_safety(&cs.ctl);
     dt = nm_choose_timestep(stdout, &cs, o.dt_safety, &nstep);
     if (o.check) {
         nm_report_check(stdout, &cs, dt, nstep);

@@ -73,6 +73,7 @@ static void ensure_block(nm_semilag *sl, int need)
 {
     int cap = sl->bcap > 0 ? sl->bcap : 1024;
     if (!sl->boff) sl->boff = nm_alloc(SL_BLOCK + 1, sizeof(int), "semi-Lagrangian block rows");
+    if (!sl->bskip) sl->bskip = nm_alloc(SL_BLOCK, sizeof(unsigned char), "semi-Lagrangian skipped points");
     if (need <= sl->bcap) return;
     while (cap < need) cap *= 2;
     sl->bcap = cap;
@@ -92,7 +93,7 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int *nnb)
 {
     const int *cand = sl->cand.rows.idx + sl->cand.rows.off[L];
     int nc = sl->cand.rows.off[L + 1] - sl->cand.rows.off[L];
-    if (sl->ct) {
+    if (sl->ct && sl->mixed_row[L]) {
         int k, m = 0;
         nm_contact_select(sl->ct, L, nc, cand, sl->x, s->v, sl->sig_prev, sl->keep);
         for (k = 0; k < nc; k++)
@@ -150,7 +151,7 @@ static int contact_frame(const nm_semilag *sl, int L, int nnb, const int *nb, co
 {
     int k, bL, other = 0;
     double ws = 0.0;
-    if (!sl->ct || !sl->frictionless) return 0;
+    if (!sl->ct || !sl->frictionless || !sl->mixed_row[L]) return 0;
     bL = nm_contact_body(sl->ct, L);
     for (k = 0; k < nnb; k++) {
         int B = nm_contact_body(sl->ct, nb[k]);
@@ -299,13 +300,40 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
             fs[2] += st[2];
         }
     }
-    if (sl->ct && !fr) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
+    if (sl->ct && sl->mixed_row[L] && !fr) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
         fI[0] += f[3 * k];
         fI[1] += f[3 * k + 1];
         fI[2] += f[3 * k + 2];
     }
+}
+
+/* A dormant point (semilag.h, frozen rows): all its candidates are fixed in x, y, z, so
+ * G = 0 exactly this step, and its stresses are zero, so its contributions V sigma b
+ * (and V S_d q) are zero.  Its update would leave sigma, eps, the history and V as they
+ * are; skipping it changes no number of the run. */
+static int point_is_dormant(const nm_solver *s, const nm_semilag *sl, int L)
+{
+    const double *sig = s->sig + 6 * (size_t)L;
+    int k;
+    if (!sl->frozen_row || !sl->frozen_row[L]) return 0;
+    for (k = 0; k < 6; k++)
+        if (sig[k] != 0.0) return 0;
+    if (sl->stab)
+        for (k = 0; k < 18; k++)
+            if (sl->sstab[18 * (size_t)L + k] != 0.0) return 0;
+    return 1;
+}
+
+/* What update_point leaves of a dormant point: its share of min h/c. */
+static void skip_point(const nm_solver *s, nm_semilag *sl, int L)
+{
+    const nm_material *mat = &s->mats[s->mdl->mat[L]];
+    const double *hist = s->hist ? s->hist + s->hist_off[L] : NULL;
+    double cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
+    if (cL > 0.0 && sl->h[L] / cL < sl->hc_min) sl->hc_min = sl->h[L] / cL;
+    sl->stat_skipped += 1.0;
 }
 
 int nm_force_semilag(nm_solver *s, const double *d, double *fint)
@@ -329,14 +357,16 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         nm_contact_begin_step(sl->ct);
     }
     sl->hc_min = HUGE_VAL;
+    if (sl->estimate_due) nm_semilag_capture_begin(sl);
     for (L0 = 0; L0 < n && rc == NM_OK; L0 += SL_BLOCK) {
         int L1 = L0 + SL_BLOCK < n ? L0 + SL_BLOCK : n, L;
         ensure_block(sl, sl->cand.rows.off[L1] - sl->cand.rows.off[L0]);
         nm_timer_start(NM_T_SHAPE);
         sl->boff[0] = 0;
         for (L = L0; L < L1; L++) {
-            int nnb;
-            if ((rc = build_row(s, sl, L, sl->boff[L - L0], &nnb)) != NM_OK) break;
+            int nnb = 0;
+            sl->bskip[L - L0] = (unsigned char)point_is_dormant(s, sl, L);
+            if (!sl->bskip[L - L0] && (rc = build_row(s, sl, L, sl->boff[L - L0], &nnb)) != NM_OK) break;
             sl->boff[L - L0 + 1] = sl->boff[L - L0] + nnb;
         }
         sl->stat_rows += (double)sl->boff[L1 - L0];
@@ -345,6 +375,10 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         nm_timer_start(NM_T_STRESS);
         for (L = L0; L < L1; L++) {
             int o = sl->boff[L - L0];
+            if (sl->bskip[L - L0]) {
+                skip_point(s, sl, L);
+                continue;
+            }
             if ((rc = update_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
                                    sl->stab ? sl->bq + 3 * (size_t)o : NULL, d)) != NM_OK)
                 break;
@@ -354,11 +388,15 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         nm_timer_start(NM_T_FORCE);
         for (L = L0; L < L1; L++) {
             int o = sl->boff[L - L0];
+            if (sl->estimate_due)
+                nm_semilag_capture_row(sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bgrad + 3 * (size_t)o, sl->vol[L]);
+            if (sl->bskip[L - L0]) continue;
             assemble_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
                            sl->stab ? sl->bq + 3 * (size_t)o : NULL, sl->bf + 3 * (size_t)o, fint);
         }
         nm_timer_stop(NM_T_FORCE);
     }
+    if (rc == NM_OK && sl->estimate_due) rc = nm_semilag_capture_estimate(sl, m);
     if (rc != NM_OK) return NM_ERR;
     sl->stat_cands += (double)sl->cand.rows.off[n];
     sl->stat_points += (double)n;

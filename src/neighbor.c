@@ -64,18 +64,40 @@ static void sort_ints(int *v, int n)
     }
 }
 
-static int cmp_int(const void *pa, const void *pb)
+/* Ascending sort of n ints: quicksort with the median of three as pivot, insertion sort
+ * below 32 entries, the larger part looped on (stack depth O(log n)).  The compare is
+ * inlined: the rows of the semi-Lagrangian search hold several hundred entries. */
+static void sort_result_ints(int *v, int n)
 {
-    int a = *(const int *)pa, b = *(const int *)pb;
-    return (a > b) - (a < b);
+    while (n > 32) {
+        int a = v[0], b = v[n / 2], c = v[n - 1], p, i = 0, j = n - 1;
+        p = a < b ? (b < c ? b : (a < c ? c : a)) : (a < c ? a : (b < c ? c : b));
+        for (;;) {
+            while (v[i] < p) i++;
+            while (v[j] > p) j--;
+            if (i >= j) break;
+            { int t = v[i]; v[i] = v[j]; v[j] = t; }
+            i++;
+            j--;
+        }
+        /* v[0..j] <= p <= v[j+1..n-1]; recurse on the smaller part */
+        if (j + 1 < n - j - 1) {
+            sort_result_ints(v, j + 1);
+            v += j + 1;
+            n -= j + 1;
+        } else {
+            sort_result_ints(v + j + 1, n - j - 1);
+            n = j + 1;
+        }
+    }
+    sort_ints(v, n);
 }
 
 static void sort_result(int *out, int count, int max)
 {
     int m = count < max ? count : max;
     if (!out || m <= 1) return;
-    if (m <= 64) sort_ints(out, m);
-    else qsort(out, (size_t)m, sizeof *out, cmp_int);
+    sort_result_ints(out, m);
 }
 
 /* Grid dimensions for extents ext[3] and bucket edges h[3] (scaled up in place until

@@ -148,6 +148,8 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
         fprintf(f, "semi-Lagrangian: %d neighbour searches, neighbour lists rebuilt early %d times; "
                    "step %.4g to %.4g; per point and step %.1f row nodes of %.1f candidates\n",
                 rep->searches, rep->early_searches, rep->dt_min, rep->dt_max, rep->mean_row, rep->mean_candidates);
+        fprintf(f, "semi-Lagrangian: %.1f %% of the point evaluations skipped (all candidates fixed, zero stress)\n",
+                100.0 * rep->skipped_fraction);
         fprintf(f, "stabilization: %s; its work %.6g (part of the internal work)\n",
                 rep->stabilize ? "sub-cell (modified SNNI)" : "none (as NMAP 1.0)", rep->energy.stabilization);
     }

@@ -139,6 +139,11 @@ static void print_progress(const nm_solver *s, double elapsed)
     fflush(stderr);
 }
 
+double nm_default_dt_safety(const nm_control *c)
+{
+    return c->lsemi == 1 ? 0.5 : 0.9;
+}
+
 int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
 {
     nm_solver s;
@@ -151,7 +156,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     memset(&slo, 0, sizeof slo);
     slo.stabilize = opt->stabilize;
     slo.stab_coef = opt->stab_coef;
-    slo.dt_safety = opt->dt_safety > 0.0 ? opt->dt_safety : 0.9;
+    slo.dt_safety = opt->dt_safety > 0.0 ? opt->dt_safety : nm_default_dt_safety(&cs->ctl);
     slo.dt_crit0 = cs->dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode, &slo) != NM_OK)
         return NM_ERR;
@@ -220,7 +225,9 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         rep->dt_max = s.sl->dt_max > 0.0 ? s.sl->dt_max : s.dt;
         rep->stabilize = s.sl->stab;
         if (s.sl->stat_points > 0.0) {
-            rep->mean_row = s.sl->stat_rows / s.sl->stat_points;
+            double built = s.sl->stat_points - s.sl->stat_skipped;
+            rep->mean_row = built > 0.0 ? s.sl->stat_rows / built : 0.0;
+            rep->skipped_fraction = s.sl->stat_skipped / s.sl->stat_points;
             rep->mean_candidates = s.sl->stat_cands / s.sl->stat_points;
         }
     }

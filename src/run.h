@@ -20,7 +20,7 @@ typedef struct {
     /* semi-Lagrangian runs (LSEMI = 1) */
     int stabilize;          /* NM_STAB_* (semilag.h): 0 none (NMAP 1.0), 1 sub-cell */
     double stab_coef;       /* its coefficient c (0: the default 1) */
-    double dt_safety;       /* dt = safety * alpha * min h/c each step (0: the default 0.9) */
+    double dt_safety;       /* dt = safety * alpha * min h/c each step (0: nm_default_dt_safety) */
 } nm_run_options;
 
 typedef struct {
@@ -39,8 +39,18 @@ typedef struct {
     double dt_min, dt_max;  /* range of the variable step */
     int stabilize;          /* NM_STAB_* used */
     double mean_row, mean_candidates;   /* per point and step */
+    double skipped_fraction;            /* share of point evaluations skipped (frozen rows) */
 } nm_run_report;
 
 int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep);
+
+/* The stable-step safety factor when none is given (opt->dt_safety = 0): 0.9 of
+ * 2/omega_max for the Lagrangian path; 0.5 for the semi-Lagrangian one, whose estimate
+ * (the SNNI operator of the rows actually used, re-estimated after every neighbour
+ * search) leaves out the kernel-contact projection and the stabilization: at 0.9 the
+ * Taylor bar blows up at its rim next to the plate (NR 5 at scale 2.0, 29 us; NR 3 with
+ * the sub-cell stabilization at 20 us), at 0.5 it runs (VALIDATION.md 4b).  Guan et al.
+ * (2011) show the contact's stability depends on the velocity gradient across it. */
+double nm_default_dt_safety(const nm_control *c);
 
 #endif

@@ -26,7 +26,7 @@ void nm_slcand_free(nm_slcand *c)
 int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, const double *a,
                      const double *h, double margin)
 {
-    double *ae, hmax = 0.0;
+    double *ae, hmax = 0.0, amax = 0.0;
     nm_grid *g;
     int i, L, w, rc;
 
@@ -47,8 +47,13 @@ int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, c
     /* a grid of supports enlarged by the largest half cell and the margin: its covering
      * query at x_L returns a superset of L's candidates, filtered below with L's own cell */
     ae = nm_alloc(3 * (size_t)n, sizeof(double), "enlarged supports");
-    for (i = 0; i < 3 * n; i++) ae[i] = (a[i] + 0.5 * hmax + margin) * (1.0 + 2.0 * SL_SLACK);
-    g = nm_grid_build(n, x, ae, k, 0.0);
+    for (i = 0; i < 3 * n; i++) {
+        ae[i] = (a[i] + 0.5 * hmax + margin) * (1.0 + 2.0 * SL_SLACK);
+        if (ae[i] > amax) amax = ae[i];
+    }
+    /* buckets of half the largest enlarged support: a query scans about (3 a)^3 instead
+     * of the (4-6 a)^3 of buckets as wide as the support */
+    g = nm_grid_build(n, x, ae, k, 0.5 * amax);
     nm_free(ae);
     if (!g) return nm_fail(NULL, 0, "neighbour candidates: grid of %d nodes", n);
     rc = nm_csr_covering(g, n, x, &c->rows);      /* count pass + fill pass */
@@ -194,33 +199,80 @@ static int search_now(nm_semilag *sl, const nm_model *m, const double *v, double
 }
 
 /* The stable step of the discrete operator on the CURRENT configuration: 2/omega_max by
- * power iteration (timestep.c) on the SNNI operator built at the particles' present
- * positions, supports and volumes.  Under impact the particle arrangement changes far
- * more than the cell volumes (plastic flow keeps V), so scaling the initial estimate by
- * min(h/c) alone is not safe; alpha is re-calibrated here at every search and the step
- * follows min(h/c) between searches. */
-static int restimate_stable_step(nm_semilag *sl, const nm_model *m)
+ * power iteration (timestep.c) on the SNNI operator at the particles' present positions,
+ * supports and volumes.  Under impact the particle arrangement changes far more than the
+ * cell volumes (plastic flow keeps V), so scaling the initial estimate by min(h/c) alone
+ * is not safe; alpha is re-calibrated after every search and the step follows min(h/c)
+ * between searches.  The operator is not built again: the force evaluation that follows
+ * the search hands its rows over (nm_semilag_capture_row), so the estimate costs the
+ * power iteration only.  A skipped point (frozen row) has an empty row: every node of
+ * its row is constrained, so it adds nothing to K w. */
+void nm_semilag_capture_begin(nm_semilag *sl)
 {
-    nm_smooth cur;
+    if (!sl->est.nb.off) {
+        sl->est.nb.off = nm_alloc((size_t)sl->n + 1, sizeof(int), "stable-step operator rows");
+        sl->est.vol = nm_alloc((size_t)sl->n, sizeof(double), "stable-step operator volumes");
+    }
+    sl->est.nb.n = sl->n;
+    sl->est.nb.off[0] = 0;
+}
+
+void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, double V)
+{
+    size_t o = (size_t)sl->est.nb.off[L], need = o + (size_t)nnb;
+    if (need > sl->est_cap) {
+        size_t cap = sl->est_cap > 0 ? sl->est_cap : 4096;
+        while (cap < need) cap *= 2;
+        sl->est.nb.idx = nm_realloc(sl->est.nb.idx, cap, sizeof(int), "stable-step operator row nodes");
+        sl->est.grad = nm_realloc(sl->est.grad, 3 * cap, sizeof(double), "stable-step operator gradients");
+        sl->est_cap = cap;
+    }
+    if (nnb > 0) {
+        memcpy(sl->est.nb.idx + o, nb, (size_t)nnb * sizeof(int));
+        memcpy(sl->est.grad + 3 * o, grad, 3 * (size_t)nnb * sizeof(double));
+    }
+    sl->est.vol[L] = V;
+    sl->est.nb.off[L + 1] = (int)need;
+}
+
+int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m)
+{
     nm_dtinfo info;
-    int sw = nm_timer_switch(NM_T_NEIGHBOR, NM_T_TIMESTEP);
-    int rc = nm_snni_build(&sl->rk, sl->n, sl->x, sl->a, sl->vol, 0, &cur);
-    if (rc != NM_OK) {
-        if (sw) nm_timer_switch(NM_T_TIMESTEP, NM_T_NEIGHBOR);
-        return NM_ERR;
-    }
+    int rc;
+    sl->estimate_due = 0;
+    nm_timer_start(NM_T_TIMESTEP);
     if (!sl->dt_mode) sl->dt_mode = nm_alloc(3 * (size_t)sl->n, sizeof(double), "stable-step mode");
-    rc = nm_stable_timestep_warm(&cur, m, sl->mats, sl->dt_mode, &info);
-    nm_smooth_free(&cur);
-    if (rc != NM_OK) {
-        if (sw) nm_timer_switch(NM_T_TIMESTEP, NM_T_NEIGHBOR);
-        return NM_ERR;
-    }
+    rc = nm_stable_timestep_warm(&sl->est, m, sl->mats, sl->dt_mode, &info);
+    nm_timer_stop(NM_T_TIMESTEP);
+    if (rc != NM_OK) return NM_ERR;
     if (sl->hc_min > 0.0 && sl->hc_min < HUGE_VAL) sl->alpha = info.dt_crit / sl->hc_min;
     sl->dt_crit_last = info.dt_crit;
     sl->restimates++;
-    if (sw) nm_timer_switch(NM_T_TIMESTEP, NM_T_NEIGHBOR);
     return NM_OK;
+}
+
+/* Rows with candidates of another body (semilag.h): only these meet the contact code. */
+static void mark_mixed_rows(nm_semilag *sl, const nm_model *m)
+{
+    int L, k;
+    for (L = 0; L < sl->n; L++) {
+        int mixed = 0;
+        for (k = sl->cand.rows.off[L]; k < sl->cand.rows.off[L + 1] && !mixed; k++)
+            mixed = m->body[sl->cand.rows.idx[k]] != m->body[L];
+        sl->mixed_row[L] = (unsigned char)mixed;
+    }
+}
+
+/* Frozen rows (semilag.h): every candidate of L fixed in all three directions. */
+static void mark_frozen_rows(nm_semilag *sl)
+{
+    int L, k;
+    for (L = 0; L < sl->n; L++) {
+        int all = 1;
+        for (k = sl->cand.rows.off[L]; k < sl->cand.rows.off[L + 1] && all; k++)
+            all = sl->frozen_node[sl->cand.rows.idx[k]];
+        sl->frozen_row[L] = (unsigned char)all;
+    }
 }
 
 int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt)
@@ -239,11 +291,13 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
     if (due) {
         rc = search_now(sl, m, v, dt);
         sl->since = 0;
+        if (rc == NM_OK && sl->frozen_node) mark_frozen_rows(sl);
+        if (rc == NM_OK && sl->mixed_row) mark_mixed_rows(sl, m);
         /* at every search, early ones included: in an impact the early searches mark the
          * fast rearrangement of the particles, exactly when the step must follow (the
          * coarse Taylor bar goes unstable when the estimate is kept for IBOXSW steps) */
         if (rc == NM_OK && sl->adaptive && !sl->first) {
-            rc = restimate_stable_step(sl, m);
+            sl->estimate_due = 1;
             sl->since_estimate = 0;
         }
     }
@@ -315,6 +369,18 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
         sl->fstab_old = nm_alloc(n3, sizeof(double), "previous stabilization forces");
     }
     sl->mats = mats;
+    {   /* frozen nodes: fixed in x, y and z (the plate of fixed particles) */
+        int nf = 0;
+        for (i = 0; i < n; i++)
+            nf += m->dof[3 * i] == NM_DOF_FIXED && m->dof[3 * i + 1] == NM_DOF_FIXED && m->dof[3 * i + 2] == NM_DOF_FIXED;
+        if (nf > 0) {
+            sl->frozen_node = nm_alloc((size_t)n, sizeof(unsigned char), "frozen nodes");
+            sl->frozen_row = nm_alloc((size_t)n, sizeof(unsigned char), "frozen rows");
+            for (i = 0; i < n; i++)
+                sl->frozen_node[i] = m->dof[3 * i] == NM_DOF_FIXED && m->dof[3 * i + 1] == NM_DOF_FIXED
+                                  && m->dof[3 * i + 2] == NM_DOF_FIXED;
+        }
+    }
     if (opt && opt->dt_safety > 0.0 && opt->dt_crit0 > 0.0 && sl->hc_min < HUGE_VAL) {
         sl->adaptive = 1;
         sl->safety = opt->dt_safety;
@@ -329,6 +395,7 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
     if (sl->ct) {
         nm_contact_set_positions(sl->ct, sl->x);
         sl->sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
+        sl->mixed_row = nm_alloc((size_t)n, sizeof(unsigned char), "rows meeting another body");
         /* frictionless pairs of ICONTACT 2, 3: projected kinematics (force_semilag.c) */
         sl->frictionless = nm_contact_kind(sl->ct) >= 2;
     }
@@ -348,11 +415,13 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_free(sl->x); nm_free(sl->a); nm_free(sl->ainv); nm_free(sl->a0); nm_free(sl->ell0);
     nm_free(sl->vol); nm_free(sl->vol0); nm_free(sl->h); nm_free(sl->dprev);
     nm_free(sl->dt_mode);
+    nm_free(sl->frozen_node); nm_free(sl->frozen_row); nm_free(sl->mixed_row);
+    nm_csr_free(&sl->est.nb); nm_free(sl->est.grad); nm_free(sl->est.vol);
     nm_slcand_free(&sl->cand);
     nm_free(sl->sstab); nm_free(sl->fstab); nm_free(sl->fstab_old);
     if (sl->ct) nm_contact_destroy(sl->ct);
     nm_free(sl->sig_prev); nm_free(sl->keep); nm_free(sl->sel);
     nm_snni_ws_destroy(sl->ws);
-    nm_free(sl->boff); nm_free(sl->bnb); nm_free(sl->bpsi); nm_free(sl->bgrad); nm_free(sl->bq); nm_free(sl->bf);
+    nm_free(sl->boff); nm_free(sl->bskip); nm_free(sl->bnb); nm_free(sl->bpsi); nm_free(sl->bgrad); nm_free(sl->bq); nm_free(sl->bf);
     nm_free(sl);
 }

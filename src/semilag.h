@@ -85,6 +85,13 @@ typedef struct nm_semilag {
     int early;          /* searches forced by the drift bound */
     int first;          /* no force evaluated yet */
     double stat_rows, stat_cands, stat_points;   /* sums for the mean row and candidate counts */
+    /* frozen rows: a point whose candidates are all fully fixed nodes (NM_DOF_FIXED on
+     * x, y, z) and whose stress is zero has G = 0 and contributes nothing: it is skipped */
+    unsigned char *frozen_node;  /* [n] node fixed in all three directions */
+    unsigned char *frozen_row;   /* [n] every candidate of L frozen (set at each search) */
+    double stat_skipped;         /* point evaluations skipped */
+    unsigned char *mixed_row;    /* [n] with contact: L has candidates of another body
+                                  * (set at each search); the contact code runs only there */
     /* stabilization */
     int stab;
     double stab_coef;
@@ -95,6 +102,9 @@ typedef struct nm_semilag {
     int restimates;            /* stable-step re-estimates done */
     int since_estimate;        /* steps since the last re-estimate */
     double *dt_mode;           /* [3n] dominant mode of the last estimate (warm start) */
+    int estimate_due;          /* capture this evaluation's rows and re-estimate after it */
+    nm_smooth est;             /* the captured SNNI operator (rows, gradients, volumes) */
+    size_t est_cap;            /* capacity of est's row arrays */
     double dt_crit_last;       /* 2/omega_max of the operator at the last re-estimate */
     int adaptive;
     double alpha, safety;
@@ -111,6 +121,7 @@ typedef struct nm_semilag {
     nm_snni_ws *ws;
     int bcap;
     int *boff, *bnb;
+    unsigned char *bskip;   /* [SL_BLOCK] dormant points of the block */
     double *bpsi, *bgrad, *bq, *bf;
 } nm_semilag;
 
@@ -124,6 +135,14 @@ void nm_semilag_destroy(nm_semilag *sl);
  * IBOXSW steps (or at the first call), an early one when the drift bound exceeds the
  * margin.  v: velocities for the margin rule.  Returns NM_OK / NM_ERR. */
 int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt);
+
+/* Stable-step re-estimate from the rows of a force evaluation (force_semilag.c calls
+ * these while sl->estimate_due): start the capture, append point L's row (nnb nodes nb,
+ * smoothed gradients grad, cell volume V; nnb = 0 for a skipped point), then run the
+ * warm-started power iteration on the captured operator and re-calibrate alpha. */
+void nm_semilag_capture_begin(nm_semilag *sl);
+void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, double V);
+int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m);
 
 /* Safety * alpha * min h/c, the adaptive step (0 when not adaptive). */
 double nm_semilag_stable_dt(const nm_semilag *sl);

@@ -61,13 +61,15 @@ static int bar_geometry(const char *path, const double *X, int n, int nbar, doub
     return 0;
 }
 
-/* NR = 3 (1,897 particles), 45 us, --stabilize=subcell --stab-coef 0.1.  Must finish (no
- * blow-up, no inverted cell), balance energy to 1e-2 (measured 8.5e-4 largest over the
- * run), end with the bar at rest (kinetic energy below 1 J of the initial 211.6 J; measured
- * 0.77 J), never let a bar particle into the plate (measured gap 1.3 mm) and land within
- * 3 % of the experimental height 1.651 cm (measured 1.655 cm).  The impact face must have
- * spread (radius above 1.4 R0 = 0.547 cm; measured 0.646 cm, below NMAP's 0.819 cm: the
- * coarse stabilized bar mushrooms too little, see docs/notes/taylor_sl.md). */
+/* NR = 3 (1,897 particles), 45 us, --stabilize=subcell --stab-coef 0.1, the library's
+ * default step safety for the semi-Lagrangian path (0.5, nm_default_dt_safety).  Must
+ * finish (no blow-up, no inverted cell), balance energy to 1e-2 (measured 4.1e-4 largest
+ * over the run), end with the bar at rest (kinetic energy below 1 J of the initial
+ * 211.6 J; measured 0.46 J), never let a bar particle into the plate (measured gap
+ * 1.19 mm) and land within 3 % of the experimental height 1.651 cm (measured 1.665 cm).
+ * The impact face must have spread (radius above 1.4 R0 = 0.547 cm; measured 0.651 cm,
+ * below NMAP's 0.819 cm: the coarse stabilized bar mushrooms too little, see
+ * docs/notes/taylor_sl.md).  At safety 0.9 this case blows up at 20 us. */
 NM_TEST(taylor_bar_semilag_coarse_height)
 {
     char dir[512], cdir[600], disp[1200];
@@ -111,4 +113,82 @@ NM_TEST(taylor_bar_semilag_coarse_height)
     CHECK(R > 1.4 * 0.00391 && R < 0.0095, "impact-face radius %.5g m", R);
     free(X);
     nm_case_free(&cs);
+}
+
+/* Whole file into a malloc'd buffer (NUL-terminated), its length in *len; NULL if absent. */
+static char *slurp(const char *path, long *len)
+{
+    FILE *f = fopen(path, "rb");
+    char *b;
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    *len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    b = malloc((size_t)*len + 1);
+    if (b && fread(b, 1, (size_t)*len, f) != (size_t)*len) { free(b); b = NULL; }
+    if (b) b[*len] = '\0';
+    fclose(f);
+    return b;
+}
+
+/* 40 steps of the impact with the plate as it is (fixed in x, y, z: its points skip
+ * while their rows hold plate nodes only and their stress is zero) and with the plate's
+ * dofs turned into prescribed zero displacements (the same motion, but not "frozen", so
+ * nothing is skipped).  The skip must change no number: DISP and SIGEP byte-identical. */
+NM_TEST(taylor_bar_semilag_frozen_plate_skip_changes_nothing)
+{
+    char dir[300], cdir[400], out[2][500], fa[700], fb[700];
+    const char *files[] = {"DISP_040.OUT", "SIGEP_040.OUT", "history.csv"};
+    double skipped[2] = {0.0, 0.0};
+    int pass, i, k;
+    snprintf(dir, sizeof dir, "%s/taylor_skip", nm_test_tmpdir);
+    nm_test_system("rm -rf %s", dir);
+    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s 2.0 > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
+          "make_case.sh failed (see %s.log)", dir);
+    snprintf(cdir, sizeof cdir, "%s/case", dir);
+    for (pass = 0; pass < 2; pass++) {
+        nm_case cs;
+        nm_run_options ro;
+        nm_run_report rep;
+        nm_case_options opt = {0, 0};
+        int nfixed = 0;
+        if (nm_case_load(cdir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+        if (nm_case_discretize(&cs, &opt) != NM_OK) { CHECK(0, "discretize: %s", nm_errmsg()); nm_case_free(&cs); return; }
+        for (i = 0; i < cs.mdl.n; i++) {
+            int all = 1;
+            for (k = 0; k < 3; k++) all = all && cs.mdl.dof[3 * i + k] == NM_DOF_FIXED;
+            nfixed += all;
+            if (pass == 1 && all)
+                for (k = 0; k < 3; k++) {
+                    cs.mdl.dof[3 * i + k] = NM_DOF_PRESCRIBED;
+                    cs.mdl.u0[3 * i + k] = cs.mdl.ubar[3 * i + k] = 0.0;
+                }
+        }
+        CHECK(nfixed == 1156, "fixed plate particles %d", nfixed);
+        memset(&ro, 0, sizeof ro);
+        snprintf(out[pass], sizeof out[pass], "%s/out%d", cdir, pass);
+        memcpy(ro.outdir, out[pass], sizeof out[pass]);
+        ro.dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
+        ro.blowup_error = 0.5;
+        ro.max_steps = 40;
+        CHECK(nm_run(&cs, &ro, &rep) == NM_OK, "run: %s", nm_errmsg());
+        skipped[pass] = rep.skipped_fraction;
+        nm_case_free(&cs);
+    }
+    fprintf(stderr, "  frozen plate: %.1f %% of the point evaluations skipped (prescribed plate: %.1f %%)\n",
+            100.0 * skipped[0], 100.0 * skipped[1]);
+    CHECK(skipped[0] > 0.2, "skipped %.3g with the fixed plate", skipped[0]);
+    CHECK(skipped[1] == 0.0, "skipped %.3g with the prescribed plate", skipped[1]);
+    for (i = 0; i < 3; i++) {
+        long la = 0, lb = 0;
+        char *a, *b;
+        snprintf(fa, sizeof fa, "%s/%s", out[0], files[i]);
+        snprintf(fb, sizeof fb, "%s/%s", out[1], files[i]);
+        a = slurp(fa, &la);
+        b = slurp(fb, &lb);
+        CHECK(a && b, "missing %s or %s", fa, fb);
+        if (a && b) CHECK(la == lb && memcmp(a, b, (size_t)la) == 0, "%s differs between the two runs", files[i]);
+        free(a);
+        free(b);
+    }
 }
