@@ -111,14 +111,14 @@ static void spline_many(const spline_tab *T, int m, const double *t, double *w)
             double u = fabs(t[j]) * 2.5;
             double a = positive_part(2.5 - u), b = positive_part(1.5 - u), c = positive_part(0.5 - u);
             a *= a; b *= b; c *= c;
-            w[j] = (a * a - 5.0 * (b * b) + 10.0 * (c * c)) * (1.0 / 24.0);
+            w[j] = (1.0 / 24.0) * (a * a) - (5.0 / 24.0) * (b * b) + (10.0 / 24.0) * (c * c);
         }
         return;
     case 3:
         for (j = 0; j < m; j++) {
             double u = fabs(t[j]) * 2.0;
             double a = positive_part(2.0 - u), b = positive_part(1.0 - u);
-            w[j] = (a * a * a - 4.0 * (b * b * b)) * (1.0 / 6.0);
+            w[j] = (1.0 / 6.0) * (a * a * a) - (4.0 / 6.0) * (b * b * b);
         }
         return;
     default:
