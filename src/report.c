@@ -76,7 +76,7 @@ void nm_report_check(FILE *f, const nm_case *cs, double dt_used, int nstep)
                 cs->cells.nface, vol, mass);
     neighbour_stats(f, &cs->sm);
     condition_stats(f, &cs->sm);
-    fprintf(f, "  stable time step %.6g (2/omega_max, omega_max %.6g after %d power iterations; mode largest at node %d)\n",
+    fprintf(f, "  stable time step %.6g (2/omega_max, omega_max %.6g after %d Lanczos steps; mode largest at node %d)\n",
             cs->dt.dt_crit, cs->dt.omega_max, cs->dt.iterations, cs->dt.node + 1);
     fprintf(f, "  time step used %.6g, %d steps to t = %.6g\n", dt_used, nstep, c->tims[1]);
     fprintf(f, "  memory: %.1f MB held after the build (%.0f bytes per node), peak %.1f MB\n",

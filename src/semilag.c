@@ -199,13 +199,13 @@ static int search_now(nm_semilag *sl, const nm_model *m, const double *v, double
 }
 
 /* The stable step of the discrete operator on the CURRENT configuration: 2/omega_max by
- * power iteration (timestep.c) on the SNNI operator at the particles' present positions,
+ * the Lanczos process (timestep.c) on the SNNI operator at the particles' present positions,
  * supports and volumes.  Under impact the particle arrangement changes far more than the
  * cell volumes (plastic flow keeps V), so scaling the initial estimate by min(h/c) alone
  * is not safe; alpha is re-calibrated after every search and the step follows min(h/c)
  * between searches.  The operator is not built again: the force evaluation that follows
  * the search hands its rows over (nm_semilag_capture_row), so the estimate costs the
- * power iteration only.  A skipped point (frozen row) has an empty row: every node of
+ * Lanczos steps only.  A skipped point (frozen row) has an empty row: every node of
  * its row is constrained, so it adds nothing to K w. */
 void nm_semilag_capture_begin(nm_semilag *sl)
 {
@@ -241,8 +241,7 @@ int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m)
     int rc;
     sl->estimate_due = 0;
     nm_timer_start(NM_T_TIMESTEP);
-    if (!sl->dt_mode) sl->dt_mode = nm_alloc(3 * (size_t)sl->n, sizeof(double), "stable-step mode");
-    rc = nm_stable_timestep_warm(&sl->est, m, sl->mats, sl->dt_mode, &info);
+    rc = nm_stable_timestep_quick(&sl->est, m, sl->mats, &info);
     nm_timer_stop(NM_T_TIMESTEP);
     if (rc != NM_OK) return NM_ERR;
     if (sl->hc_min > 0.0 && sl->hc_min < HUGE_VAL) sl->alpha = info.dt_crit / sl->hc_min;
@@ -414,7 +413,6 @@ void nm_semilag_destroy(nm_semilag *sl)
     if (!sl) return;
     nm_free(sl->x); nm_free(sl->a); nm_free(sl->ainv); nm_free(sl->a0); nm_free(sl->ell0);
     nm_free(sl->vol); nm_free(sl->vol0); nm_free(sl->h); nm_free(sl->dprev);
-    nm_free(sl->dt_mode);
     nm_free(sl->frozen_node); nm_free(sl->frozen_row); nm_free(sl->mixed_row);
     nm_csr_free(&sl->est.nb); nm_free(sl->est.grad); nm_free(sl->est.vol);
     nm_slcand_free(&sl->cand);

@@ -101,7 +101,6 @@ typedef struct nm_semilag {
     const nm_material *mats;   /* for the re-estimate of the stable step at each search */
     int restimates;            /* stable-step re-estimates done */
     int since_estimate;        /* steps since the last re-estimate */
-    double *dt_mode;           /* [3n] dominant mode of the last estimate (warm start) */
     int estimate_due;          /* capture this evaluation's rows and re-estimate after it */
     nm_smooth est;             /* the captured SNNI operator (rows, gradients, volumes) */
     size_t est_cap;            /* capacity of est's row arrays */
@@ -139,7 +138,8 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
 /* Stable-step re-estimate from the rows of a force evaluation (force_semilag.c calls
  * these while sl->estimate_due): start the capture, append point L's row (nnb nodes nb,
  * smoothed gradients grad, cell volume V; nnb = 0 for a skipped point), then run the
- * warm-started power iteration on the captured operator and re-calibrate alpha. */
+ * Lanczos estimate (nm_stable_timestep_quick) on the captured operator and re-calibrate
+ * alpha. */
 void nm_semilag_capture_begin(nm_semilag *sl);
 void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, double V);
 int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m);

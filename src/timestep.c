@@ -1,15 +1,29 @@
 /* timestep.c - see timestep.h.
  *
- * K w is applied matrix-free with the small-strain elastic operator of the SCNI
- * discretization: eps_L = sym(sum_I w_I (x) b_I(X_L)), sigma_L = lambda tr(eps) I + 2 G eps,
- * (K w)_I = sum_L V_L sigma_L b_I(X_L).  The Rayleigh quotient w.Kw / w.Mw of the power
- * iterate approaches omega_max^2 from below; iterations stop when it changes by less
- * than 1e-4 relative (at most 300).  The caller applies a safety factor. */
+ * K w is applied matrix-free with the small-strain elastic operator of the nodal
+ * integration: eps_L = sym(sum_I w_I (x) b_I(X_L)), sigma_L = lambda tr(eps) I + 2 G eps,
+ * (K w)_I = sum_L V_L sigma_L b_I(X_L).  omega_max^2 is the largest eigenvalue of the
+ * symmetric A = M^-1/2 K M^-1/2 on the free dofs, found by the Lanczos process (Golub and
+ * Van Loan, Matrix Computations, ch. 10): the tridiagonal T_j of j steps has Ritz values
+ * inside the spectrum of A, its largest theta_j approaches lambda_max from below much
+ * faster than a power iteration does, and
+ *     r_j = beta_j |s_j|   (s_j: last component of T_j's normalized top eigenvector)
+ * is the residual norm of the Ritz pair, so an eigenvalue of A lies in [theta - r, theta + r]
+ * (Parlett, The Symmetric Eigenvalue Problem, thm 4.5.1).  The iteration stops when
+ * r_j <= 1e-4 theta_j (nm_stable_timestep) or 1e-3 theta_j (the quick re-estimate), and
+ * the estimate used is the upper end theta_j + r_j (on the wave bar the top of the
+ * spectrum is dense and theta creeps up slowly: at r = 7.7e-4 theta, theta + r is still
+ * above the value theta reaches 220 steps later).  No reorthogonalization: its loss only adds copies of
+ * converged Ritz values, which does not move the largest.  A second pass over the same
+ * recurrence forms the Ritz vector (the mode: the node where it is largest is reported,
+ * and it starts the next estimate). */
 #include <math.h>
 #include <string.h>
 #include "error.h"
 #include "mem.h"
 #include "timestep.h"
+
+#define LANCZOS_MAX 300
 
 static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                             const double *w, double *kw)
@@ -43,78 +57,192 @@ static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const nm_mat
     }
 }
 
-static void remove_constrained(const nm_model *m, double *w)
-{
-    int k;
-    for (k = 0; k < 3 * m->n; k++)
-        if (m->dof[k] != NM_DOF_FREE) w[k] = 0.0;
-}
-
-static int power_iteration(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                           double *mode, nm_dtinfo *info);
+static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                            double tol, int want_node, nm_dtinfo *info);
 
 int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                        nm_dtinfo *info)
 {
-    return power_iteration(sm, m, mats, NULL, info);
+    return lanczos_estimate(sm, m, mats, 1e-4, 1, info);
 }
 
-int nm_stable_timestep_warm(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                            double *mode, nm_dtinfo *info)
+int nm_stable_timestep_quick(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                             nm_dtinfo *info)
 {
-    return power_iteration(sm, m, mats, mode, info);
+    return lanczos_estimate(sm, m, mats, 1e-3, 0, info);
 }
 
-static int power_iteration(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                           double *mode, nm_dtinfo *info)
+/* Number of eigenvalues of the symmetric tridiagonal (a[0..j-1], b[0..j-2]) below x
+ * (Sturm sequence of the LDL^T pivots). */
+static int sturm_count(const double *a, const double *b, int j, double x)
 {
-    int n = m->n, k, it, best = 0, warm = 0;
-    double *w = nm_alloc(6 * (size_t)n, sizeof(double), "time-step power iteration");
-    double *kw = w + 3 * (size_t)n;
-    double lambda = 0.0, prev = -1.0, bestval = -1.0;
+    int i, cnt = 0;
+    double d = 1.0;
+    for (i = 0; i < j; i++) {
+        d = a[i] - x - (i > 0 ? b[i - 1] * b[i - 1] / d : 0.0);
+        if (d == 0.0) d = -1e-300;
+        if (d < 0.0) cnt++;
+    }
+    return cnt;
+}
+
+/* Largest eigenvalue of the tridiagonal by bisection inside its Gershgorin interval. */
+static double tridiag_top(const double *a, const double *b, int j)
+{
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    int i, it;
+    for (i = 0; i < j; i++) {
+        double r = (i > 0 ? fabs(b[i - 1]) : 0.0) + (i < j - 1 ? fabs(b[i]) : 0.0);
+        if (a[i] - r < lo) lo = a[i] - r;
+        if (a[i] + r > hi) hi = a[i] + r;
+    }
+    for (it = 0; it < 200 && hi - lo > 1e-15 * fabs(hi); it++) {
+        double mid = 0.5 * (lo + hi);
+        if (sturm_count(a, b, j, mid) == j) hi = mid;   /* all below mid */
+        else lo = mid;
+    }
+    return hi;
+}
+
+/* Normalized eigenvector s[0..j-1] of the tridiagonal for its top eigenvalue theta:
+ * two steps of inverse iteration with T - (theta + shift) I, which is negative definite
+ * for a shift above 0, so the elimination needs no pivoting. */
+static void tridiag_top_vector(const double *a, const double *b, int j, double theta, double *s, double *work)
+{
+    double shift = 1e-10 * (fabs(theta) > 0.0 ? fabs(theta) : 1.0), nrm;
+    int i, pass;
+    for (i = 0; i < j; i++) s[i] = 1.0;
+    for (pass = 0; pass < 2; pass++) {
+        /* Thomas algorithm on diag a - theta - shift, off-diagonals b */
+        double *c = work;
+        double piv = a[0] - theta - shift;
+        c[0] = j > 1 ? b[0] / piv : 0.0;
+        s[0] /= piv;
+        for (i = 1; i < j; i++) {
+            piv = a[i] - theta - shift - b[i - 1] * c[i - 1];
+            if (piv == 0.0) piv = -1e-300;
+            c[i] = i < j - 1 ? b[i] / piv : 0.0;
+            s[i] = (s[i] - b[i - 1] * s[i - 1]) / piv;
+        }
+        for (i = j - 2; i >= 0; i--) s[i] -= c[i] * s[i + 1];
+        nrm = 0.0;
+        for (i = 0; i < j; i++) nrm += s[i] * s[i];
+        nrm = sqrt(nrm);
+        for (i = 0; i < j; i++) s[i] /= nrm;
+    }
+}
+
+/* y = A x, A = M^-1/2 K M^-1/2 on the free dofs (constrained entries of x ignored, of y zero). */
+static void apply_scaled(const nm_smooth *sm, const nm_model *m, const nm_material *mats, const double *x,
+                         double *tmp, double *y)
+{
+    int k;
+    for (k = 0; k < 3 * m->n; k++) tmp[k] = m->dof[k] == NM_DOF_FREE ? x[k] / sqrt(m->mass[k / 3]) : 0.0;
+    apply_stiffness(sm, m, mats, tmp, y);
+    for (k = 0; k < 3 * m->n; k++) y[k] = m->dof[k] == NM_DOF_FREE ? y[k] / sqrt(m->mass[k / 3]) : 0.0;
+}
+
+static double dot(int n, const double *x, const double *y)
+{
+    double s = 0.0;
+    int k;
+    for (k = 0; k < n; k++) s += x[k] * y[k];
+    return s;
+}
+
+/* Start vector: deterministic pseudo-random on the free dofs, unit length (a random
+ * start has a component along the top eigenvector; a start from an earlier mode does
+ * not necessarily: after the particles rearrange, the Lanczos process from the old mode
+ * converges to a lower eigenvalue with a small residual).  -1 when every dof is
+ * constrained. */
+static int lanczos_start(const nm_model *m, double *q)
+{
+    int n3 = 3 * m->n, k;
     unsigned long seed = 12345UL;
-    if (mode)
-        for (k = 0; k < 3 * n && !warm; k++) warm = mode[k] != 0.0;
-    for (k = 0; k < 3 * n; k++) {   /* deterministic pseudo-random start, or the old mode */
+    double nrm;
+    for (k = 0; k < n3; k++) {
         seed = seed * 1103515245UL + 12345UL;
-        w[k] = warm ? mode[k] : (double)((seed >> 16) & 0x7fff) / 32768.0 - 0.5;
+        q[k] = m->dof[k] == NM_DOF_FREE ? (double)((seed >> 16) & 0x7fff) / 32768.0 - 0.5 : 0.0;
     }
-    remove_constrained(m, w);
-    for (it = 1; it <= 300; it++) {
-        double wkw = 0.0, wmw = 0.0, norm = 0.0;
-        apply_stiffness(sm, m, mats, w, kw);
-        remove_constrained(m, kw);
-        for (k = 0; k < 3 * n; k++) {
-            double mk = m->mass[k / 3];
-            wkw += w[k] * kw[k];
-            wmw += mk * w[k] * w[k];
-        }
-        if (!(wmw > 0.0)) break;   /* everything constrained */
-        lambda = wkw / wmw;
-        for (k = 0; k < 3 * n; k++) {
-            w[k] = kw[k] / m->mass[k / 3];
-            norm += m->mass[k / 3] * w[k] * w[k];
-        }
-        if (!(norm > 0.0)) break;
-        norm = 1.0 / sqrt(norm);
-        for (k = 0; k < 3 * n; k++) w[k] *= norm;
-        if (it > 20 && fabs(lambda - prev) <= 1e-4 * lambda) break;
-        if (warm && it >= 5 && fabs(lambda - prev) <= 1e-3 * lambda) break;
-        if (warm && it >= 20) break;   /* re-estimated often: a warm start needs few */
-        prev = lambda;
+    nrm = sqrt(dot(n3, q, q));
+    if (!(nrm > 0.0)) return -1;
+    for (k = 0; k < n3; k++) q[k] /= nrm;
+    return 0;
+}
+
+/* One Lanczos step: w = A q - beta_prev q_prev, alpha = w.q, w -= alpha q; returns alpha,
+ * |w| in *beta.  (q_prev, q, w) are rotated by the caller. */
+static double lanczos_step(const nm_smooth *sm, const nm_model *m, const nm_material *mats, const double *qprev,
+                           const double *q, double beta_prev, double *tmp, double *w, double *beta)
+{
+    int n3 = 3 * m->n, k;
+    double alpha;
+    apply_scaled(sm, m, mats, q, tmp, w);
+    if (qprev)
+        for (k = 0; k < n3; k++) w[k] -= beta_prev * qprev[k];
+    alpha = dot(n3, w, q);
+    for (k = 0; k < n3; k++) w[k] -= alpha * q[k];
+    *beta = sqrt(dot(n3, w, w));
+    return alpha;
+}
+
+static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                            double tol, int want_node, nm_dtinfo *info)
+{
+    int n = m->n, n3 = 3 * n, j, k, J = 0, best = -1, pass;
+    double *buf = nm_alloc(7 * (size_t)n3, sizeof(double), "time-step Lanczos vectors");
+    double *V[3], *w = buf + 3 * (size_t)n3, *tmp = buf + 4 * (size_t)n3;
+    double *start = buf + 5 * (size_t)n3, *y = buf + 6 * (size_t)n3;
+    double *a = nm_alloc(4 * (size_t)LANCZOS_MAX, sizeof(double), "time-step tridiagonal");
+    double *b = a + LANCZOS_MAX, *s = b + LANCZOS_MAX, *work = s + LANCZOS_MAX;
+    double theta = 0.0, r = 0.0, lambda, bestval = -1.0;
+
+    for (k = 0; k < 3; k++) V[k] = buf + (size_t)k * n3;
+    if (lanczos_start(m, start) < 0) {
+        nm_free(buf);
+        nm_free(a);
+        return nm_fail(NULL, 0, "cannot estimate the stable time step: every degree of freedom is constrained");
     }
-    if (mode) memcpy(mode, w, 3 * (size_t)n * sizeof(double));
-    for (k = 0; k < n; k++) {
-        double v = m->mass[k] * (w[3 * k] * w[3 * k] + w[3 * k + 1] * w[3 * k + 1] + w[3 * k + 2] * w[3 * k + 2]);
+    /* pass 0 builds the tridiagonal until the residual bound is small; pass 1 (only to
+     * name the node where the mode is largest) repeats the same recurrence, the same
+     * numbers, to form the Ritz vector y = sum_j s_j q_j */
+    for (pass = 0; pass < (want_node ? 2 : 1); pass++) {
+        int steps = pass == 0 ? LANCZOS_MAX : J;
+        memcpy(V[0], start, (size_t)n3 * sizeof(double));
+        memset(y, 0, (size_t)n3 * sizeof(double));
+        for (j = 0; j < steps; j++) {
+            double *qc = V[j % 3], *qp = j > 0 ? V[(j + 2) % 3] : NULL, *qn = V[(j + 1) % 3], bj;
+            double aj = lanczos_step(sm, m, mats, qp, qc, j > 0 ? b[j - 1] : 0.0, tmp, w, &bj);
+            if (pass == 1) {
+                for (k = 0; k < n3; k++) y[k] += s[j] * qc[k];
+                if (j == J - 1) break;
+                for (k = 0; k < n3; k++) qn[k] = w[k] / b[j];
+                continue;
+            }
+            a[j] = aj;
+            b[j] = bj;
+            J = j + 1;
+            theta = tridiag_top(a, b, J);
+            tridiag_top_vector(a, b, J, theta, s, work);
+            r = b[j] * fabs(s[J - 1]);
+            if (!(b[j] > 1e-300 * (fabs(theta) + 1e-300)) || r <= tol * fabs(theta)) break;
+            for (k = 0; k < n3; k++) qn[k] = w[k] / b[j];
+        }
+    }
+    lambda = theta + r;
+    for (k = 0; want_node && k < n; k++) {
+        double v = y[3 * k] * y[3 * k] + y[3 * k + 1] * y[3 * k + 1] + y[3 * k + 2] * y[3 * k + 2];
         if (v > bestval) { bestval = v; best = k; }
     }
-    nm_free(w);
+    nm_free(buf);
+    nm_free(a);
     if (!(lambda > 0.0) || !isfinite(lambda))
         return nm_fail(NULL, 0, "cannot estimate the stable time step: the stiffness operator has no positive mode "
                                 "(lambda = %g); check materials and constraints", lambda);
     info->omega_max = sqrt(lambda);
     info->dt_crit = 2.0 / info->omega_max;
     info->node = best;
-    info->iterations = it;
+    info->iterations = J;
     return NM_OK;
 }
+

@@ -65,9 +65,9 @@ static int bar_geometry(const char *path, const double *X, int n, int nbar, doub
  * default step safety for the semi-Lagrangian path (0.5, nm_default_dt_safety).  Must
  * finish (no blow-up, no inverted cell), balance energy to 1e-2 (measured 4.1e-4 largest
  * over the run), end with the bar at rest (kinetic energy below 1 J of the initial
- * 211.6 J; measured 0.46 J), never let a bar particle into the plate (measured gap
- * 1.19 mm) and land within 3 % of the experimental height 1.651 cm (measured 1.665 cm).
- * The impact face must have spread (radius above 1.4 R0 = 0.547 cm; measured 0.651 cm,
+ * 211.6 J; measured 0.49 J), never let a bar particle into the plate (measured gap
+ * 1.34 mm) and land within 3 % of the experimental height 1.651 cm (measured 1.650 cm).
+ * The impact face must have spread (radius above 1.4 R0 = 0.547 cm; measured 0.655 cm,
  * below NMAP's 0.819 cm: the coarse stabilized bar mushrooms too little, see
  * docs/notes/taylor_sl.md).  At safety 0.9 this case blows up at 20 us. */
 NM_TEST(taylor_bar_semilag_coarse_height)
