@@ -5,9 +5,11 @@
  *
  * The case is the one examples/taylor_bar/make_case.sh writes (NR = 3 rings: 741 bar
  * particles in 19 layers at spacing 1.30 mm, 1,156 plate particles; the manual's body
- * scale 1.6501) with the sub-cell stabilization at c = 0.1: without it this resolution
- * ends with an inverted cell at the flaring rim at 21.8 us (NR 5 runs without it).  See docs/notes/taylor_sl.md for the
- * finer resolutions and for what the frictionless contact kinematics changed.
+ * scale 1.6501), run as NMAP 1.0 runs it: no stabilization.  (Until the stable step was
+ * estimated by the Lanczos process this resolution blew up at the flaring rim at 27 us
+ * and the test used the sub-cell stabilization; the power iteration it replaced
+ * underestimated omega_max.)  See docs/notes/taylor_sl.md and VALIDATION.md 4b for the
+ * finer resolutions.
  */
 #include <stdlib.h>
 #include <string.h>
@@ -61,15 +63,13 @@ static int bar_geometry(const char *path, const double *X, int n, int nbar, doub
     return 0;
 }
 
-/* NR = 3 (1,897 particles), 45 us, --stabilize=subcell --stab-coef 0.1, the library's
- * default step safety for the semi-Lagrangian path (0.5, nm_default_dt_safety).  Must
- * finish (no blow-up, no inverted cell), balance energy to 1e-2 (measured 4.1e-4 largest
- * over the run), end with the bar at rest (kinetic energy below 1 J of the initial
- * 211.6 J; measured 0.49 J), never let a bar particle into the plate (measured gap
- * 1.34 mm) and land within 3 % of the experimental height 1.651 cm (measured 1.650 cm).
- * The impact face must have spread (radius above 1.4 R0 = 0.547 cm; measured 0.655 cm,
- * below NMAP's 0.819 cm: the coarse stabilized bar mushrooms too little, see
- * docs/notes/taylor_sl.md).  At safety 0.9 this case blows up at 20 us. */
+/* NR = 3 (1,897 particles), 45 us, no stabilization, the library's default step safety
+ * for the semi-Lagrangian path (0.5, nm_default_dt_safety; at 0.9 this case blows up at
+ * 25 us).  Must finish (no blow-up, no inverted cell), balance energy to 1e-2 (measured
+ * 5.5e-4 largest over the run), end with the bar at rest (kinetic energy below 1 % of the
+ * initial 211.6 J; measured 1.87 J), never let a bar particle into the plate (measured
+ * gap 1.38 mm), land within 1 % of the experimental height 1.651 cm (measured 1.6536 cm)
+ * and within 5 % of NMAP's impact-face radius 0.819 cm (measured 0.8137 cm). */
 NM_TEST(taylor_bar_semilag_coarse_height)
 {
     char dir[512], cdir[600], disp[1200];
@@ -97,8 +97,6 @@ NM_TEST(taylor_bar_semilag_coarse_height)
     snprintf(ro.outdir, sizeof ro.outdir, "%s/out", cdir);
     ro.dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
     ro.blowup_error = 0.5;
-    ro.stabilize = NM_STAB_SUBCELL;
-    ro.stab_coef = 0.1;
     CHECK(nm_run(&cs, &ro, &rep) == NM_OK, "run: %s", nm_errmsg());
     CHECK(fabs(rep.final_time - 4.5e-5) < 1e-12, "final time %.9g", rep.final_time);
     snprintf(disp, sizeof disp, "%s/DISP_%03d.OUT", ro.outdir, rep.steps);
@@ -107,10 +105,10 @@ NM_TEST(taylor_bar_semilag_coarse_height)
             "plate %.3f mm, energy balance %.3g (largest %.3g), kinetic %.3g J, %.1f s\n", rep.steps, 100 * H,
             100 * R, 1e3 * gap, rep.energy.error, rep.max_energy_error, rep.energy.kinetic, rep.wall);
     CHECK(rep.max_energy_error < 1e-2, "energy balance %.3g", rep.max_energy_error);
-    CHECK(rep.energy.kinetic < 1.0, "kinetic energy left %.3g J", rep.energy.kinetic);
+    CHECK(rep.energy.kinetic < 0.01 * 211.6, "kinetic energy left %.3g J", rep.energy.kinetic);
     CHECK(gap > 0.0, "a bar particle entered the plate (gap %.3g m)", gap);
-    CHECK(fabs(H - 0.01651) < 0.03 * 0.01651, "height %.5g m vs the experiment's 0.01651 (3 %%)", H);
-    CHECK(R > 1.4 * 0.00391 && R < 0.0095, "impact-face radius %.5g m", R);
+    CHECK(fabs(H - 0.01651) < 0.01 * 0.01651, "height %.5g m vs the experiment's 0.01651 (1 %%)", H);
+    CHECK(fabs(R - 0.00819) < 0.05 * 0.00819, "impact-face radius %.5g m vs NMAP's 0.00819 (5 %%)", R);
     free(X);
     nm_case_free(&cs);
 }
