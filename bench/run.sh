@@ -28,17 +28,24 @@ done
 
 # The Taylor bar's configuration (semi-Lagrangian RKPM, SNNI, J2, kernel contact with a
 # plate of fixed particles: examples/taylor_bar), timed over the first steps of the
-# impact at growing particle counts.  Shape functions are rebuilt every step here.
-printf '\n%9s %7s %16s %14s %15s  (Taylor bar, semi-Lagrangian SNNI + contact)\n' particles steps node-steps/s s/step bytes/node
-for spec in "4:40" "6:30" "8:20"; do
+# impact at growing particle counts (the bar meets the plate after about 30 steps).
+# Shape functions are rebuilt every step.  Columns: all particles and bar particles, the
+# rate over all particles and over the bar's, the share of point evaluations skipped
+# (plate points whose rows hold only fixed plate particles, zero stress: exact).
+printf '\n%9s %7s %6s %14s %14s %12s %12s %8s  (Taylor bar, semi-Lagrangian SNNI + contact)\n' \
+    particles bar steps node-steps/s bar-steps/s s/step bytes/part skipped
+for spec in "4:150" "6:100" "8:60" "10:40"; do
     nr=${spec%%:*}; steps=${spec##*:}
     # body scale 2.0: supports of 2.5 spacings, as the manual's own Taylor input gives
-    sh examples/taylor_bar/make_case.sh $nr $dir/taylor$nr $NMAP 2.0 > /dev/null
+    sh examples/taylor_bar/make_case.sh $nr $dir/taylor$nr $NMAP 2.0 > $dir/tmake$nr.log
     $NMAP --quiet --no-vtk --max-steps $steps -o $dir/tout$nr $dir/taylor$nr/case > $dir/trun$nr.log 2>&1 || true
     nn=$(head -1 $dir/taylor$nr/case/input_coor.dat)
-    awk -v steps=$steps -v nn=$nn '
+    nbar=$(sed -n 's/^Taylor bar: \([0-9]*\) bar particles.*/\1/p' $dir/tmake$nr.log)
+    awk -v steps=$steps -v nn=$nn -v nbar=$nbar '
         /time loop/        { gsub(/[()s]/, "", $0); for (i = 1; i <= NF; i++) if ($i == "loop") loop = $(i+1) }
         /node-steps per second/ { rate = $4 }
         /counted/          { for (i = 1; i <= NF; i++) if ($i == "bytes") bpn = $(i-1); gsub(/\(/, "", bpn) }
-        END { printf "%9d %7d %16s %14.3e %15s\n", nn, steps, rate, loop / steps, bpn }' $dir/trun$nr.log
+        /evaluations skipped/ { for (i = 1; i <= NF; i++) if ($i == "%") skip = $(i-1) }
+        END { printf "%9d %7d %6d %14s %14.3e %12.3e %12s %7s%%\n", nn, nbar, steps, rate, nbar * steps / loop,
+                     loop / steps, bpn, skip }' $dir/trun$nr.log
 done

@@ -100,6 +100,11 @@ static void sort_result(int *out, int count, int max)
     sort_result_ints(out, m);
 }
 
+void nm_sort_ints(int *v, int n)
+{
+    if (v && n > 1) sort_result_ints(v, n);
+}
+
 /* Grid dimensions for extents ext[3] and bucket edges h[3] (scaled up in place until
  * the bucket count is at most cap). */
 static void choose_dims(const double ext[3], double h[3], int nb[3], double cap)
@@ -210,7 +215,16 @@ void nm_grid_destroy(nm_grid *g)
     nm_free(g);
 }
 
+static int covering(const nm_grid *g, const double x[3], int *out, int max, int sorted);
+
 int nm_grid_covering(const nm_grid *g, const double x[3], int *out, int max)
+{
+    return covering(g, x, out, max, 1);
+}
+
+/* Nodes covering x in bucket order (the order of the grid's buckets, then ascending in
+ * each bucket: deterministic, not sorted). */
+static int covering(const nm_grid *g, const double x[3], int *out, int max, int sorted)
 {
     int lo[3], hi[3], i1, i2, d, count = 0;
     if (!g || !g->has_a || g->n == 0) return 0;
@@ -231,7 +245,7 @@ int nm_grid_covering(const nm_grid *g, const double x[3], int *out, int max)
                 }
             }
         }
-    sort_result(out, count, max);
+    if (sorted) sort_result(out, count, max);
     return count;
 }
 
@@ -260,7 +274,19 @@ int nm_grid_within(const nm_grid *g, const double x[3], double r, int *out, int 
     return count;
 }
 
+static int csr_covering(const nm_grid *g, int nq, const double *xq, nm_csr *out, int sorted);
+
 int nm_csr_covering(const nm_grid *g, int nq, const double *xq, nm_csr *out)
+{
+    return csr_covering(g, nq, xq, out, 1);
+}
+
+int nm_csr_covering_unsorted(const nm_grid *g, int nq, const double *xq, nm_csr *out)
+{
+    return csr_covering(g, nq, xq, out, 0);
+}
+
+static int csr_covering(const nm_grid *g, int nq, const double *xq, nm_csr *out, int sorted)
 {
     long total = 0;
     int q;
@@ -270,7 +296,7 @@ int nm_csr_covering(const nm_grid *g, int nq, const double *xq, nm_csr *out)
         return nm_fail(NULL, 0, "nm_csr_covering: expected a grid and nq >= 0 points, found nq = %d", nq);
     out->off = nm_alloc((size_t)nq + 1, sizeof *out->off, "neighbour rows");
     for (q = 0; q < nq; q++) {                        /* count pass */
-        int c = nm_grid_covering(g, xq + 3 * q, NULL, 0);
+        int c = covering(g, xq + 3 * q, NULL, 0, 0);
         total += c;
         if (total > 2147483647L) {
             nm_free(out->off); out->off = NULL;
@@ -282,7 +308,7 @@ int nm_csr_covering(const nm_grid *g, int nq, const double *xq, nm_csr *out)
     out->idx = nm_alloc(total > 0 ? (size_t)total : 1, sizeof *out->idx, "neighbour lists");
     for (q = 0; q < nq; q++) {                        /* fill pass */
         int m = out->off[q + 1] - out->off[q];
-        nm_grid_covering(g, xq + 3 * q, out->idx + out->off[q], m);
+        covering(g, xq + 3 * q, out->idx + out->off[q], m, sorted);
     }
     return NM_OK;
 }

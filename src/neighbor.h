@@ -32,8 +32,13 @@ int nm_grid_covering(const nm_grid *g, const double x[3], int *out, int max);
  * ascending, same buffer convention. */
 int nm_grid_within(const nm_grid *g, const double x[3], double r, int *out, int max);
 
-/* For nq query points xq[3nq]: rows of nodes covering each point. */
+/* For nq query points xq[3nq]: rows of nodes covering each point, ascending. */
 int nm_csr_covering(const nm_grid *g, int nq, const double *xq, nm_csr *out);
+/* The same rows in the grid's bucket order (deterministic; for callers that filter the
+ * rows first and sort what is left with nm_sort_ints). */
+int nm_csr_covering_unsorted(const nm_grid *g, int nq, const double *xq, nm_csr *out);
+/* Ascending sort of n ints. */
+void nm_sort_ints(int *v, int n);
 
 void nm_csr_free(nm_csr *c);
 

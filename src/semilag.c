@@ -56,7 +56,7 @@ int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, c
     g = nm_grid_build(n, x, ae, k, 0.5 * amax);
     nm_free(ae);
     if (!g) return nm_fail(NULL, 0, "neighbour candidates: grid of %d nodes", n);
-    rc = nm_csr_covering(g, n, x, &c->rows);      /* count pass + fill pass */
+    rc = nm_csr_covering_unsorted(g, n, x, &c->rows);   /* count pass + fill pass */
     nm_grid_destroy(g);
     if (rc != NM_OK) return NM_ERR;
 
@@ -80,6 +80,7 @@ int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, c
             }
             if (keep) c->rows.idx[w++] = I;
         }
+        nm_sort_ints(c->rows.idx + c->rows.off[L], w - c->rows.off[L]);   /* rows ascending */
     }
     c->rows.off[n] = w;
     memcpy(c->xs, x, 3 * (size_t)n * sizeof(double));
