@@ -31,21 +31,25 @@ done
 # impact at growing particle counts (the bar meets the plate after about 30 steps).
 # Shape functions are rebuilt every step.  Columns: all particles and bar particles, the
 # rate over all particles and over the bar's, the share of point evaluations skipped
-# (plate points whose rows hold only fixed plate particles, zero stress: exact).
-printf '\n%9s %7s %6s %14s %14s %12s %12s %8s  (Taylor bar, semi-Lagrangian SNNI + contact)\n' \
-    particles bar steps node-steps/s bar-steps/s s/step bytes/part skipped
-for spec in "4:150" "6:100" "8:60" "10:40"; do
-    nr=${spec%%:*}; steps=${spec##*:}
-    # body scale 2.0: supports of 2.5 spacings, as the manual's own Taylor input gives
-    sh examples/taylor_bar/make_case.sh $nr $dir/taylor$nr $NMAP 2.0 > $dir/tmake$nr.log
+# (plate points whose rows hold only fixed plate particles, zero stress: exact), the
+# mean row (nodes whose functions are built per point and step).  Body scale 2.0 gives
+# supports of 2.5 spacings, as the manual's own Taylor input has (VALIDATION.md 4b); the
+# manual's factor 1.6501 with this preprocessor's sizes gives 2.07 spacings and about
+# 100 row nodes, the neighbour count of the issue's SPH comparison.
+printf '\n%9s %7s %6s %6s %14s %14s %12s %11s %8s %6s  (Taylor bar, semi-Lagrangian SNNI + contact)\n' \
+    particles bar scale steps node-steps/s bar-steps/s s/step bytes/part skipped row
+for spec in "4:150:2.0" "6:100:2.0" "8:60:2.0" "10:40:2.0" "6:100:1.6501" "10:40:1.6501"; do
+    nr=${spec%%:*}; rest=${spec#*:}; steps=${rest%%:*}; scale=${rest#*:}
+    sh examples/taylor_bar/make_case.sh $nr $dir/taylor$nr $NMAP $scale > $dir/tmake$nr.log
     $NMAP --quiet --no-vtk --max-steps $steps -o $dir/tout$nr $dir/taylor$nr/case > $dir/trun$nr.log 2>&1 || true
     nn=$(head -1 $dir/taylor$nr/case/input_coor.dat)
     nbar=$(sed -n 's/^Taylor bar: \([0-9]*\) bar particles.*/\1/p' $dir/tmake$nr.log)
-    awk -v steps=$steps -v nn=$nn -v nbar=$nbar '
+    awk -v steps=$steps -v nn=$nn -v nbar=$nbar -v scale=$scale '
         /time loop/        { gsub(/[()s]/, "", $0); for (i = 1; i <= NF; i++) if ($i == "loop") loop = $(i+1) }
         /node-steps per second/ { rate = $4 }
         /counted/          { for (i = 1; i <= NF; i++) if ($i == "bytes") bpn = $(i-1); gsub(/\(/, "", bpn) }
         /evaluations skipped/ { for (i = 1; i <= NF; i++) if ($i == "%") skip = $(i-1) }
-        END { printf "%9d %7d %6d %14s %14.3e %12.3e %12s %7s%%\n", nn, nbar, steps, rate, nbar * steps / loop,
-                     loop / steps, bpn, skip }' $dir/trun$nr.log
+        /row nodes of/     { for (i = 1; i <= NF; i++) if ($i == "row") row = $(i-1) }
+        END { printf "%9d %7d %6s %6d %14s %14.3e %12.3e %11s %7s%% %6s\n", nn, nbar, scale, steps, rate,
+                     nbar * steps / loop, loop / steps, bpn, skip, row }' $dir/trun$nr.log
 done
