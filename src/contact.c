@@ -408,6 +408,21 @@ double nm_contact_max_friction_ratio(const nm_contact *ct)
     return ct ? ct->st.ratio_max : 0.0;
 }
 
+void nm_contact_record_kinematic(nm_contact *ct, const double F[3], const double n[3], double beta, double mu)
+{
+    double Ft[3], fn = split(F, n, Ft), ft = beta * norm3(Ft), a;
+    if (!ct) return;
+    ct->st.points++;
+    ct->st.pairs++;
+    if (mu > 0.0 && beta < 1.0 && norm3(Ft) > 0.0) ct->st.slip++;
+    ct->st.fn_sum += fabs(fn);
+    ct->st.ft_sum += ft;
+    if (mu > 0.0) {
+        a = mu * fabs(fn) + 1e-12 * norm3(F);
+        if (ft > 0.0 && ft / a > ct->st.ratio_max) ct->st.ratio_max = ft / a;
+    }
+}
+
 void nm_contact_begin_step(nm_contact *ct)
 {
     if (ct) memset(&ct->st, 0, sizeof ct->st);

@@ -7,12 +7,15 @@
  *     (natural kernel contact, eq. 34: the overlapping kernels of two bodies in contact
  *     act like one continuum, a "gap element", while the interface is in compression or
  *     the bodies approach; a separating, non-compressed pair is released);
- *  2. nm_contact_adjust: after L's nodal force contributions f_k = V_L sigma_L b_k are
- *     formed and before they are scattered, split the part that acts on the other body
- *     into a normal component (level-set normal eqs. 35-37 for ICONTACT = 2, nodal
- *     orientation for ICONTACT = 3) and a tangential one capped by Coulomb friction with
- *     mu = mean of the two bodies' FRIC_COEFF; the change is put back on L's own body with
- *     the opposite sign, so momentum is conserved exactly.  ICONTACT = 1 adjusts nothing.
+ *  2. the normal (nm_contact_normal: level-set normal eqs. 35-37 for ICONTACT = 2, nodal
+ *     orientation for ICONTACT = 3) and mu = mean of the two bodies' FRIC_COEFF, with
+ *     which force_semilag.c projects the kinematics of the other body's nodes (normal
+ *     motion, and a Coulomb stick fraction of the tangential one) and forms the conjugate
+ *     forces; nm_contact_record_kinematic keeps the statistics.
+ *  nm_contact_adjust, the earlier force split (split the part of L's force contributions
+ *     that acts on the other body into a normal component and a tangential one capped by
+ *     Coulomb friction, the change put back on L's own body), is still used for ICONTACT
+ *     = 1 (statistics only, no change) and where the kinematic frame is undefined.
  *
  * A scene with one body, or ICONTACT = 0, creates no contact object (NULL) and does no
  * contact work at all.
@@ -63,6 +66,13 @@ void nm_contact_begin_step(nm_contact *ct);   /* reset the per-step statistics *
  * step before the adjust calls (the pointer is kept, not copied).  Without it ICONTACT = 3
  * falls back to the level-set normal and counts the point in stats.fallbacks. */
 void nm_contact_set_positions(nm_contact *ct, const double *x);
+
+/* Statistics of one point treated by the kinematic contact of force_semilag.c
+ * (ICONTACT 2, 3): F = V sigma g_other, the force L's integration would send to the other
+ * bodies' nodes, of which n (n.F) + beta P_t F is transmitted (P_t = I - n n); mu of the
+ * pair (the smallest met in the row).  Counts a slip when 0 < beta < 1 or (beta = 0 and
+ * mu > 0), and keeps fn_sum, ft_sum and ratio_max as nm_contact_adjust does. */
+void nm_contact_record_kinematic(nm_contact *ct, const double F[3], const double n[3], double beta, double mu);
 
 typedef struct {
     int points;          /* points whose list held nodes of another body (adjust calls) */

@@ -28,20 +28,25 @@
  *
  * Contact (contact.h): when the scene has a contact object, nm_contact_select decides
  * which cross-body candidates join L's list before its shape functions are built.
- * Frictionless pairs of ICONTACT 2, 3 (mu = 0) are handled in the KINEMATICS (docs/notes/
- * taylor_sl.md): at a point L whose row holds other-body nodes, with n the contact normal
- * (nm_contact_normal, outward from L's body) and dbar = sum_own Psi_I du_I / sum_own Psi_I
- * the increment of L's own body at x_L, each other-body node J enters G with
- *     du_J' = dbar - n (n.(dbar - du_J))      (its own normal motion, L's tangential one)
- * so the interface transmits no tangential strain; the forces are the exact conjugates
- *     own I:   f_I = V sigma b_I + (Psi_I / sum_own Psi) P_t V sigma g_o,  g_o = sum_J b_J
- *     other J: f_J = n (n . V sigma b_J),   P_t = I - n (x) n,
- * (sum f = 0: momentum exact; f . du = V sigma : G: energy exact), and nm_contact_adjust is
- * not called.  The earlier treatment (kept for mu > 0) projects only the forces:
- * the strain still sees the tangential slip (a plastic shear layer that acts as friction)
- * and the modified forces are not conjugate to it, so they do work the ledger does not see:
- * the Taylor bar blew up at its flaring rim.  ICONTACT 1 adjusts nothing.  Without a
- * contact object no contact code runs.
+ * ICONTACT 2, 3 act in the KINEMATICS (docs/notes/taylor_sl.md, docs/notes/contact.md): at
+ * a point L whose row holds other-body nodes, with n the contact normal (nm_contact_normal,
+ * outward from L's body) and dbar = sum_own Psi_I du_I / sum_own Psi_I the increment of
+ * L's own body at x_L, each other-body node J enters G with
+ *     du_J' = dbar + n (n.(du_J - dbar)) + beta P_t (du_J - dbar),   P_t = I - n (x) n
+ * (its own normal motion, and beta times its tangential motion relative to L's body), and
+ * the forces are the exact conjugates
+ *     own I:   f_I = V sigma b_I + (Psi_I / sum_own Psi) (1 - beta) P_t V sigma g_o,
+ *     other J: f_J = (n (x) n + beta P_t) V sigma b_J,        g_o = sum_J b_J,
+ * (sum f = 0: momentum exact; sum f . du = V sigma : G: the contact does exactly the work
+ * the strain records).  beta = 0 for mu = 0 (frictionless: no tangential strain across the
+ * interface); for mu > 0 beta is the stick fraction that keeps the transmitted tangential
+ * force beta |P_t F| within mu |n.F|, F = V sigma g_o (update_point: 1 if that holds,
+ * else bisection).  The earlier treatment projected only the forces: the strain still saw
+ * the tangential slip (a plastic shear layer that acts as friction) and the modified forces
+ * were not conjugate to it, so they did work the strain energy did not record; the Taylor
+ * bar blew up at its flaring rim.  nm_contact_adjust now runs only for ICONTACT 1 (force
+ * statistics) and for points whose contact normal is undefined.  Without a contact object
+ * no contact code runs.
  *
  * Stabilization (optional, NM_STAB_SUBCELL; physics.md 5.3, after the modified nodal
  * integration of Puso, Chen, Zywicki and Elmer 2008): each cube is split into two halves
@@ -141,62 +146,58 @@ static void update_stabilization(nm_semilag *sl, const nm_material *mat, int L, 
     }
 }
 
-/* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume. */
-/* Frictionless kernel contact frame of point L (see the header): 1 when L's row holds
- * nodes of another body, every such pair is frictionless, the contact normal n (outward
- * normal of L's body) is defined and L's own-body nodes carry a positive share
- * *wown = sum_own Psi_I(x_L) of the partition of unity. */
+/* Kernel contact frame of point L (ICONTACT 2, 3; see the header): 1 when L's row holds
+ * nodes of another body, the contact normal n (outward normal of L's body) is defined and
+ * L's own-body nodes carry a positive share *wown = sum_own Psi_I(x_L) of the partition
+ * of unity.  *mu: the smallest friction coefficient of L's body with the other bodies of
+ * the row. */
 static int contact_frame(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
-                         const double *grad, double n[3], double *wown)
+                         const double *grad, double n[3], double *wown, double *mu)
 {
     int k, bL, other = 0;
-    double ws = 0.0;
-    if (!sl->ct || !sl->frictionless || !sl->mixed_row[L]) return 0;
+    double ws = 0.0, mu_min = HUGE_VAL;
+    if (!sl->ct || !sl->kinematic || !sl->mixed_row[L]) return 0;
     bL = nm_contact_body(sl->ct, L);
     for (k = 0; k < nnb; k++) {
         int B = nm_contact_body(sl->ct, nb[k]);
         if (B == bL) {
             ws += psi[k];
         } else {
+            double m = nm_contact_mu(sl->ct, bL, B);
             other = 1;
-            if (nm_contact_mu(sl->ct, bL, B) != 0.0) return 0;
+            if (m < mu_min) mu_min = m;
         }
     }
     if (!other || !(ws > 0.0)) return 0;
     if (!nm_contact_normal(sl->ct, L, nnb, nb, psi, grad, n)) return 0;
     *wown = ws;
+    *mu = mu_min;
     return 1;
 }
 
-static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
-                        const double *grad, const double *q, const double *d)
+/* G = sum_I du_I (x) b_I(x_L), du = d - dprev.  In a contact frame (fr) the other body's
+ * node J enters as L's approximation sees it,
+ *     du_J' = dbar + n (n.(du_J - dbar)) + beta P_t (du_J - dbar),
+ * its own normal motion and beta times its tangential motion relative to L's body
+ * (beta = 0 frictionless, 1 stick). */
+static void contact_gradient(const nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
+                             const double *d, int fr, const double n[3], const double dbar[3], double beta,
+                             double G[9])
 {
-    const nm_material *mat = &s->mats[s->mdl->mat[L]];
-    double *sig = s->sig + 6 * (size_t)L, *eps = s->eps + 6 * (size_t)L;
-    double G[9], A[9], B[9], Binv[9], Lh[9], deps[6], Q[9], detA, Vnew, cL;
-    double *hist = s->hist ? s->hist + s->hist_off[L] : NULL;
-    nm_matctx ctx;
-    int k, i, fr, bL = 0;
-    double n[3], wown = 0.0, dbar[3] = {0.0, 0.0, 0.0};
-    fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown);
-    if (fr) {   /* own-body increment at x_L: sum_own Psi_I du_I / sum_own Psi_I */
-        bL = nm_contact_body(sl->ct, L);
-        for (k = 0; k < nnb; k++) {
-            const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k];
-            if (nm_contact_body(sl->ct, nb[k]) != bL) continue;
-            for (i = 0; i < 3; i++) dbar[i] += psi[k] * (dI[i] - pI[i]) / wown;
-        }
-    }
-    memset(G, 0, sizeof G);
+    int k, i, bL = fr ? nm_contact_body(sl->ct, L) : 0;
+    memset(G, 0, 9 * sizeof(double));
     for (k = 0; k < nnb; k++) {
         const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k], *g = grad + 3 * k;
         double du[3];
         for (i = 0; i < 3; i++) du[i] = dI[i] - pI[i];
         if (fr && nm_contact_body(sl->ct, nb[k]) != bL) {
-            /* the other body's node as L's approximation sees it: its own normal
-             * motion, L's body's tangential motion (no tangential resistance) */
-            double r = n[0] * (dbar[0] - du[0]) + n[1] * (dbar[1] - du[1]) + n[2] * (dbar[2] - du[2]);
-            for (i = 0; i < 3; i++) du[i] = dbar[i] - r * n[i];
+            double rel[3], r;
+            for (i = 0; i < 3; i++) rel[i] = du[i] - dbar[i];
+            r = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
+            if (beta > 0.0)
+                for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i] + beta * (rel[i] - r * n[i]);
+            else
+                for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i];
         }
         for (i = 0; i < 3; i++) {
             G[3 * i + 0] += du[i] * g[0];
@@ -204,6 +205,17 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
             G[3 * i + 2] += du[i] * g[2];
         }
     }
+}
+
+/* From G: incremental kinematics, Hughes-Winget rotation, material update of sig, eps and
+ * hist in place; the new cell volume in *Vnew and the rotation in Q. */
+static int strain_and_stress(nm_solver *s, nm_semilag *sl, int L, const double G[9], double *sig, double *eps,
+                             double *hist, double *Vnew, double Q[9])
+{
+    const nm_material *mat = &s->mats[s->mdl->mat[L]];
+    double A[9], B[9], Binv[9], Lh[9], deps[6], detA;
+    nm_matctx ctx;
+    int k;
     for (k = 0; k < 9; k++) {
         A[k] = -G[k];
         B[k] = -0.5 * G[k];
@@ -221,20 +233,142 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
     nm_rotate_voigt(Q, sig);
     nm_rotate_voigt(Q, eps);
     for (k = 0; k < 6; k++) eps[k] += deps[k];
-    Vnew = sl->vol[L] / detA;
+    *Vnew = sl->vol[L] / detA;
     ctx.dt = s->dt;
-    ctx.J = Vnew / sl->vol0[L];
-    ctx.h = cbrt(Vnew);
+    ctx.J = *Vnew / sl->vol0[L];
+    ctx.h = cbrt(*Vnew);
     ctx.Q = Q;
     if (mat->cls->update(mat, &ctx, deps, sig, hist) != NM_OK)
         return nm_fail(NULL, 0, "material update failed at node %d (step %d, t = %.6g)", L + 1, s->step, s->t);
     for (k = 0; k < 6; k++)
         if (!isfinite(sig[k]))
             return nm_fail(NULL, 0, "non-finite stress at node %d (step %d, t = %.6g)", L + 1, s->step, s->t);
-    if (!(Vnew > 0.0) || !isfinite(Vnew))
-        return nm_fail(NULL, 0, "cell volume %g at node %d (step %d, t = %.6g)", Vnew, L + 1, s->step, s->t);
+    if (!(*Vnew > 0.0) || !isfinite(*Vnew))
+        return nm_fail(NULL, 0, "cell volume %g at node %d (step %d, t = %.6g)", *Vnew, L + 1, s->step, s->t);
+    return NM_OK;
+}
+
+/* F = V sigma g_o, g_o = sum of the other bodies' smoothed gradients in L's row: the
+ * force L's integration sends to the other bodies before the projection. */
+static void other_body_force(const nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
+                             const double *S, double V, double F[3])
+{
+    double go[3] = {0.0, 0.0, 0.0};
+    int k, bL = nm_contact_body(sl->ct, L);
+    for (k = 0; k < nnb; k++)
+        if (nm_contact_body(sl->ct, nb[k]) != bL) {
+            go[0] += grad[3 * k];
+            go[1] += grad[3 * k + 1];
+            go[2] += grad[3 * k + 2];
+        }
+    F[0] = V * (S[0] * go[0] + S[3] * go[1] + S[5] * go[2]);
+    F[1] = V * (S[3] * go[0] + S[1] * go[1] + S[4] * go[2]);
+    F[2] = V * (S[5] * go[0] + S[4] * go[1] + S[2] * go[2]);
+}
+
+/* Coulomb measure of the transmitted force: beta |P_t F| / (mu |n.F|) for a compressive
+ * interface (n.F < 0), and +inf for a tensile one with beta > 0 (no friction in tension). */
+static double coulomb_ratio(const double F[3], const double n[3], double beta, double mu)
+{
+    double fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2], t[3], tm;
+    int i;
+    for (i = 0; i < 3; i++) t[i] = F[i] - fn * n[i];
+    tm = beta * sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    if (tm == 0.0) return 0.0;
+    if (!(fn < 0.0)) return HUGE_VAL;
+    return tm / (mu * (-fn));
+}
+
+/* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume.
+ * Frictional contact (mu > 0): the stick fraction beta is the largest in [0, 1] whose
+ * updated stress keeps the transmitted tangential force within Coulomb's cone,
+ * beta |P_t F| <= mu |n.F| with F = V sigma(beta) g_o: full stick when beta = 1 satisfies
+ * it, else bisection to 1e-6 on trial updates restarted from the saved state each time,
+ * keeping the last admissible beta.  The forces of pass 2 are the conjugates of the same
+ * projected kinematics, so the friction does exactly the work the strain records. */
+static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                        const double *grad, const double *q, const double *d)
+{
+    const nm_material *mat = &s->mats[s->mdl->mat[L]];
+    double *sig = s->sig + 6 * (size_t)L, *eps = s->eps + 6 * (size_t)L;
+    double *hist = s->hist ? s->hist + s->hist_off[L] : NULL;
+    int nh = s->hist ? s->hist_off[L + 1] - s->hist_off[L] : 0;
+    double G[9], Q[9], Vnew, cL, n[3], wown = 0.0, mu = 0.0, beta = 0.0, dbar[3] = {0.0, 0.0, 0.0};
+    int k, i, fr, rc;
+    fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown, &mu);
+    if (fr) {   /* own-body increment at x_L: sum_own Psi_I du_I / sum_own Psi_I */
+        int bL = nm_contact_body(sl->ct, L);
+        for (k = 0; k < nnb; k++) {
+            const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k];
+            if (nm_contact_body(sl->ct, nb[k]) != bL) continue;
+            for (i = 0; i < 3; i++) dbar[i] += psi[k] * (dI[i] - pI[i]) / wown;
+        }
+    }
+    if (fr && mu > 0.0) {
+        double *save = sl->trial, *best = sl->trial + 12 + nh, F[3], lo = 0.0, hi = 1.0, Vbest = 0.0, Qbest[9];
+        int it, have = 0;
+        memcpy(save, sig, 6 * sizeof(double));
+        memcpy(save + 6, eps, 6 * sizeof(double));
+        if (nh) memcpy(save + 12, hist, (size_t)nh * sizeof(double));
+        /* b = 1 first (stick); then bisection of [lo, hi], lo admissible (ratio <= 1, lo = 0
+         * always is: nothing tangential is transmitted), hi not, to a bracket of 1e-6.  (A
+         * false-position search was tried: ratio(beta) is not monotone under plastic flow,
+         * and it settled on smaller admissible beta; the sliding block then felt 0.62 of
+         * mu times the normal impulse instead of 0.98.) */
+        for (it = 0; it < 40; it++) {
+            double b = it == 0 ? 1.0 : 0.5 * (lo + hi), f;
+            memcpy(sig, save, 6 * sizeof(double));
+            memcpy(eps, save + 6, 6 * sizeof(double));
+            if (nh) memcpy(hist, save + 12, (size_t)nh * sizeof(double));
+            contact_gradient(sl, L, nnb, nb, grad, d, fr, n, dbar, b, G);
+            if (strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q) != NM_OK) {
+                nm_clear_error();        /* a trial may fail: look lower */
+                f = HUGE_VAL;
+            } else {
+                other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);
+                f = coulomb_ratio(F, n, b, mu) - 1.0;
+            }
+            if (f <= 0.0) {
+                lo = b;
+                have = 1;
+                memcpy(best, sig, 6 * sizeof(double));
+                memcpy(best + 6, eps, 6 * sizeof(double));
+                if (nh) memcpy(best + 12, hist, (size_t)nh * sizeof(double));
+                Vbest = Vnew;
+                memcpy(Qbest, Q, sizeof Qbest);
+                if (it == 0) break;              /* stick */
+            } else {
+                hi = b;
+            }
+            if (hi - lo < 1e-6) break;
+        }
+        if (have) {
+            memcpy(sig, best, 6 * sizeof(double));
+            memcpy(eps, best + 6, 6 * sizeof(double));
+            if (nh) memcpy(hist, best + 12, (size_t)nh * sizeof(double));
+            Vnew = Vbest;
+            memcpy(Q, Qbest, sizeof Qbest);
+            beta = lo;
+        } else {                                     /* beta = 0: frictionless slip */
+            memcpy(sig, save, 6 * sizeof(double));
+            memcpy(eps, save + 6, 6 * sizeof(double));
+            if (nh) memcpy(hist, save + 12, (size_t)nh * sizeof(double));
+            contact_gradient(sl, L, nnb, nb, grad, d, fr, n, dbar, 0.0, G);
+            if ((rc = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q)) != NM_OK) return rc;
+            beta = 0.0;
+        }
+    } else {
+        contact_gradient(sl, L, nnb, nb, grad, d, fr, n, dbar, 0.0, G);
+        if ((rc = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q)) != NM_OK) return rc;
+    }
+    if (fr) {
+        double F[3];
+        other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);
+        nm_contact_record_kinematic(sl->ct, F, n, beta, mu);
+        sl->beta[L] = beta;
+    }
     sl->vol[L] = Vnew;
-    sl->h[L] = ctx.h;
+    sl->h[L] = cbrt(Vnew);
     if (sl->stab) update_stabilization(sl, mat, L, nnb, nb, q, d, Q);
     cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
     if (cL > 0.0 && sl->h[L] / cL < sl->hc_min) sl->hc_min = sl->h[L] / cL;
@@ -246,9 +380,10 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
                            const double *grad, const double *q, double *f, double *fint)
 {
     const double *S = s->sig + 6 * (size_t)L;
-    double V = sl->vol[L], n[3], wown = 0.0;
+    double V = sl->vol[L], n[3], wown = 0.0, mu = 0.0, beta = 0.0;
     int k, fr;
-    fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown);
+    fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown, &mu);
+    if (fr) beta = sl->beta[L];
     for (k = 0; k < nnb; k++) {
         const double *g = grad + 3 * k;
         double *fk = f + 3 * k;
@@ -266,15 +401,16 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
                 go[0] += g[0];
                 go[1] += g[1];
                 go[2] += g[2];
-                fk[0] = fn * n[0];   /* other body: the normal part only */
-                fk[1] = fn * n[1];
-                fk[2] = fn * n[2];
+                /* other body: the normal part, and beta times the tangential part */
+                fk[0] = fn * n[0] + beta * (fk[0] - fn * n[0]);
+                fk[1] = fn * n[1] + beta * (fk[1] - fn * n[1]);
+                fk[2] = fn * n[2] + beta * (fk[2] - fn * n[2]);
             }
         t[0] = V * (S[0] * go[0] + S[3] * go[1] + S[5] * go[2]);
         t[1] = V * (S[3] * go[0] + S[1] * go[1] + S[4] * go[2]);
         t[2] = V * (S[5] * go[0] + S[4] * go[1] + S[2] * go[2]);
         tn = t[0] * n[0] + t[1] * n[1] + t[2] * n[2];
-        for (k = 0; k < 3; k++) t[k] -= tn * n[k];   /* tangential part of V sigma g_other */
+        for (k = 0; k < 3; k++) t[k] = (1.0 - beta) * (t[k] - tn * n[k]);   /* (1 - beta) P_t V sigma g_o */
         for (k = 0; k < nnb; k++)
             if (nm_contact_body(sl->ct, nb[k]) == bL) {
                 double w = psi[k] / wown;

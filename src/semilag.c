@@ -396,8 +396,15 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
         nm_contact_set_positions(sl->ct, sl->x);
         sl->sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
         sl->mixed_row = nm_alloc((size_t)n, sizeof(unsigned char), "rows meeting another body");
-        /* frictionless pairs of ICONTACT 2, 3: projected kinematics (force_semilag.c) */
-        sl->frictionless = nm_contact_kind(sl->ct) >= 2;
+        /* ICONTACT 2, 3: projected kinematics with a Coulomb stick fraction (force_semilag.c) */
+        sl->kinematic = nm_contact_kind(sl->ct) >= 2;
+        if (sl->kinematic) {
+            int hmax = 0;
+            for (i = 0; i < n; i++)
+                if (mats[m->mat[i]].cls->nhist > hmax) hmax = mats[m->mat[i]].cls->nhist;
+            sl->beta = nm_alloc((size_t)n, sizeof(double), "contact stick fractions");
+            sl->trial = nm_alloc(2 * (12 + (size_t)hmax), sizeof(double), "contact friction scratch");
+        }
     }
     sl->ws = nm_snni_ws_create(&sl->rk, 256);
     if (!sl->ws) {
@@ -419,7 +426,7 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_slcand_free(&sl->cand);
     nm_free(sl->sstab); nm_free(sl->fstab); nm_free(sl->fstab_old);
     if (sl->ct) nm_contact_destroy(sl->ct);
-    nm_free(sl->sig_prev); nm_free(sl->keep); nm_free(sl->sel);
+    nm_free(sl->sig_prev); nm_free(sl->keep); nm_free(sl->sel); nm_free(sl->beta); nm_free(sl->trial);
     nm_snni_ws_destroy(sl->ws);
     nm_free(sl->boff); nm_free(sl->bskip); nm_free(sl->bnb); nm_free(sl->bpsi); nm_free(sl->bgrad); nm_free(sl->bq); nm_free(sl->bf);
     nm_free(sl);

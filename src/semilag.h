@@ -112,7 +112,10 @@ typedef struct nm_semilag {
     /* contact (NULL without) */
     nm_contact *ct;
     double *sig_prev;   /* [6n] stresses at the start of the step (contact only) */
-    int frictionless;   /* frictionless kernel contact by projection of the kinematics */
+    int kinematic;      /* ICONTACT 2, 3: kernel contact by projection of the kinematics */
+    double *beta;       /* [n] stick fraction of the point's contact this step (0: slip
+                         * without friction, 1: stick), force_semilag.c */
+    double *trial;      /* scratch of the friction bisection: 2 x (6 + 6 + history) */
     unsigned char *keep;
     int *sel;
     int selcap;

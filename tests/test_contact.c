@@ -787,8 +787,9 @@ NM_TEST(contact_two_bars_orientation_contact)
  * Checks: at every step the largest |F_t| / (mu |F_n|) of the statistics is <= 1 (+1e-9);
  * contact happens (normal force > 0 on some steps, slip recorded); friction decelerates
  * the block (tangential momentum decreases), by 0.8 to 1.05 times mu times the normal
- * impulse.  (Measured: the block rebounds at vz = 2.44 > 2, an energy gain discussed in
- * docs/notes/contact.md; it is not checked here.) */
+ * impulse.  (Measured, with the friction in the kinematics: ratio 0.984, energy balance
+ * 1.2e-5, rebound vz = 2.40 > 2 while the tangential speed falls from 2 to 0.70 and the
+ * block's kinetic energy from 0.032 to 0.025; docs/notes/contact.md.) */
 NM_TEST(contact_block_sliding_on_frictional_plate)
 {
     const double E = 1.0e4, rho = 1.0, h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
@@ -836,6 +837,8 @@ NM_TEST(contact_block_sliding_on_frictional_plate)
            "    block momentum change (%.4g, %.4g, %.4g) of (%.4g, 0, %.4g): |dPx| / (mu dPz) = %.3f\n",
            contact_steps, slips, worst, fnmax, P[0] - P0[0], P[1] - P0[1], P[2] - P0[2], P0[0], P0[2],
            fabs(P[0] - P0[0]) / (mu * fabs(P[2] - P0[2])));
+    printf("    energy: kinetic %.6g, internal work %.6g, balance error %.3g; block vz after %.4g\n", s.en.kinetic,
+           s.en.internal, s.en.error, P[2] / (P0[0] / vb[0]));
     CHECK(worst <= 1.0 + 1e-9, "Coulomb violated: |Ft| / (mu |Fn|) = %.17g", worst);
     CHECK(contact_steps > 10 && slips > 0, "no contact happened (%d steps, %d slips)", contact_steps, slips);
     CHECK(P[0] < P0[0], "friction must slow the block down (Px %.4g -> %.4g)", P0[0], P[0]);
