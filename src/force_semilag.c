@@ -477,6 +477,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
     nm_semilag *sl = s->sl;
     const nm_model *m = s->mdl;
     int n = s->n, L0, i, rc = NM_OK;
+    size_t rows_now = 0;
 
     for (i = 0; i < 3 * n; i++) sl->x[i] = m->X[i] + d[i];
     if (nm_semilag_update_lists(sl, m, s->v, s->dt) != NM_OK)
@@ -506,6 +507,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
             sl->boff[L - L0 + 1] = sl->boff[L - L0] + nnb;
         }
         sl->stat_rows += (double)sl->boff[L1 - L0];
+        rows_now += (size_t)sl->boff[L1 - L0];
         nm_timer_stop(NM_T_SHAPE);
         if (rc != NM_OK) break;
         nm_timer_start(NM_T_STRESS);
@@ -533,6 +535,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         nm_timer_stop(NM_T_FORCE);
     }
     if (rc == NM_OK && sl->estimate_due) rc = nm_semilag_capture_estimate(sl, m);
+    sl->rows_last = rows_now;
     if (rc != NM_OK) return NM_ERR;
     sl->stat_cands += (double)sl->cand.rows.off[n];
     sl->stat_points += (double)n;

@@ -216,6 +216,14 @@ void nm_semilag_capture_begin(nm_semilag *sl)
     }
     sl->est.nb.n = sl->n;
     sl->est.nb.off[0] = 0;
+    /* one allocation of about the size the rows will need (they change little from one
+     * step to the next), so that the capture does not double a large block */
+    if (sl->rows_last > sl->est_cap) {
+        size_t cap = sl->rows_last + sl->rows_last / 16 + 4096;
+        sl->est.nb.idx = nm_realloc(sl->est.nb.idx, cap, sizeof(int), "stable-step operator row nodes");
+        sl->est.grad = nm_realloc(sl->est.grad, 3 * cap, sizeof(double), "stable-step operator gradients");
+        sl->est_cap = cap;
+    }
 }
 
 void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, double V)
@@ -223,7 +231,7 @@ void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const
     size_t o = (size_t)sl->est.nb.off[L], need = o + (size_t)nnb;
     if (need > sl->est_cap) {
         size_t cap = sl->est_cap > 0 ? sl->est_cap : 4096;
-        while (cap < need) cap *= 2;
+        while (cap < need) cap += cap / 4 + 4096;
         sl->est.nb.idx = nm_realloc(sl->est.nb.idx, cap, sizeof(int), "stable-step operator row nodes");
         sl->est.grad = nm_realloc(sl->est.grad, 3 * cap, sizeof(double), "stable-step operator gradients");
         sl->est_cap = cap;

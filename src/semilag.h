@@ -85,6 +85,7 @@ typedef struct nm_semilag {
     int early;          /* searches forced by the drift bound */
     int first;          /* no force evaluated yet */
     double stat_rows, stat_cands, stat_points;   /* sums for the mean row and candidate counts */
+    size_t rows_last;   /* row entries of the last force evaluation (sizes the capture) */
     /* frozen rows: a point whose candidates are all fully fixed nodes (NM_DOF_FIXED on
      * x, y, z) and whose stress is zero has G = 0 and contributes nothing: it is skipped */
     unsigned char *frozen_node;  /* [n] node fixed in all three directions */

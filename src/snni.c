@@ -490,7 +490,11 @@ int nm_snni_build(const nm_rk *rk, int n, const double *x, const double *a, cons
             nc = nm_grid_covering(g, x + 3 * (size_t)L, cand, ccap);
         }
         if (nnz + (size_t)nc > cap) {
-            while (nnz + (size_t)nc > cap) cap *= 2;
+            /* grow to the extrapolation of the mean row so far (plus 10 %), not by
+             * doubling: the arrays hold 36 bytes an entry, and a doubled block is what
+             * set the peak memory of a semi-Lagrangian run */
+            size_t est = nnz + (size_t)nc + (size_t)(1.1 * (double)(n - L - 1) * (double)(nnz + (size_t)nc) / (double)(L + 1));
+            cap = est > cap + cap / 4 ? est : cap + cap / 4;
             s->nb.idx = nm_realloc(s->nb.idx, cap, sizeof(int), "SNNI row nodes");
             s->psi = nm_realloc(s->psi, cap, sizeof(double), "SNNI nodal shape values");
             s->grad = nm_realloc(s->grad, 3 * cap, sizeof(double), "SNNI smoothed gradients");
