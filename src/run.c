@@ -160,9 +160,10 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     slo.dt_crit0 = cs->dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode, &slo) != NM_OK)
         return NM_ERR;
-    if (s.sl && cs->have_smooth) {
+    if (s.sl && cs->have_smooth && !opt->bar) {
         /* the semi-Lagrangian path builds its rows every step; the case's operator of the
-         * initial configuration served the first stable-step estimate only (case.c) */
+         * initial configuration served the first stable-step estimate only (case.c).  The
+         * wave-bar check keeps it: it samples u^h with the initial functions. */
         nm_smooth_free(&cs->sm);
         cs->have_smooth = 0;
         s.sm = NULL;
