@@ -279,13 +279,60 @@ static double coulomb_ratio(const double F[3], const double n[3], double beta, d
     return tm / (mu * (-fn));
 }
 
-/* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume.
- * Frictional contact (mu > 0): the stick fraction beta is the largest in [0, 1] whose
- * updated stress keeps the transmitted tangential force within Coulomb's cone,
- * beta |P_t F| <= mu |n.F| with F = V sigma(beta) g_o: full stick when beta = 1 satisfies
- * it, else bisection to 1e-6 on trial updates restarted from the saved state each time,
- * keeping the last admissible beta.  The forces of pass 2 are the conjugates of the same
- * projected kinematics, so the friction does exactly the work the strain records. */
+/* A point's material state (stress, strain, history of nh doubles) into / out of buf. */
+static void state_save(double *buf, const double *sig, const double *eps, const double *hist, int nh)
+{
+    memcpy(buf, sig, 6 * sizeof(double));
+    memcpy(buf + 6, eps, 6 * sizeof(double));
+    if (nh) memcpy(buf + 12, hist, (size_t)nh * sizeof(double));
+}
+
+static void state_load(const double *buf, double *sig, double *eps, double *hist, int nh)
+{
+    memcpy(sig, buf, 6 * sizeof(double));
+    memcpy(eps, buf + 6, 6 * sizeof(double));
+    if (nh) memcpy(hist, buf + 12, (size_t)nh * sizeof(double));
+}
+
+/* Frictional contact (mu > 0) at point L: the stick fraction beta, the largest in [0, 1]
+ * found whose updated stress keeps the transmitted tangential force within Coulomb's
+ * cone, beta |P_t F| <= mu |n.F| with F = V sigma(beta) g_o.  beta = 1 (stick) if that
+ * holds; else bisection of [lo, hi] to 1e-6, lo admissible (lo = 0 always is: nothing
+ * tangential is transmitted), hi not, each trial a material update restarted from the
+ * saved state.  (A false-position search was tried: the ratio is not monotone in beta
+ * under plastic flow and it settled on smaller admissible values; the sliding block then
+ * felt 0.62 of mu times the normal impulse instead of 0.98.)  The state is left as found. */
+static double stick_fraction(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
+                             const double *d, const double n[3], const double dbar[3], double mu,
+                             double *sig, double *eps, double *hist, int nh)
+{
+    double lo = 0.0, hi = 1.0, G[9], Q[9], F[3], Vnew;
+    int it;
+    state_save(sl->trial, sig, eps, hist, nh);
+    for (it = 0; it < 40 && hi - lo >= 1e-6; it++) {
+        double b = it == 0 ? 1.0 : 0.5 * (lo + hi);
+        int ok;
+        state_load(sl->trial, sig, eps, hist, nh);
+        contact_gradient(sl, L, nnb, nb, grad, d, 1, n, dbar, b, G);
+        ok = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q) == NM_OK;
+        if (!ok) nm_clear_error();          /* a trial may fail: look lower */
+        if (ok) other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);
+        if (ok && coulomb_ratio(F, n, b, mu) <= 1.0) {
+            lo = b;
+            if (it == 0) break;             /* stick */
+        } else {
+            hi = b;
+        }
+    }
+    state_load(sl->trial, sig, eps, hist, nh);
+    return lo;
+}
+
+/* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume.  In a
+ * contact frame the other body's nodes enter with the projected motion of
+ * contact_gradient, beta = 0 frictionless or the stick fraction above; the forces of
+ * pass 2 are the conjugates of the same kinematics, so the contact does exactly the work
+ * the strain records. */
 static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
                         const double *grad, const double *q, const double *d)
 {
@@ -303,64 +350,10 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
             if (nm_contact_body(sl->ct, nb[k]) != bL) continue;
             for (i = 0; i < 3; i++) dbar[i] += psi[k] * (dI[i] - pI[i]) / wown;
         }
+        if (mu > 0.0) beta = stick_fraction(s, sl, L, nnb, nb, grad, d, n, dbar, mu, sig, eps, hist, nh);
     }
-    if (fr && mu > 0.0) {
-        double *save = sl->trial, *best = sl->trial + 12 + nh, F[3], lo = 0.0, hi = 1.0, Vbest = 0.0, Qbest[9];
-        int it, have = 0;
-        memcpy(save, sig, 6 * sizeof(double));
-        memcpy(save + 6, eps, 6 * sizeof(double));
-        if (nh) memcpy(save + 12, hist, (size_t)nh * sizeof(double));
-        /* b = 1 first (stick); then bisection of [lo, hi], lo admissible (ratio <= 1, lo = 0
-         * always is: nothing tangential is transmitted), hi not, to a bracket of 1e-6.  (A
-         * false-position search was tried: ratio(beta) is not monotone under plastic flow,
-         * and it settled on smaller admissible beta; the sliding block then felt 0.62 of
-         * mu times the normal impulse instead of 0.98.) */
-        for (it = 0; it < 40; it++) {
-            double b = it == 0 ? 1.0 : 0.5 * (lo + hi), f;
-            memcpy(sig, save, 6 * sizeof(double));
-            memcpy(eps, save + 6, 6 * sizeof(double));
-            if (nh) memcpy(hist, save + 12, (size_t)nh * sizeof(double));
-            contact_gradient(sl, L, nnb, nb, grad, d, fr, n, dbar, b, G);
-            if (strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q) != NM_OK) {
-                nm_clear_error();        /* a trial may fail: look lower */
-                f = HUGE_VAL;
-            } else {
-                other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);
-                f = coulomb_ratio(F, n, b, mu) - 1.0;
-            }
-            if (f <= 0.0) {
-                lo = b;
-                have = 1;
-                memcpy(best, sig, 6 * sizeof(double));
-                memcpy(best + 6, eps, 6 * sizeof(double));
-                if (nh) memcpy(best + 12, hist, (size_t)nh * sizeof(double));
-                Vbest = Vnew;
-                memcpy(Qbest, Q, sizeof Qbest);
-                if (it == 0) break;              /* stick */
-            } else {
-                hi = b;
-            }
-            if (hi - lo < 1e-6) break;
-        }
-        if (have) {
-            memcpy(sig, best, 6 * sizeof(double));
-            memcpy(eps, best + 6, 6 * sizeof(double));
-            if (nh) memcpy(hist, best + 12, (size_t)nh * sizeof(double));
-            Vnew = Vbest;
-            memcpy(Q, Qbest, sizeof Qbest);
-            beta = lo;
-        } else {                                     /* beta = 0: frictionless slip */
-            memcpy(sig, save, 6 * sizeof(double));
-            memcpy(eps, save + 6, 6 * sizeof(double));
-            if (nh) memcpy(hist, save + 12, (size_t)nh * sizeof(double));
-            contact_gradient(sl, L, nnb, nb, grad, d, fr, n, dbar, 0.0, G);
-            if ((rc = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q)) != NM_OK) return rc;
-            beta = 0.0;
-        }
-    } else {
-        contact_gradient(sl, L, nnb, nb, grad, d, fr, n, dbar, 0.0, G);
-        if ((rc = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q)) != NM_OK) return rc;
-    }
+    contact_gradient(sl, L, nnb, nb, grad, d, fr, n, dbar, beta, G);
+    if ((rc = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q)) != NM_OK) return rc;
     if (fr) {
         double F[3];
         other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);

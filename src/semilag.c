@@ -411,7 +411,7 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
             for (i = 0; i < n; i++)
                 if (mats[m->mat[i]].cls->nhist > hmax) hmax = mats[m->mat[i]].cls->nhist;
             sl->beta = nm_alloc((size_t)n, sizeof(double), "contact stick fractions");
-            sl->trial = nm_alloc(2 * (12 + (size_t)hmax), sizeof(double), "contact friction scratch");
+            sl->trial = nm_alloc(12 + (size_t)hmax, sizeof(double), "contact friction scratch");
         }
     }
     sl->ws = nm_snni_ws_create(&sl->rk, 256);

@@ -116,7 +116,7 @@ typedef struct nm_semilag {
     int kinematic;      /* ICONTACT 2, 3: kernel contact by projection of the kinematics */
     double *beta;       /* [n] stick fraction of the point's contact this step (0: slip
                          * without friction, 1: stick), force_semilag.c */
-    double *trial;      /* scratch of the friction bisection: 2 x (6 + 6 + history) */
+    double *trial;      /* saved point state of the friction bisection: 6 + 6 + history */
     unsigned char *keep;
     int *sel;
     int selcap;
