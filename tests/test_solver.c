@@ -70,7 +70,13 @@ NM_TEST(wave_bar_matches_dalembert_and_conserves_energy)
     CHECK(eu[0] < 0.03, "free-end displacement L2 error %.4g", eu[0]);
     CHECK(eu[1] < 0.05, "mid-point displacement L2 error %.4g", eu[1]);
     CHECK(rep.max_energy_error < 1e-3, "energy balance error %.3g", rep.max_energy_error);
-    CHECK(fabs(cs.dt.dt_crit - 1.0e-7) < 0.6e-7, "stable step %.4g should be near spacing/c = 1.0e-7", cs.dt.dt_crit);
+    {   /* the Lanczos estimate of 2/omega_max against spacing / bar wave speed (the lumped
+         * linear-element value, which the manual's 1.27-spacing support reproduces):
+         * measured 1.00611e-7 against 1.00615e-7 */
+        double c = sqrt(29.0e6 / 0.73395e-3), hc = 0.02 / c;
+        printf("  wave bar stable step %.6g (%d Lanczos steps), spacing/c %.6g\n", cs.dt.dt_crit, cs.dt.iterations, hc);
+        CHECK(fabs(cs.dt.dt_crit / hc - 1.0) < 1e-3, "stable step %.6g, spacing/c %.6g", cs.dt.dt_crit, hc);
+    }
     nm_barcheck_free(&bar);
     nm_case_free(&cs);
 }
