@@ -190,3 +190,22 @@ NM_TEST(taylor_bar_semilag_frozen_plate_skip_changes_nothing)
         free(b);
     }
 }
+
+/* The semi-Lagrangian contact path twice through the command line (NR 3 Taylor bar, 60
+ * steps with the impact: searches, early searches, step re-estimates, contact selection
+ * and projection): every output file byte-identical. */
+NM_TEST(taylor_bar_semilag_twice_gives_identical_bytes)
+{
+    char dir[512];
+    int rc1, rc2, rc;
+    snprintf(dir, sizeof dir, "%s/taylor_det", nm_test_tmpdir);
+    nm_test_system("rm -rf %s", dir);
+    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
+          "make_case.sh failed (see %s.log)", dir);
+    rc1 = nm_test_system("%s --quiet --max-steps 60 -o %s/run1 %s/case > %s/det1.log 2>&1", nm_test_nmap, dir, dir, dir);
+    rc2 = nm_test_system("%s --quiet --max-steps 60 -o %s/run2 %s/case > %s/det2.log 2>&1", nm_test_nmap, dir, dir, dir);
+    CHECK(rc1 == 0 && rc2 == 0, "runs failed: %d %d (see %s/det1.log)", rc1, rc2, dir);
+    rc = nm_test_system("cd %s && ls run1 | grep -q DISP_060 && for f in $(ls run1); do cmp -s run1/$f run2/$f || exit 1; done",
+                        dir);
+    CHECK(rc == 0, "outputs of two identical runs differ (or no DISP_060) in %s", dir);
+}
