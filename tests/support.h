@@ -7,6 +7,10 @@
 /* Write SHAPE to tmp/NAME.shape and run `nmap prepro` on it with the control file into
  * tmp/NAME (dir receives that path); returns nmap's exit status. */
 int nm_test_make_case(const char *name, const char *shape, const char *control_path, char *dir, size_t cap);
+/* Run `nmap --quiet ARGS -o WORK/runK CASE_DIR` twice (K = 1, 2; logs in WORK/twiceK.log):
+ * 0 when both succeed, WORK/run1 holds a file matching must_exist and every output file
+ * is byte-identical; 1 when they differ; -1 when a run failed. */
+int nm_test_run_twice(const char *case_dir, const char *args, const char *work, const char *must_exist);
 /* Load and discretize a case directory in-process (NM_OK or NM_ERR). */
 int nm_test_load_case(const char *dir, nm_case *cs);
 

@@ -85,18 +85,14 @@ NM_TEST(wave_bar_matches_dalembert_and_conserves_energy)
 NM_TEST(same_case_twice_gives_identical_bytes)
 {
     char ctl[512], dir[512];
-    int rc1, rc2, rc;
+    int rc;
     snprintf(ctl, sizeof ctl, "%s/det_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 180, 1.0e9, 0.25, 1000.0, 0.0, 2.0e-5, 1.0e-6, "1\n1 1 1.0 -0.5 2.0", 0, "0 0 0",
                   "0 0", "0 0", 5);
     CHECK(nm_test_make_case("det", "box 0 0 0 1 0.5 0.4 6 6 5\njitter 0.2 7\nfix x=0 xyz\n", ctl, dir, sizeof dir) == 0,
           "prepro failed");
-    rc1 = nm_test_system("%s --quiet -o %s/run1 %s > %s/det1.log 2>&1", nm_test_nmap, dir, dir, nm_test_tmpdir);
-    rc2 = nm_test_system("%s --quiet -o %s/run2 %s > %s/det2.log 2>&1", nm_test_nmap, dir, dir, nm_test_tmpdir);
-    CHECK(rc1 == 0 && rc2 == 0, "runs failed: %d %d (see %s/det1.log)", rc1, rc2, nm_test_tmpdir);
-    rc = nm_test_system("cd %s && ls run1 | grep -q DISP_ && for f in $(ls run1); do cmp -s run1/$f run2/$f || exit 1; done",
-                        dir);
-    CHECK(rc == 0, "outputs of two identical runs differ (or no DISP files) in %s", dir);
+    rc = nm_test_run_twice(dir, "", dir, "DISP_");
+    CHECK(rc == 0, "%s in %s", rc < 0 ? "a run failed (see twice1.log)" : "outputs of two identical runs differ", dir);
 }
 
 /* Linear patch test through the whole pipeline (jittered lattice, NMAP-C's own Voronoi

@@ -22,3 +22,13 @@ int nm_test_load_case(const char *dir, nm_case *cs)
     if (nm_case_load(dir, cs) != NM_OK) return NM_ERR;
     return nm_case_discretize(cs, &opt);
 }
+
+int nm_test_run_twice(const char *case_dir, const char *args, const char *work, const char *must_exist)
+{
+    int rc1, rc2;
+    rc1 = nm_test_system("%s --quiet %s -o %s/run1 %s > %s/twice1.log 2>&1", nm_test_nmap, args, work, case_dir, work);
+    rc2 = nm_test_system("%s --quiet %s -o %s/run2 %s > %s/twice2.log 2>&1", nm_test_nmap, args, work, case_dir, work);
+    if (rc1 != 0 || rc2 != 0) return -1;
+    return nm_test_system("cd %s && ls run1 | grep -q %s && for f in $(ls run1); do cmp -s run1/$f run2/$f || exit 1; done",
+                          work, must_exist) == 0 ? 0 : 1;
+}

@@ -18,6 +18,7 @@
 #include "error.h"
 #include "run.h"
 #include "semilag.h"
+#include "support.h"
 
 /* Final bar geometry from DISP file path: extent in z of nodes 1..nbar, largest radius
  * of the nodes whose initial z is the lowest (the impact face), lowest z of the bar and
@@ -196,16 +197,13 @@ NM_TEST(taylor_bar_semilag_frozen_plate_skip_changes_nothing)
  * and projection): every output file byte-identical. */
 NM_TEST(taylor_bar_semilag_twice_gives_identical_bytes)
 {
-    char dir[512];
-    int rc1, rc2, rc;
+    char dir[512], cdir[600];
+    int rc;
     snprintf(dir, sizeof dir, "%s/taylor_det", nm_test_tmpdir);
     nm_test_system("rm -rf %s", dir);
     CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
           "make_case.sh failed (see %s.log)", dir);
-    rc1 = nm_test_system("%s --quiet --max-steps 60 -o %s/run1 %s/case > %s/det1.log 2>&1", nm_test_nmap, dir, dir, dir);
-    rc2 = nm_test_system("%s --quiet --max-steps 60 -o %s/run2 %s/case > %s/det2.log 2>&1", nm_test_nmap, dir, dir, dir);
-    CHECK(rc1 == 0 && rc2 == 0, "runs failed: %d %d (see %s/det1.log)", rc1, rc2, dir);
-    rc = nm_test_system("cd %s && ls run1 | grep -q DISP_060 && for f in $(ls run1); do cmp -s run1/$f run2/$f || exit 1; done",
-                        dir);
-    CHECK(rc == 0, "outputs of two identical runs differ (or no DISP_060) in %s", dir);
+    snprintf(cdir, sizeof cdir, "%s/case", dir);
+    rc = nm_test_run_twice(cdir, "--max-steps 60", dir, "DISP_060");
+    CHECK(rc == 0, "%s in %s", rc < 0 ? "a run failed (see twice1.log)" : "outputs of two identical runs differ", dir);
 }
