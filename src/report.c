@@ -150,6 +150,9 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
                 rep->searches, rep->early_searches, rep->dt_min, rep->dt_max, rep->mean_row, rep->mean_candidates);
         fprintf(f, "semi-Lagrangian: %.1f %% of the point evaluations skipped (all candidates fixed, zero stress)\n",
                 100.0 * rep->skipped_fraction);
+        if (rep->contact)
+            fprintf(f, "kernel contact: %.0f point-steps in contact, %.0f of them slipping; largest |F_t| / (mu |F_n|) "
+                       "%.6g\n", rep->contact_points, rep->contact_slips, rep->contact_ratio_max);
         fprintf(f, "stabilization: %s; its work %.6g (part of the internal work)\n",
                 rep->stabilize ? "sub-cell (modified SNNI)" : "none (as NMAP 1.0)", rep->energy.stabilization);
     }

@@ -139,6 +139,17 @@ static void print_progress(const nm_solver *s, double elapsed)
     fflush(stderr);
 }
 
+/* Contact statistics of the step just taken, summed over the run. */
+static void accumulate_contact(const nm_contact *ct, nm_run_report *rep)
+{
+    nm_contact_stats st;
+    nm_contact_get_stats(ct, &st);
+    rep->contact = 1;
+    rep->contact_points += (double)st.points;
+    rep->contact_slips += (double)st.slip;
+    if (st.ratio_max > rep->contact_ratio_max) rep->contact_ratio_max = st.ratio_max;
+}
+
 double nm_default_dt_safety(const nm_control *c)
 {
     return c->lsemi == 1 ? 0.5 : 0.9;
@@ -180,6 +191,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         int last;
         if (nm_solver_step(&s) != NM_OK) { rc = NM_ERR; break; }
         if (opt->bar) nm_barcheck_sample(opt->bar, &s);
+        if (s.sl && s.sl->ct) accumulate_contact(s.sl->ct, rep);
         if (s.en.error > rep->max_energy_error && s.step > 10) rep->max_energy_error = s.en.error;
         if (s.step > 10 && s.en.error > opt->blowup_error) {
             rc = nm_fail(NULL, 0, "energy blow-up at step %d (t = %.6g): energy-balance error %.3g exceeds %.3g "

@@ -40,6 +40,10 @@ typedef struct {
     int stabilize;          /* NM_STAB_* used */
     double mean_row, mean_candidates;   /* per point and step */
     double skipped_fraction;            /* share of point evaluations skipped (frozen rows) */
+    /* kernel contact over the run (semi-Lagrangian with a contact object) */
+    int contact;                        /* 1 when a contact object existed */
+    double contact_points, contact_slips;   /* point-steps in contact, of which slipping */
+    double contact_ratio_max;           /* largest |F_t| / (mu |F_n|) met */
 } nm_run_report;
 
 int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep);
