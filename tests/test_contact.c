@@ -790,7 +790,7 @@ NM_TEST(contact_two_bars_orientation_contact)
  * impulse.  (Measured, with the friction in the kinematics: ratio 0.984, energy balance
  * 1.2e-5, rebound vz = 2.40 > 2 while the tangential speed falls from 2 to 0.70 and the
  * block's kinetic energy from 0.032 to 0.025; docs/notes/contact.md.) */
-NM_TEST(contact_block_sliding_on_frictional_plate)
+static void sliding_block(int icontact)
 {
     const double E = 1.0e4, rho = 1.0, h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
     const double vb[3] = {2.0, 0.0, -2.0}, vp[3] = {0.0, 0.0, 0.0};
@@ -800,8 +800,8 @@ NM_TEST(contact_block_sliding_on_frictional_plate)
     int nb = 125, np = 25 * 13 * 3, step, rc = NM_OK, contact_steps = 0, slips = 0;
     double worst = 0.0, P0[3], P[3], fnmax = 0.0;
     if (semilag_missing("contact_block_sliding_on_frictional_plate")) return;
-    snprintf(ctl, sizeof ctl, "%s/slide_ctl.dat", nm_test_tmpdir);
-    write_two_body_control(ctl, nb, np, 2, 1.5, mu, E, 0.0, rho, 0.03, dt, vb, vp);
+    snprintf(ctl, sizeof ctl, "%s/slide_ctl%d.dat", nm_test_tmpdir, icontact);
+    write_two_body_control(ctl, nb, np, icontact, 1.5, mu, E, 0.0, rho, 0.03, dt, vb, vp);
     CHECK(build_case("slide",
                      "box 0.5 0.2 0.2 0.7 0.4 0.4 5 5 5\nbox 0 0 0 1.2 0.6 0.1 25 13 3\n"
                      "fix z=0 xyz\nfix z=0.05 xyz\nfix z=0.1 xyz\n",
@@ -833,9 +833,9 @@ NM_TEST(contact_block_sliding_on_frictional_plate)
     CHECK(rc == NM_OK, "step %d: %s", step, nm_errmsg());
     nm_clear_error();
     momentum(&s, 0, nb, P);
-    printf("  sliding block: %d contact steps, %d slipping pairs, worst |Ft|/(mu|Fn|) %.6f, peak normal sum %.4g,\n"
+    printf("  sliding block, ICONTACT %d: %d contact steps, %d slipping pairs, worst |Ft|/(mu|Fn|) %.6f, peak normal sum %.4g,\n"
            "    block momentum change (%.4g, %.4g, %.4g) of (%.4g, 0, %.4g): |dPx| / (mu dPz) = %.3f\n",
-           contact_steps, slips, worst, fnmax, P[0] - P0[0], P[1] - P0[1], P[2] - P0[2], P0[0], P0[2],
+           icontact, contact_steps, slips, worst, fnmax, P[0] - P0[0], P[1] - P0[1], P[2] - P0[2], P0[0], P0[2],
            fabs(P[0] - P0[0]) / (mu * fabs(P[2] - P0[2])));
     printf("    energy: kinetic %.6g, internal work %.6g, balance error %.3g; block vz after %.4g\n", s.en.kinetic,
            s.en.internal, s.en.error, P[2] / (P0[0] / vb[0]));
@@ -844,12 +844,24 @@ NM_TEST(contact_block_sliding_on_frictional_plate)
     CHECK(P[0] < P0[0], "friction must slow the block down (Px %.4g -> %.4g)", P0[0], P[0]);
     CHECK(P[2] > P0[2], "the plate must push the block up (Pz %.4g -> %.4g)", P0[2], P[2]);
     /* body level: the block slides through the whole impact, so its friction impulse is
-     * close to mu times its normal impulse; the level-set normals tilt at the block's edges,
-     * hence the 5 % margin (measured 0.989) */
+     * close to mu times its normal impulse; the contact normals tilt at the block's edges
+     * (measured 0.984 with the level-set normal, 0.826 with the nodal-orientation normal,
+     * which tilts more: the pairwise Coulomb bound holds at every point, the body-level
+     * ratio is lower) */
     {
         double r = fabs(P[0] - P0[0]) / (mu * fabs(P[2] - P0[2]));
         CHECK(r >= 0.8 && r <= 1.05, "friction impulse / (mu normal impulse) = %.4g, expected 0.8..1.05", r);
     }
     nm_solver_free(&s);
     nm_case_free(&cs);
+}
+
+NM_TEST(contact_block_sliding_on_frictional_plate)
+{
+    sliding_block(2);   /* level-set normal */
+}
+
+NM_TEST(contact_block_sliding_on_frictional_plate_orientation_normal)
+{
+    sliding_block(3);   /* nodal-orientation normal */
 }
