@@ -355,6 +355,22 @@ static void echo_reals(FILE *fp, const char *name, const double *v, int k, const
     echo_line(fp, name, all, note);
 }
 
+/* One initial-condition card (Initial Displacement / Initial Velocity) of the echo. */
+static void echo_icsets(FILE *fp, const char *card, const char *count_name, const char *values,
+                        const nm_icset *sets, int n)
+{
+    char b[40], b2[40], b3[40];
+    int k;
+    fprintf(fp, "\n* %s\n", card);
+    echo_int(fp, count_name, n, NULL);
+    fprintf(fp, "  # Set ID, Node Group, %s\n", values);
+    for (k = 0; k < n; k++) {
+        const nm_icset *s = &sets[k];
+        fprintf(fp, "  %10d %10d %s %s %s\n", s->id, s->group, real(b, sizeof b, s->value[0]),
+                real(b2, sizeof b2, s->value[1]), real(b3, sizeof b3, s->value[2]));
+    }
+}
+
 static void echo_control(FILE *fp, const nm_control *c)
 {
     static const char *const basis[] = { "constant basis", "linear basis", "quadratic basis" };
@@ -471,24 +487,8 @@ static void echo_control(FILE *fp, const nm_control *c)
     echo_reals(fp, "G_DIR(1:3)", c->gdir, 3, c->lgrav ? "body force F = -m G_DIR"
                                                      : "not used (LGRAV = 0)");
 
-    fprintf(fp, "\n* Initial Displacement\n");
-    echo_int(fp, "NUM_IDIS", c->nidis, NULL);
-    fprintf(fp, "  # Set ID, Node Group, DISPI(1:3)\n");
-    for (k = 0; k < c->nidis; k++) {
-        char b2[40], b3[40];
-        const nm_icset *s = &c->idis[k];
-        fprintf(fp, "  %10d %10d %s %s %s\n", s->id, s->group, real(b, sizeof b, s->value[0]),
-                real(b2, sizeof b2, s->value[1]), real(b3, sizeof b3, s->value[2]));
-    }
-    fprintf(fp, "\n* Initial Velocity\n");
-    echo_int(fp, "NUM_VEL", c->nvel, NULL);
-    fprintf(fp, "  # Set ID, Node Group, VELI(1:3)\n");
-    for (k = 0; k < c->nvel; k++) {
-        char b2[40], b3[40];
-        const nm_icset *s = &c->vel[k];
-        fprintf(fp, "  %10d %10d %s %s %s\n", s->id, s->group, real(b, sizeof b, s->value[0]),
-                real(b2, sizeof b2, s->value[1]), real(b3, sizeof b3, s->value[2]));
-    }
+    echo_icsets(fp, "Initial Displacement", "NUM_IDIS", "DISPI(1:3)", c->idis, c->nidis);
+    echo_icsets(fp, "Initial Velocity", "NUM_VEL", "VELI(1:3)", c->vel, c->nvel);
     fprintf(fp, "\n* End\n");
 }
 
