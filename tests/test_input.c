@@ -442,6 +442,17 @@ NM_TEST(input_bar20_case)
     free_case(&c, &m);
 }
 
+/* A fresh case directory NAME under the test scratch holding the manual's control file
+ * FIG as NMAP_Input.dat; returns the coordinate file COORD opened for writing. */
+static FILE *start_manual_case(const char *name, const char *fig, const char *coord, char *dir, size_t cap)
+{
+    char path[1300];
+    nm_test_path(dir, cap, name);
+    nm_test_system("rm -rf '%s' && mkdir -p '%s' && cp %s '%s/NMAP_Input.dat'", dir, dir, fig, dir);
+    snprintf(path, sizeof path, "%s/%s", dir, coord);
+    return fopen(path, "w");
+}
+
 /* The elastic bar of Figures 17-29, complete: 251 x 2 x 2 nodes at spacing 0.02
  * (the geometry deduced from data.id, ../shared/docs/README.md), Figure 20's control file. */
 NM_TEST(input_wavebar_case)
@@ -452,11 +463,7 @@ NM_TEST(input_wavebar_case)
     nm_control c;
     nm_model m;
     int i;
-    nm_test_path(dir, sizeof dir, "wavebar");
-    nm_test_system("rm -rf '%s' && mkdir -p '%s' && cp " MANUAL "fig20_NMAP_Input.dat '%s/NMAP_Input.dat'",
-                   dir, dir, dir);
-    snprintf(path, sizeof path, "%s/Input_coor.dat", dir);
-    fp = fopen(path, "w");
+    fp = start_manual_case("wavebar", MANUAL "fig20_NMAP_Input.dat", "Input_coor.dat", dir, sizeof dir);
     fprintf(fp, "1004\n");
     for (i = 0; i < 1004; i++)
         fprintf(fp, "%d %.5E %.5E %.5E\n", i + 1, 0.02 * (i / 4), 0.02 * (i % 2), 0.02 * ((i / 2) % 2));
@@ -510,11 +517,7 @@ NM_TEST(input_taylor_case)
     nm_control c;
     nm_model m;
     int i;
-    nm_test_path(dir, sizeof dir, "taylor");
-    nm_test_system("rm -rf '%s' && mkdir -p '%s' && cp " MANUAL "fig32_NMAP_Input.dat '%s/NMAP_Input.dat'",
-                   dir, dir, dir);
-    snprintf(path, sizeof path, "%s/Input_coord.dat", dir);
-    fp = fopen(path, "w");
+    fp = start_manual_case("taylor", MANUAL "fig32_NMAP_Input.dat", "Input_coord.dat", dir, sizeof dir);
     fprintf(fp, "%d\n", N);
     for (i = 0; i < N; i++) {
         if (i < NBAR)

@@ -352,44 +352,41 @@ static void check_reverse(const double p[9], const char *what)
     CHECK(found, "%s: never re-yielded", what);
 }
 
-NM_TEST(j2_reverse_isotropic_reyields_at_minus_flow) {
-    law L = law_of(P_ISO);
+/* Load in uniaxial strain to 1.5 % (15000 x 1e-6), then unload in steps of 1e-7 until
+ * the point yields again: *q1 the stress difference at the top, *qmin the last elastic
+ * one before re-yield; returns 0 if it never re-yields within 400000 steps. */
+static int reverse_to_reyield(const double *P, double *q1, double *qmin)
+{
     point pt;
     char err[256] = "";
-    double q1, qmin = 1e300;
     int k;
-    check_reverse(P_ISO, "iso");
-    /* direct statement: the elastic unloading range is 2 q1 */
-    point_init(&pt, P_ISO, err, (int)sizeof err);
+    *qmin = 1e300;
+    point_init(&pt, P, err, (int)sizeof err);
     drive(&pt, 0, 1e-6, 15000);
-    q1 = pt.sig[0] - pt.sig[1];
+    *q1 = pt.sig[0] - pt.sig[1];
     for (k = 0; k < 400000; k++) {
         double e0 = pt.hist[0];
         drive(&pt, 0, -1e-7, 1);
-        if (pt.hist[0] > e0) break;
-        qmin = pt.sig[0] - pt.sig[1];
+        if (pt.hist[0] > e0) return 1;
+        *qmin = pt.sig[0] - pt.sig[1];
     }
-    CHECK(k < 400000, "never re-yielded");
+    return 0;
+}
+
+NM_TEST(j2_reverse_isotropic_reyields_at_minus_flow) {
+    law L = law_of(P_ISO);
+    double q1, qmin;
+    check_reverse(P_ISO, "iso");
+    /* direct statement: the elastic unloading range is 2 q1 */
+    CHECK(reverse_to_reyield(P_ISO, &q1, &qmin), "never re-yielded");
     CHECK(fabs(qmin - (-q1)) <= 2.0 * L.G * 1e-7 + 1e-6 * L.Y, "iso re-yield q %g, expected %g", qmin, -q1);
 }
 
 NM_TEST(j2_reverse_kinematic_bauschinger) {
     law L = law_of(P_KIN);
-    point pt;
-    char err[256] = "";
-    double q1, qmin = 1e300;
-    int k;
+    double q1, qmin;
     check_reverse(P_KIN, "kin");
-    point_init(&pt, P_KIN, err, (int)sizeof err);
-    drive(&pt, 0, 1e-6, 15000);
-    q1 = pt.sig[0] - pt.sig[1];
-    for (k = 0; k < 400000; k++) {
-        double e0 = pt.hist[0];
-        drive(&pt, 0, -1e-7, 1);
-        if (pt.hist[0] > e0) break;
-        qmin = pt.sig[0] - pt.sig[1];
-    }
-    CHECK(k < 400000, "never re-yielded");
+    CHECK(reverse_to_reyield(P_KIN, &q1, &qmin), "never re-yielded");
     CHECK(fabs(qmin - (q1 - 2.0 * L.Y)) <= 2.0 * L.G * 1e-7 + 1e-6 * L.Y,
           "kin re-yield q %g, expected q1 - 2Y = %g", qmin, q1 - 2.0 * L.Y);
     /* Bauschinger: reverse yield below the virgin yield stress in magnitude */
