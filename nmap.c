@@ -15,13 +15,14 @@
 #include "prepro.h"
 #include "report.h"
 #include "run.h"
+#include "semilag.h"
 #include "solver.h"
 #include "verify_bar.h"
 
 typedef struct {
     const char *case_dir;
     char outdir[1024];
-    int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps, stabilize;
+    int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps, integration, stabilize, tangent, vci;
     double dt_safety, stab_coef;
 } nm_options;
 
@@ -47,12 +48,41 @@ static void usage(FILE *f)
         "  --max-steps N     stop after N steps\n"
         "  --dt-safety F     stable step = F * 2/omega_max (default 0.9; 0.5 with LSEMI = 1,\n"
         "                    where the step follows the current configuration)\n"
+        "  --integration=I   LSEMI = 1: nsni (default: one point per particle, implicit\n"
+        "                    gradients) or snni7 (the manual's SNNI, 7 points per cube cell)\n"
         "  --stabilize=MODE  LSEMI = 1: stabilization of the nodal integration's zero-energy\n"
-        "                    modes: none (default, as NMAP 1.0) or subcell (modified SNNI)\n"
-        "  --stab-coef C     coefficient of --stabilize=subcell (default 1)\n"
+        "                    modes: gradient (default with nsni: the gradient expansion of\n"
+        "                    NSNI), subcell (snni7 only: modified SNNI) or none (default with\n"
+        "                    snni7, as NMAP 1.0)\n"
+        "  --stab-tangent=T  current (default: the material's own tangent) or elastic\n"
+        "  --stab-coef C     coefficient of the stabilization (default 1)\n"
+        "  --vci             with nsni: correct the interior test functions so that the\n"
+        "                    linear patch test holds on any particle arrangement (off by\n"
+        "                    default: the correction is not momentum-conserving)\n"
         "  --no-vtk          do not write .vtu/.pvd files\n"
         "  --quiet           no progress line\n"
         "  --help, --version\n");
+}
+
+/* --integration=, --stabilize=, --stab-tangent=: one table of the accepted words. */
+static int parse_choice(const char *a, nm_options *o)
+{
+    static const struct { const char *opt; int value; } words[] = {
+        {"--integration=nsni", NM_INTEG_NSNI}, {"--integration=snni7", NM_INTEG_SNNI7},
+        {"--stabilize=none", NM_STAB_NONE}, {"--stabilize=subcell", NM_STAB_SUBCELL},
+        {"--stabilize=gradient", NM_STAB_GRADIENT},
+        {"--stab-tangent=current", NM_TAN_CURRENT}, {"--stab-tangent=elastic", NM_TAN_ELASTIC}};
+    size_t i;
+    for (i = 0; i < sizeof words / sizeof words[0]; i++)
+        if (strcmp(a, words[i].opt) == 0) {
+            if (strncmp(a, "--integration=", 14) == 0) o->integration = words[i].value;
+            else if (strncmp(a, "--stabilize=", 12) == 0) o->stabilize = words[i].value;
+            else o->tangent = words[i].value;
+            return 0;
+        }
+    fprintf(stderr, "error: %s: expected --integration=nsni|snni7, --stabilize=none|subcell|gradient "
+                    "or --stab-tangent=current|elastic\n", a);
+    return 2;
 }
 
 static int parse_options(int argc, char **argv, nm_options *o)
@@ -71,11 +101,9 @@ static int parse_options(int argc, char **argv, nm_options *o)
         else if (strcmp(a, "--write-cells") == 0) o->write_cells = 1;
         else if (strcmp(a, "--voronoi") == 0) o->force_voronoi = 1;
         else if (strcmp(a, "--no-vtk") == 0) o->vtk = 0;
-        else if (strcmp(a, "--stabilize=none") == 0) o->stabilize = 0;
-        else if (strcmp(a, "--stabilize=subcell") == 0) o->stabilize = 1;
-        else if (strncmp(a, "--stabilize", 11) == 0) {
-            fprintf(stderr, "error: %s: expected --stabilize=none or --stabilize=subcell\n", a);
-            return 2;
+        else if (strncmp(a, "--integration", 13) == 0 || strncmp(a, "--stabilize", 11) == 0
+                 || strncmp(a, "--stab-tangent", 14) == 0) {
+            if (parse_choice(a, o) != 0) return 2;
         } else if (strcmp(a, "--stab-coef") == 0 && i + 1 < argc) {
             char *end;
             double v = strtod(argv[++i], &end);
@@ -83,6 +111,7 @@ static int parse_options(int argc, char **argv, nm_options *o)
             o->stab_coef = v;
         }
         else if (strcmp(a, "--quiet") == 0) o->quiet = 1;
+        else if (strcmp(a, "--vci") == 0) o->vci = 1;
         else if (strcmp(a, "--max-steps") == 0 && i + 1 < argc) {
             char *end;
             long v = strtol(argv[++i], &end, 10);
@@ -127,7 +156,7 @@ int main(int argc, char **argv)
 {
     nm_options o;
     nm_case cs;
-    nm_case_options copt = {0, 0};
+    nm_case_options copt = {0, 0, 0, 0, 0.0};
     nm_run_options ropt;
     nm_run_report rep;
     nm_barcheck bar;
@@ -142,6 +171,9 @@ int main(int argc, char **argv)
     if (nm_case_load(o.case_dir, &cs) != NM_OK) return fail(NULL);
     copt.want_rcond = o.check;
     copt.force_voronoi = o.force_voronoi;
+    copt.integration = o.integration;
+    copt.stabilize = o.stabilize;
+    copt.stab_coef = o.stab_coef;
     if (nm_case_discretize(&cs, &copt) != NM_OK) return fail(NULL);
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail(NULL);
     if (!(o.dt_safety > 0.0)) o.dt_safety = nm_default_dt_safety(&cs.ctl);
@@ -162,7 +194,10 @@ int main(int argc, char **argv)
     ropt.bc_mode = NM_BC_COEFFICIENT;
     ropt.dt = dt;
     ropt.blowup_error = 0.5;
+    ropt.integration = o.integration;
     ropt.stabilize = o.stabilize;
+    ropt.tangent = o.tangent;
+    ropt.vci = o.vci;
     ropt.stab_coef = o.stab_coef;
     ropt.dt_safety = o.dt_safety;
     if (o.verify_bar) {

@@ -4,6 +4,7 @@
 #include "error.h"
 #include "mem.h"
 #include "scni.h"
+#include "semilag.h"
 #include "snni.h"
 #include "timers.h"
 #include "voronoi.h"
@@ -84,7 +85,19 @@ static int discretize_semilag(nm_case *cs, const nm_case_options *opt)
     x0 = nm_alloc(3 * (size_t)m->n, sizeof(double), "initial positions");
     for (i = 0; i < 3 * m->n; i++) x0[i] = m->X[i] + m->u0[i];
     nm_timer_start(NM_T_SHAPE);
-    rc = nm_snni_build(&cs->rk, m->n, x0, m->a, m->vol, opt->want_rcond, &cs->sm);
+    {
+        nm_semilag_options so;
+        memset(&so, 0, sizeof so);
+        so.integration = opt->integration;
+        so.stabilize = opt->stabilize;
+        so.stab_coef = opt->stab_coef;
+        if (nm_semilag_resolve_options(&so) != NM_OK) {
+            nm_free(x0);
+            return NM_ERR;
+        }
+        rc = nm_snni_build(&cs->rk, m->n, x0, m->a, m->vol, opt->want_rcond, so.integration == NM_INTEG_NSNI,
+                           so.stabilize == NM_STAB_GRADIENT ? so.stab_coef : 0.0, &cs->sm);
+    }
     nm_timer_stop(NM_T_SHAPE);
     nm_free(x0);
     if (rc != NM_OK) return NM_ERR;

@@ -29,6 +29,9 @@ typedef struct {
 typedef struct {
     int want_rcond;         /* condition statistics (for --check) */
     int force_voronoi;      /* build cells even when boun.dat/data.id exist */
+    int integration;        /* LSEMI = 1: NM_INTEG_* of semilag.h (0: the default) */
+    int stabilize;          /* LSEMI = 1: NM_STAB_* (0: the default), for the initial stable step */
+    double stab_coef;       /* its coefficient (0: the default 1) */
 } nm_case_options;
 
 /* Read and check every input of the case in dir; refuse unimplemented options. */

@@ -73,12 +73,14 @@
 #include "timers.h"
 
 #define SL_BLOCK 32
+#define VCI_SURFACE 0.25   /* a point whose window centroid is this many cell sides off is at a surface */
 
 static void ensure_block(nm_semilag *sl, int need)
 {
     int cap = sl->bcap > 0 ? sl->bcap : 1024;
     if (!sl->boff) sl->boff = nm_alloc(SL_BLOCK + 1, sizeof(int), "semi-Lagrangian block rows");
     if (!sl->bskip) sl->bskip = nm_alloc(SL_BLOCK, sizeof(unsigned char), "semi-Lagrangian skipped points");
+    if (sl->vci && !sl->bsurf) sl->bsurf = nm_alloc(SL_BLOCK, sizeof(unsigned char), "semi-Lagrangian surface points");
     if (need <= sl->bcap) return;
     while (cap < need) cap *= 2;
     sl->bcap = cap;
@@ -86,7 +88,8 @@ static void ensure_block(nm_semilag *sl, int need)
     sl->bpsi = nm_realloc(sl->bpsi, (size_t)cap, sizeof(double), "semi-Lagrangian block values");
     sl->bgrad = nm_realloc(sl->bgrad, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block gradients");
     sl->bf = nm_realloc(sl->bf, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block forces");
-    if (sl->stab) sl->bq = nm_realloc(sl->bq, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block sub-cell operator");
+    if (sl->stab) sl->bq = nm_realloc(sl->bq, (size_t)sl->stab_dim * (size_t)cap, sizeof(double),
+                                      "semi-Lagrangian block stabilization operator");
     if (sl->ct) {
         sl->keep = nm_realloc(sl->keep, (size_t)cap, sizeof(unsigned char), "contact selection");
         sl->sel = nm_realloc(sl->sel, (size_t)cap, sizeof(int), "contact selection");
@@ -94,8 +97,9 @@ static void ensure_block(nm_semilag *sl, int need)
 }
 
 /* Row of point L into the block buffers at offset o; returns its length in *nnb. */
-static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int *nnb)
+static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int *nnb)
 {
+    int rc;
     const int *cand = sl->cand.rows.idx + sl->cand.rows.off[L];
     int nc = sl->cand.rows.off[L + 1] - sl->cand.rows.off[L];
     if (sl->ct && sl->mixed_row[L]) {
@@ -106,44 +110,25 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int *nnb)
         cand = sl->sel;
         nc = m;
     }
-    if (nm_snni_row(sl->ws, sl->x + 3 * (size_t)L, sl->h[L], nc, cand, sl->x, sl->a, sl->ainv,
-                    sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o, sl->stab ? sl->bq + 3 * (size_t)o : NULL,
-                    nnb, NULL) != NM_OK)
-        return nm_fail(NULL, 0, "semi-Lagrangian SNNI at node %d (step %d, t = %.6g): %d candidates, cell side %g, "
-                       "support (%g, %g, %g)", L + 1, s->step, s->t, nc, sl->h[L],
+    if (sl->integ == NM_INTEG_NSNI)
+        rc = nm_nsni_row(sl->nws, sl->x + 3 * (size_t)L, sl->h[L], nc, cand, sl->x, sl->a, sl->ainv,
+                         sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o, sl->stab ? sl->bq + 6 * (size_t)o : NULL,
+                         nnb, NULL);
+    else
+        rc = nm_snni_row(sl->ws, sl->x + 3 * (size_t)L, sl->h[L], nc, cand, sl->x, sl->a, sl->ainv,
+                         sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o, sl->stab ? sl->bq + 3 * (size_t)o : NULL,
+                         nnb, NULL);
+    if (rc == NM_OK && sl->vci) {   /* surface point: the window centroid lies off the point */
+        double c[3];
+        nm_nsni_last_centroid(sl->nws, c);
+        sl->bsurf[o_blk] = (unsigned char)((sl->ct && sl->mixed_row[L])
+                                           || sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) > VCI_SURFACE * sl->h[L]);
+    }
+    if (rc != NM_OK)
+        return nm_fail(NULL, 0, "semi-Lagrangian %s at node %d (step %d, t = %.6g): %d candidates, cell side %g, "
+                       "support (%g, %g, %g)", sl->integ == NM_INTEG_NSNI ? "NSNI" : "SNNI", L + 1, s->step, s->t, nc, sl->h[L],
                        sl->a[3 * L], sl->a[3 * L + 1], sl->a[3 * L + 2]);
     return NM_OK;
-}
-
-/* Increment of the sub-cell stresses of point L (rotated with Q). */
-static void update_stabilization(nm_semilag *sl, const nm_material *mat, int L, int nnb, const int *nb,
-                                 const double *q, const double *d, const double Q[9])
-{
-    double dq[3][3];   /* dq[dir][comp] = sum_k du_comp q_dir */
-    int k, dir, i;
-    memset(dq, 0, sizeof dq);
-    for (k = 0; k < nnb; k++) {
-        const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k], *qk = q + 3 * k;
-        double du0 = dI[0] - pI[0], du1 = dI[1] - pI[1], du2 = dI[2] - pI[2];
-        for (dir = 0; dir < 3; dir++) {
-            dq[dir][0] += du0 * qk[dir];
-            dq[dir][1] += du1 * qk[dir];
-            dq[dir][2] += du2 * qk[dir];
-        }
-    }
-    for (dir = 0; dir < 3; dir++) {
-        double *S = sl->sstab + 18 * (size_t)L + 6 * dir, e[6], tr;
-        /* e = sym(dq (x) e_dir): e_ij = (dq_i delta_j,dir + dq_j delta_i,dir)/2 */
-        memset(e, 0, sizeof e);
-        e[dir] = dq[dir][dir];
-        if (dir == 0) { e[3] = 0.5 * dq[0][1]; e[5] = 0.5 * dq[0][2]; }
-        if (dir == 1) { e[3] = 0.5 * dq[1][0]; e[4] = 0.5 * dq[1][2]; }
-        if (dir == 2) { e[5] = 0.5 * dq[2][0]; e[4] = 0.5 * dq[2][1]; }
-        nm_rotate_voigt(Q, S);
-        tr = mat->lambda * (e[0] + e[1] + e[2]);
-        for (i = 0; i < 3; i++) S[i] += sl->stab_coef * (tr + 2.0 * mat->G * e[i]);
-        for (i = 3; i < 6; i++) S[i] += sl->stab_coef * 2.0 * mat->G * e[i];
-    }
 }
 
 /* Kernel contact frame of point L (ICONTACT 2, 3; see the header): 1 when L's row holds
@@ -175,11 +160,29 @@ static int contact_frame(const nm_semilag *sl, int L, int nnb, const int *nb, co
     return 1;
 }
 
-/* G = sum_I du_I (x) b_I(x_L), du = d - dprev.  In a contact frame (fr) the other body's
- * node J enters as L's approximation sees it,
+/* The increment du_I = d_I - dprev_I of row node I as L's approximation sees it.  In a
+ * contact frame (fr, L's body bL) a node J of another body enters as
  *     du_J' = dbar + n (n.(du_J - dbar)) + beta P_t (du_J - dbar),
  * its own normal motion and beta times its tangential motion relative to L's body
  * (beta = 0 frictionless, 1 stick). */
+static void node_increment(const nm_semilag *sl, int I, const double *d, int fr, int bL, const double n[3],
+                           const double dbar[3], double beta, double du[3])
+{
+    const double *dI = d + 3 * (size_t)I, *pI = sl->dprev + 3 * (size_t)I;
+    int i;
+    for (i = 0; i < 3; i++) du[i] = dI[i] - pI[i];
+    if (fr && nm_contact_body(sl->ct, I) != bL) {
+        double rel[3], r;
+        for (i = 0; i < 3; i++) rel[i] = du[i] - dbar[i];
+        r = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
+        if (beta > 0.0)
+            for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i] + beta * (rel[i] - r * n[i]);
+        else
+            for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i];
+    }
+}
+
+/* G = sum_I du_I (x) b_I(x_L) with the increments of node_increment. */
 static void contact_gradient(const nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
                              const double *d, int fr, const double n[3], const double dbar[3], double beta,
                              double G[9])
@@ -187,18 +190,9 @@ static void contact_gradient(const nm_semilag *sl, int L, int nnb, const int *nb
     int k, i, bL = fr ? nm_contact_body(sl->ct, L) : 0;
     memset(G, 0, 9 * sizeof(double));
     for (k = 0; k < nnb; k++) {
-        const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k], *g = grad + 3 * k;
+        const double *g = grad + 3 * k;
         double du[3];
-        for (i = 0; i < 3; i++) du[i] = dI[i] - pI[i];
-        if (fr && nm_contact_body(sl->ct, nb[k]) != bL) {
-            double rel[3], r;
-            for (i = 0; i < 3; i++) rel[i] = du[i] - dbar[i];
-            r = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
-            if (beta > 0.0)
-                for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i] + beta * (rel[i] - r * n[i]);
-            else
-                for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i];
-        }
+        node_increment(sl, nb[k], d, fr, bL, n, dbar, beta, du);
         for (i = 0; i < 3; i++) {
             G[3 * i + 0] += du[i] * g[0];
             G[3 * i + 1] += du[i] * g[1];
@@ -207,10 +201,19 @@ static void contact_gradient(const nm_semilag *sl, int L, int nnb, const int *nb
     }
 }
 
+/* What the stabilization's tangent needs of a point's material step: the strain
+ * increment, the context and the stress before the update (after the Hughes-Winget
+ * rotation); the history before the update is in sl->tan_hist. */
+typedef struct {
+    double deps[6], sig_rot[6];
+    nm_matctx ctx;
+    int nh;
+} material_step;
+
 /* From G: incremental kinematics, Hughes-Winget rotation, material update of sig, eps and
  * hist in place; the new cell volume in *Vnew and the rotation in Q. */
 static int strain_and_stress(nm_solver *s, nm_semilag *sl, int L, const double G[9], double *sig, double *eps,
-                             double *hist, double *Vnew, double Q[9])
+                             double *hist, double *Vnew, double Q[9], material_step *pre)
 {
     const nm_material *mat = &s->mats[s->mdl->mat[L]];
     double A[9], B[9], Binv[9], Lh[9], deps[6], detA;
@@ -238,6 +241,12 @@ static int strain_and_stress(nm_solver *s, nm_semilag *sl, int L, const double G
     ctx.J = *Vnew / sl->vol0[L];
     ctx.h = cbrt(*Vnew);
     ctx.Q = Q;
+    if (pre) {   /* kept for the stabilization's tangent (stabilization_increment) */
+        memcpy(pre->deps, deps, sizeof pre->deps);
+        memcpy(pre->sig_rot, sig, sizeof pre->sig_rot);
+        pre->ctx = ctx;
+        if (pre->nh) memcpy(sl->tan_hist, hist, (size_t)pre->nh * sizeof(double));
+    }
     if (mat->cls->update(mat, &ctx, deps, sig, hist) != NM_OK)
         return nm_fail(NULL, 0, "material update failed at node %d (step %d, t = %.6g)", L + 1, s->step, s->t);
     for (k = 0; k < 6; k++)
@@ -314,7 +323,7 @@ static double stick_fraction(nm_solver *s, nm_semilag *sl, int L, int nnb, const
         int ok;
         state_load(sl->trial, sig, eps, hist, nh);
         contact_gradient(sl, L, nnb, nb, grad, d, 1, n, dbar, b, G);
-        ok = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q) == NM_OK;
+        ok = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q, NULL) == NM_OK;
         if (!ok) nm_clear_error();          /* a trial may fail: look lower */
         if (ok) other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);
         if (ok && coulomb_ratio(F, n, b, mu) <= 1.0) {
@@ -326,6 +335,134 @@ static double stick_fraction(nm_solver *s, nm_semilag *sl, int L, int nnb, const
     }
     state_load(sl->trial, sig, eps, hist, nh);
     return lo;
+}
+
+/* Entry (k, j) of a symmetric 3x3 stored as (00, 11, 22, 01, 12, 02). */
+static double sym_entry(const double *h, int k, int j)
+{
+    static const int idx[3][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}};
+    return h[idx[k][j]];
+}
+
+/* The stabilization strains of point L, one per direction k (Voigt, tensor shears):
+ *   sub-cell (snni.h):  e_k = sym(dq_k (x) e_k),     dq_k = sum_I du_I q_Ik;
+ *   gradient (nsni.h):  e_k = d_k deps = sym(sum_I du_I (x) d_k grad Psi_I),
+ * the increment of the strain's gradient along k.  du as node_increment gives it (the
+ * contact frame's projected motion at a contact point, so that a rigid motion of both
+ * bodies, or a frictionless slide, strains nothing). */
+static void stabilization_strains(const nm_semilag *sl, int L, int nnb, const int *nb, const double *q,
+                                  const double *d, int fr, const double n[3], const double dbar[3], double beta,
+                                  double e[3][6])
+{
+    int k, dir, i, j, bL = fr ? nm_contact_body(sl->ct, L) : 0;
+    memset(e, 0, 18 * sizeof(double));
+    if (sl->stab == NM_STAB_SUBCELL) {
+        double dq[3][3];   /* dq[dir][comp] = sum_k du_comp q_dir */
+        memset(dq, 0, sizeof dq);
+        for (k = 0; k < nnb; k++) {
+            const double *qk = q + 3 * k;
+            double du[3];
+            node_increment(sl, nb[k], d, fr, bL, n, dbar, beta, du);
+            for (dir = 0; dir < 3; dir++) {
+                dq[dir][0] += du[0] * qk[dir];
+                dq[dir][1] += du[1] * qk[dir];
+                dq[dir][2] += du[2] * qk[dir];
+            }
+        }
+        for (dir = 0; dir < 3; dir++) {   /* e_ij = (dq_i delta_j,dir + dq_j delta_i,dir)/2 */
+            e[dir][dir] = dq[dir][dir];
+            if (dir == 0) { e[0][3] = 0.5 * dq[0][1]; e[0][5] = 0.5 * dq[0][2]; }
+            if (dir == 1) { e[1][3] = 0.5 * dq[1][0]; e[1][4] = 0.5 * dq[1][2]; }
+            if (dir == 2) { e[2][5] = 0.5 * dq[2][0]; e[2][4] = 0.5 * dq[2][1]; }
+        }
+        return;
+    }
+    {
+        double D[3][9];    /* D[k][3i + j] = sum_I du_Ii d_k d_j Psi_I */
+        memset(D, 0, sizeof D);
+        for (k = 0; k < nnb; k++) {
+            const double *hk = q + 6 * k;
+            double du[3];
+            node_increment(sl, nb[k], d, fr, bL, n, dbar, beta, du);
+            for (dir = 0; dir < 3; dir++)
+                for (j = 0; j < 3; j++) {
+                    double hj = sym_entry(hk, dir, j);
+                    for (i = 0; i < 3; i++) D[dir][3 * i + j] += du[i] * hj;
+                }
+        }
+        for (dir = 0; dir < 3; dir++) {
+            const double *Dk = D[dir];
+            e[dir][0] = Dk[0];
+            e[dir][1] = Dk[4];
+            e[dir][2] = Dk[8];
+            e[dir][3] = 0.5 * (Dk[1] + Dk[3]);
+            e[dir][4] = 0.5 * (Dk[5] + Dk[7]);
+            e[dir][5] = 0.5 * (Dk[2] + Dk[6]);
+        }
+    }
+}
+
+/* C : e with the elastic tangent of the point's material. */
+static void elastic_tangent_apply(const nm_material *mat, const double e[6], double out[6])
+{
+    double tr = mat->lambda * (e[0] + e[1] + e[2]);
+    int i;
+    for (i = 0; i < 3; i++) out[i] = tr + 2.0 * mat->G * e[i];
+    for (i = 3; i < 6; i++) out[i] = 2.0 * mat->G * e[i];
+}
+
+/* C_t : e with the material's own algorithmic tangent at this step, as the directional
+ * derivative of its stress update,
+ *     C_t : e = [ sigma(sigma_rot, hist_n; deps + eta e) - sigma(sigma_rot, hist_n; deps) ] / eta,
+ * eta chosen so that the perturbation is 1e-6 of the step's strain (1e-12 at rest).  It is
+ * the elastic tangent in an elastic step, and in plastic flow it has the stiffness the
+ * material really has: for J2, 2 G theta across the flow direction and the hardening
+ * modulus along it.  Linear elasticity takes the closed form.  A failing trial update
+ * gives the elastic tangent. */
+static void current_tangent_apply(const nm_semilag *sl, const nm_material *mat, const material_step *pre,
+                                  const double *sig_new, double *hist_trial, const double e[6], double out[6])
+{
+    double emax = 0.0, dmax = 0.0, eta, strial[6], dtrial[6];
+    int i;
+    if (mat->cls == &nm_mat_elastic) {
+        elastic_tangent_apply(mat, e, out);
+        return;
+    }
+    for (i = 0; i < 6; i++) {
+        if (fabs(e[i]) > emax) emax = fabs(e[i]);
+        if (fabs(pre->deps[i]) > dmax) dmax = fabs(pre->deps[i]);
+    }
+    if (emax == 0.0) {
+        memset(out, 0, 6 * sizeof(double));
+        return;
+    }
+    eta = 1e-6 * (dmax > 1e-12 ? dmax : 1e-12) / emax;
+    for (i = 0; i < 6; i++) {
+        dtrial[i] = pre->deps[i] + eta * e[i];
+        strial[i] = pre->sig_rot[i];
+    }
+    if (pre->nh) memcpy(hist_trial, sl->tan_hist, (size_t)pre->nh * sizeof(double));
+    if (mat->cls->update(mat, &pre->ctx, dtrial, strial, pre->nh ? hist_trial : NULL) != NM_OK) {
+        nm_clear_error();
+        elastic_tangent_apply(mat, e, out);
+        return;
+    }
+    for (i = 0; i < 6; i++) out[i] = (strial[i] - sig_new[i]) / eta;
+}
+
+/* Increment of point L's stabilization stresses, one per direction (rotated with Q like
+ * the stress): S_k <- Q S_k Q^T + c C_t : e_k. */
+static void stabilization_increment(nm_semilag *sl, const nm_material *mat, int L, double e[3][6],
+                                    const double Q[9], const material_step *pre, const double *sig_new)
+{
+    int dir, i;
+    for (dir = 0; dir < 3; dir++) {
+        double *S = sl->sstab + 18 * (size_t)L + 6 * dir, ce[6];
+        nm_rotate_voigt(Q, S);
+        if (sl->tangent == NM_TAN_ELASTIC) elastic_tangent_apply(mat, e[dir], ce);
+        else current_tangent_apply(sl, mat, pre, sig_new, sl->tan_hist + pre->nh, e[dir], ce);
+        for (i = 0; i < 6; i++) S[i] += sl->stab_coef * ce[i];
+    }
 }
 
 /* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume.  In a
@@ -340,7 +477,8 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
     double *sig = s->sig + 6 * (size_t)L, *eps = s->eps + 6 * (size_t)L;
     double *hist = s->hist ? s->hist + s->hist_off[L] : NULL;
     int nh = s->hist ? s->hist_off[L + 1] - s->hist_off[L] : 0;
-    double G[9], Q[9], Vnew, cL, n[3], wown = 0.0, mu = 0.0, beta = 0.0, dbar[3] = {0.0, 0.0, 0.0};
+    double G[9], Q[9], Vnew, cL, n[3] = {0.0, 0.0, 0.0}, wown = 0.0, mu = 0.0, beta = 0.0, dbar[3] = {0.0, 0.0, 0.0};
+    material_step pre;
     int k, i, fr, rc;
     fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown, &mu);
     if (fr) {   /* own-body increment at x_L: sum_own Psi_I du_I / sum_own Psi_I */
@@ -353,7 +491,8 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
         if (mu > 0.0) beta = stick_fraction(s, sl, L, nnb, nb, grad, d, n, dbar, mu, sig, eps, hist, nh);
     }
     contact_gradient(sl, L, nnb, nb, grad, d, fr, n, dbar, beta, G);
-    if ((rc = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q)) != NM_OK) return rc;
+    pre.nh = nh;
+    if ((rc = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q, sl->stab ? &pre : NULL)) != NM_OK) return rc;
     if (fr) {
         double F[3];
         other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);
@@ -362,10 +501,77 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
     }
     sl->vol[L] = Vnew;
     sl->h[L] = cbrt(Vnew);
-    if (sl->stab) update_stabilization(sl, mat, L, nnb, nb, q, d, Q);
+    if (sl->stab) {
+        double e[3][6];
+        /* frictionless across a contact (beta 0): the Coulomb bound of stick_fraction
+         * covers the stress forces, so the stabilization must not transmit shear */
+        stabilization_strains(sl, L, nnb, nb, q, d, fr, n, dbar, 0.0, e);
+        stabilization_increment(sl, mat, L, e, Q, &pre, sig);
+    }
     cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
     if (cL > 0.0 && sl->h[L] / cL < sl->hc_min) sl->hc_min = sl->h[L] / cL;
     return NM_OK;
+}
+
+/* Stabilization forces of point L, the conjugates of stabilization_strains, added to the
+ * row's contributions f and recorded in fstab (energy ledger):
+ *   sub-cell:  f_I += V sum_k S_k e_k q_Ik                     (column k of S_k)
+ *   gradient:  f_I += (V h^2 / 12) sum_k S_k d_k grad Psi_I    (M_kk = V h^2/12, the second
+ *              moment of the cube cell about its centre; Hillman and Chen 2016)
+ * In a contact frame the other body's node J keeps (n (x) n + beta P_t) of its share and
+ * the rest, (1 - beta) P_t, goes to L's own nodes in proportion to Psi_I / sum_own Psi,
+ * as for the stress forces (assemble_point); the caller passes beta = 0: the
+ * stabilization transmits no shear across a contact (Coulomb's bound is checked on the
+ * stress forces alone). */
+static void stabilization_forces(nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                                 const double *q, int fr, const double n[3], double wown, double beta, double *f)
+{
+    const double *T = sl->sstab + 18 * (size_t)L;
+    double V = sl->vol[L], w = V * sl->h[L] * sl->h[L] / 12.0, rest[3] = {0.0, 0.0, 0.0};
+    int k, i, bL = fr ? nm_contact_body(sl->ct, L) : 0;
+    for (k = 0; k < nnb; k++) {
+        double st[3];
+        if (sl->stab == NM_STAB_SUBCELL) {
+            const double *qk = q + 3 * k;
+            /* column dir of S_dir: (S_0dir, S_1dir, S_2dir) */
+            st[0] = V * (T[0] * qk[0] + T[6 + 3] * qk[1] + T[12 + 5] * qk[2]);
+            st[1] = V * (T[3] * qk[0] + T[6 + 1] * qk[1] + T[12 + 4] * qk[2]);
+            st[2] = V * (T[5] * qk[0] + T[6 + 4] * qk[1] + T[12 + 2] * qk[2]);
+        } else {
+            const double *hk = q + 6 * k;
+            int dir;
+            st[0] = st[1] = st[2] = 0.0;
+            for (dir = 0; dir < 3; dir++) {
+                const double *S = T + 6 * dir;
+                double r0 = sym_entry(hk, dir, 0), r1 = sym_entry(hk, dir, 1), r2 = sym_entry(hk, dir, 2);
+                st[0] += S[0] * r0 + S[3] * r1 + S[5] * r2;
+                st[1] += S[3] * r0 + S[1] * r1 + S[4] * r2;
+                st[2] += S[5] * r0 + S[4] * r1 + S[2] * r2;
+            }
+            for (i = 0; i < 3; i++) st[i] *= w;
+        }
+        if (fr && nm_contact_body(sl->ct, nb[k]) != bL) {
+            double sn = st[0] * n[0] + st[1] * n[1] + st[2] * n[2];
+            for (i = 0; i < 3; i++) {
+                double t = st[i] - sn * n[i];
+                rest[i] += (1.0 - beta) * t;
+                st[i] = sn * n[i] + beta * t;
+            }
+        }
+        for (i = 0; i < 3; i++) {
+            f[3 * k + i] += st[i];
+            sl->fstab[3 * (size_t)nb[k] + i] += st[i];
+        }
+    }
+    if (fr)
+        for (k = 0; k < nnb; k++)
+            if (nm_contact_body(sl->ct, nb[k]) == bL) {
+                double wk = psi[k] / wown;
+                for (i = 0; i < 3; i++) {
+                    f[3 * k + i] += wk * rest[i];
+                    sl->fstab[3 * (size_t)nb[k] + i] += wk * rest[i];
+                }
+            }
 }
 
 /* Pass 2 at point L: contributions V sigma b (+ stabilization), contact, scatter. */
@@ -373,7 +579,7 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
                            const double *grad, const double *q, double *f, double *fint)
 {
     const double *S = s->sig + 6 * (size_t)L;
-    double V = sl->vol[L], n[3], wown = 0.0, mu = 0.0, beta = 0.0;
+    double V = sl->vol[L], n[3] = {0.0, 0.0, 0.0}, wown = 0.0, mu = 0.0, beta = 0.0;
     int k, fr;
     fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown, &mu);
     if (fr) beta = sl->beta[L];
@@ -412,23 +618,7 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
                 f[3 * k + 2] += w * t[2];
             }
     }
-    if (sl->stab) {
-        const double *T = sl->sstab + 18 * (size_t)L;
-        for (k = 0; k < nnb; k++) {
-            const double *qk = q + 3 * k;
-            double *fs = sl->fstab + 3 * (size_t)nb[k], st[3];
-            /* column dir of S_dir: (S_0dir, S_1dir, S_2dir) */
-            st[0] = V * (T[0] * qk[0] + T[6 + 3] * qk[1] + T[12 + 5] * qk[2]);
-            st[1] = V * (T[3] * qk[0] + T[6 + 1] * qk[1] + T[12 + 4] * qk[2]);
-            st[2] = V * (T[5] * qk[0] + T[6 + 4] * qk[1] + T[12 + 2] * qk[2]);
-            f[3 * k] += st[0];
-            f[3 * k + 1] += st[1];
-            f[3 * k + 2] += st[2];
-            fs[0] += st[0];
-            fs[1] += st[1];
-            fs[2] += st[2];
-        }
-    }
+    if (sl->stab) stabilization_forces(sl, L, nnb, nb, psi, q, fr, n, wown, 0.0, f);
     if (sl->ct && sl->mixed_row[L] && !fr) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
@@ -465,6 +655,52 @@ static void skip_point(const nm_solver *s, nm_semilag *sl, int L)
     sl->stat_skipped += 1.0;
 }
 
+/* Variationally consistent integration (VCI, Chen, Hillman and Rueter 2013, IJNME 95) of
+ * the one-point rows, for interior test functions.  Nodal integration with implicit
+ * gradients does not satisfy the integration constraint sum_L V_L b_I(x_L) =
+ * int_Gamma Psi_I n dGamma, so a uniform stress leaves residual forces on a jittered
+ * arrangement (the linear patch test fails).  The test gradient is corrected,
+ *     b^_I(x_L) = b_I(x_L) + xi_I Psi_I(x_L),   xi_I = (g_I - sum_L V_L b_I) / sum_L V_L Psi_I,
+ * so that sum_L V_L b^_I = g_I exactly.  For a node whose support meets no surface point
+ * (window centroid within VCI_SURFACE cell sides of the point) and no contact point,
+ * g_I = 0; the other nodes are left as they are (g_I would need the boundary).  The trial
+ * side (the strain) is not changed: G reproduces linear fields exactly at every point.
+ * The correction is separable, f_I += (sum_L V_L Psi_I sigma_L) xi_I, so it needs three
+ * sums per node gathered during the assembly and one pass after it. */
+static void vci_gather(nm_semilag *sl, const nm_solver *s, int L, int nnb, const int *nb, const double *psi,
+                       const double *grad, int surface)
+{
+    const double *S = s->sig + 6 * (size_t)L;
+    double V = sl->vol[L];
+    int k, i;
+    for (k = 0; k < nnb; k++) {
+        int I = nb[k];
+        if (surface) {
+            sl->vci_bnd[I] = 1;
+            continue;
+        }
+        for (i = 0; i < 3; i++) sl->vci_S[3 * (size_t)I + i] += V * grad[3 * k + i];
+        sl->vci_W[I] += V * psi[k];
+        for (i = 0; i < 6; i++) sl->vci_P[6 * (size_t)I + i] += V * psi[k] * S[i];
+    }
+}
+
+static void vci_correct(nm_semilag *sl, int n, double *fint)
+{
+    int I;
+    for (I = 0; I < n; I++) {
+        const double *P = sl->vci_P + 6 * (size_t)I;
+        double xi[3], W = sl->vci_W[I];
+        if (sl->vci_bnd[I] || !(W > 0.0)) continue;
+        xi[0] = -sl->vci_S[3 * (size_t)I] / W;
+        xi[1] = -sl->vci_S[3 * (size_t)I + 1] / W;
+        xi[2] = -sl->vci_S[3 * (size_t)I + 2] / W;
+        fint[3 * (size_t)I] += P[0] * xi[0] + P[3] * xi[1] + P[5] * xi[2];
+        fint[3 * (size_t)I + 1] += P[3] * xi[0] + P[1] * xi[1] + P[4] * xi[2];
+        fint[3 * (size_t)I + 2] += P[5] * xi[0] + P[4] * xi[1] + P[2] * xi[2];
+    }
+}
+
 int nm_force_semilag(nm_solver *s, const double *d, double *fint)
 {
     nm_semilag *sl = s->sl;
@@ -482,6 +718,12 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         sl->fstab = t;
         memset(sl->fstab, 0, 3 * (size_t)n * sizeof(double));
     }
+    if (sl->vci) {
+        memset(sl->vci_S, 0, 3 * (size_t)n * sizeof(double));
+        memset(sl->vci_W, 0, (size_t)n * sizeof(double));
+        memset(sl->vci_P, 0, 6 * (size_t)n * sizeof(double));
+        memset(sl->vci_bnd, 0, (size_t)n);
+    }
     if (sl->ct) {
         memcpy(sl->sig_prev, s->sig, 6 * (size_t)n * sizeof(double));
         nm_contact_begin_step(sl->ct);
@@ -496,7 +738,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         for (L = L0; L < L1; L++) {
             int nnb = 0;
             sl->bskip[L - L0] = (unsigned char)point_is_dormant(s, sl, L);
-            if (!sl->bskip[L - L0] && (rc = build_row(s, sl, L, sl->boff[L - L0], &nnb)) != NM_OK) break;
+            if (!sl->bskip[L - L0] && (rc = build_row(s, sl, L, sl->boff[L - L0], L - L0, &nnb)) != NM_OK) break;
             sl->boff[L - L0 + 1] = sl->boff[L - L0] + nnb;
         }
         sl->stat_rows += (double)sl->boff[L1 - L0];
@@ -511,7 +753,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
                 continue;
             }
             if ((rc = update_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
-                                   sl->stab ? sl->bq + 3 * (size_t)o : NULL, d)) != NM_OK)
+                                   sl->stab ? sl->bq + (size_t)sl->stab_dim * (size_t)o : NULL, d)) != NM_OK)
                 break;
         }
         nm_timer_stop(NM_T_STRESS);
@@ -520,13 +762,18 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         for (L = L0; L < L1; L++) {
             int o = sl->boff[L - L0];
             if (sl->estimate_due)
-                nm_semilag_capture_row(sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bgrad + 3 * (size_t)o, sl->vol[L]);
+                nm_semilag_capture_row(sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bgrad + 3 * (size_t)o,
+                                       sl->stab == NM_STAB_GRADIENT ? sl->bq + 6 * (size_t)o : NULL, sl->vol[L]);
             if (sl->bskip[L - L0]) continue;
             assemble_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
-                           sl->stab ? sl->bq + 3 * (size_t)o : NULL, sl->bf + 3 * (size_t)o, fint);
+                           sl->stab ? sl->bq + (size_t)sl->stab_dim * (size_t)o : NULL, sl->bf + 3 * (size_t)o, fint);
+            if (sl->vci)
+                vci_gather(sl, s, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
+                           sl->bsurf[L - L0]);
         }
         nm_timer_stop(NM_T_FORCE);
     }
+    if (rc == NM_OK && sl->vci) vci_correct(sl, n, fint);
     if (rc == NM_OK && sl->estimate_due) rc = nm_semilag_capture_estimate(sl, m);
     sl->rows_last = rows_now;
     if (rc != NM_OK) return NM_ERR;

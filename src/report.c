@@ -5,6 +5,7 @@
 #include "mem.h"
 #include "platform.h"
 #include "report.h"
+#include "semilag.h"
 #include "timers.h"
 
 static int cmp_int(const void *a, const void *b)
@@ -134,6 +135,17 @@ void nm_report_modules(FILE *f, const nm_case *cs)
             cs->mdl.nprescribed ? "" : ", prescribed displacements");
 }
 
+/* The particle-order figures of order.h. */
+static void report_order(FILE *f, const nm_order_stats *o)
+{
+    fprintf(f, "particle order: %ld of %ld initial neighbour pairs inverted (%.3g %%; along x %ld of %ld, y %ld of %ld, "
+               "z %ld of %ld), deepest %.3g spacings\n", o->inverted, o->pairs,
+            o->pairs > 0 ? 100.0 * (double)o->inverted / (double)o->pairs : 0.0, o->inverted_axis[0], o->pairs_axis[0],
+            o->inverted_axis[1], o->pairs_axis[1], o->inverted_axis[2], o->pairs_axis[2], o->depth_max);
+    fprintf(f, "particle order: fitted local deformation gradient det F <= 0 at %d of %d particles; smallest det F %.4g "
+               "(node %d)\n", o->det_nonpositive, o->fitted, o->det_min, o->det_min_node + 1);
+}
+
 void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, double wall_total)
 {
     double loop = 0.0;
@@ -153,9 +165,16 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
         if (rep->contact)
             fprintf(f, "kernel contact: %.0f point-steps in contact, %.0f of them slipping; largest |F_t| / (mu |F_n|) "
                        "%.6g\n", rep->contact_points, rep->contact_slips, rep->contact_ratio_max);
+        fprintf(f, "integration: %s\n", nm_semilag_integration_name(rep->integration));
         fprintf(f, "stabilization: %s; its work %.6g (part of the internal work)\n",
-                rep->stabilize ? "sub-cell (modified SNNI)" : "none (as NMAP 1.0)", rep->energy.stabilization);
+                nm_semilag_stabilization_name(rep->stabilize, rep->tangent), rep->energy.stabilization);
     }
+    if (rep->semilag) {
+        double iw = fabs(rep->energy.internal);
+        fprintf(f, "stabilization work %.4g %% of the internal work\n",
+                iw > 0.0 ? 100.0 * rep->energy.stabilization / iw : 0.0);
+    }
+    if (rep->have_order) report_order(f, &rep->order);
     if (!rep->semilag && rep->variable_from >= 0)
         fprintf(f, "time step: fixed until step %d, then following the deformation bound: %.4g to %.4g\n",
                 rep->variable_from, rep->dt_min, rep->dt_max);

@@ -165,7 +165,10 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     memset(rep, 0, sizeof *rep);
     if (nm_make_dir(opt->outdir) != NM_OK) return NM_ERR;
     memset(&slo, 0, sizeof slo);
+    slo.integration = opt->integration;
     slo.stabilize = opt->stabilize;
+    slo.tangent = opt->tangent;
+    slo.vci = opt->vci;
     slo.stab_coef = opt->stab_coef;
     slo.dt_safety = opt->dt_safety > 0.0 ? opt->dt_safety : nm_default_dt_safety(&cs->ctl);
     slo.dt_crit0 = cs->dt.dt_crit;
@@ -243,13 +246,22 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         rep->early_searches = s.sl->early;
         rep->dt_min = s.sl->dt_min < 1e300 ? s.sl->dt_min : s.dt;
         rep->dt_max = s.sl->dt_max > 0.0 ? s.sl->dt_max : s.dt;
-        rep->stabilize = s.sl->stab;
+        rep->integration = s.sl->integ;
+        rep->stabilize = s.sl->stab ? s.sl->stab : NM_STAB_NONE;
+        rep->tangent = s.sl->tangent;
         if (s.sl->stat_points > 0.0) {
             double built = s.sl->stat_points - s.sl->stat_skipped;
             rep->mean_row = built > 0.0 ? s.sl->stat_rows / built : 0.0;
             rep->skipped_fraction = s.sl->stat_skipped / s.sl->stat_points;
             rep->mean_candidates = s.sl->stat_cands / s.sl->stat_points;
         }
+    }
+    if (s.step > 0) {   /* particle order at the end (order.h), on the nodal positions */
+        int i;
+        nm_solver_nodal_fields(&s);
+        for (i = 0; i < 3 * s.n; i++) o.x[i] = cs->mdl.X[i] + s.u_node[i];
+        if (nm_order_measure(&cs->mdl, o.x, &rep->order) == NM_OK) rep->have_order = 1;
+        else if (rc == NM_OK) rc = NM_ERR;
     }
     free_outstate(&o);
     nm_solver_free(&s);

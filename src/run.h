@@ -5,6 +5,7 @@
 #define NM_RUN_H
 
 #include "case.h"
+#include "order.h"
 #include "solver.h"
 #include "verify_bar.h"
 
@@ -18,7 +19,10 @@ typedef struct {
     nm_barcheck *bar;       /* sample the wave-bar comparison each step, or NULL */
     double blowup_error;    /* energy-balance error that counts as a blow-up */
     /* semi-Lagrangian runs (LSEMI = 1) */
-    int stabilize;          /* NM_STAB_* (semilag.h): 0 none (NMAP 1.0), 1 sub-cell */
+    int integration;        /* NM_INTEG_* (semilag.h; 0: the default) */
+    int stabilize;          /* NM_STAB_* (semilag.h; 0: the default of the integration) */
+    int tangent;            /* NM_TAN_* (semilag.h; 0: the default) */
+    int vci;                /* NSNI: the interior integration correction (semilag.h) */
     double stab_coef;       /* its coefficient c (0: the default 1) */
     double dt_safety;       /* dt = safety * alpha * min h/c each step (0: nm_default_dt_safety) */
 } nm_run_options;
@@ -37,13 +41,17 @@ typedef struct {
     int searches;           /* neighbour candidate searches */
     int early_searches;     /* of which forced early by the drift bound */
     double dt_min, dt_max;  /* range of the variable step */
-    int stabilize;          /* NM_STAB_* used */
+    int integration;        /* NM_INTEG_* used */
+    int stabilize;          /* NM_STAB_* used (NM_STAB_NONE: none) */
+    int tangent;            /* NM_TAN_* used */
     double mean_row, mean_candidates;   /* per point and step */
     double skipped_fraction;            /* share of point evaluations skipped (frozen rows) */
     /* kernel contact over the run (semi-Lagrangian with a contact object) */
     int contact;                        /* 1 when a contact object existed */
     double contact_points, contact_slips;   /* point-steps in contact, of which slipping */
     double contact_ratio_max;           /* largest |F_t| / (mu |F_n|) met */
+    nm_order_stats order;               /* particle order at the end (order.h) */
+    int have_order;
 } nm_run_report;
 
 int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep);

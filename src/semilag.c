@@ -208,6 +208,17 @@ static int search_now(nm_semilag *sl, const nm_model *m, const double *v, double
  * the search hands its rows over (nm_semilag_capture_row), so the estimate costs the
  * Lanczos steps only.  A skipped point (frozen row) has an empty row: every node of
  * its row is constrained, so it adds nothing to K w. */
+/* Room for cap row entries in the captured operator (with NSNI's gradient
+ * stabilization, its second-derivative rows too). */
+static void capture_grow(nm_semilag *sl, size_t cap)
+{
+    sl->est.nb.idx = nm_realloc(sl->est.nb.idx, cap, sizeof(int), "stable-step operator row nodes");
+    sl->est.grad = nm_realloc(sl->est.grad, 3 * cap, sizeof(double), "stable-step operator gradients");
+    if (sl->stab == NM_STAB_GRADIENT)
+        sl->est.hess = nm_realloc(sl->est.hess, 6 * cap, sizeof(double), "stable-step operator stabilization rows");
+    sl->est_cap = cap;
+}
+
 void nm_semilag_capture_begin(nm_semilag *sl)
 {
     if (!sl->est.nb.off) {
@@ -218,29 +229,27 @@ void nm_semilag_capture_begin(nm_semilag *sl)
     sl->est.nb.off[0] = 0;
     /* one allocation of about the size the rows will need (they change little from one
      * step to the next), so that the capture does not double a large block */
-    if (sl->rows_last > sl->est_cap) {
-        size_t cap = sl->rows_last + sl->rows_last / 16 + 4096;
-        sl->est.nb.idx = nm_realloc(sl->est.nb.idx, cap, sizeof(int), "stable-step operator row nodes");
-        sl->est.grad = nm_realloc(sl->est.grad, 3 * cap, sizeof(double), "stable-step operator gradients");
-        sl->est_cap = cap;
-    }
+    if (sl->stab == NM_STAB_GRADIENT && !sl->est.stab_w)
+        sl->est.stab_w = nm_alloc((size_t)sl->n, sizeof(double), "stable-step stabilization weights");
+    if (sl->rows_last > sl->est_cap) capture_grow(sl, sl->rows_last + sl->rows_last / 16 + 4096);
 }
 
-void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, double V)
+void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, const double *hess,
+                            double V)
 {
     size_t o = (size_t)sl->est.nb.off[L], need = o + (size_t)nnb;
     if (need > sl->est_cap) {
         size_t cap = sl->est_cap > 0 ? sl->est_cap : 4096;
         while (cap < need) cap += cap / 4 + 4096;
-        sl->est.nb.idx = nm_realloc(sl->est.nb.idx, cap, sizeof(int), "stable-step operator row nodes");
-        sl->est.grad = nm_realloc(sl->est.grad, 3 * cap, sizeof(double), "stable-step operator gradients");
-        sl->est_cap = cap;
+        capture_grow(sl, cap);
     }
     if (nnb > 0) {
         memcpy(sl->est.nb.idx + o, nb, (size_t)nnb * sizeof(int));
         memcpy(sl->est.grad + 3 * o, grad, 3 * (size_t)nnb * sizeof(double));
+        if (sl->est.hess) memcpy(sl->est.hess + 6 * o, hess, 6 * (size_t)nnb * sizeof(double));
     }
     sl->est.vol[L] = V;
+    if (sl->est.stab_w) sl->est.stab_w[L] = sl->stab_coef * V * sl->h[L] * sl->h[L] / 12.0;
     sl->est.nb.off[L + 1] = (int)need;
 }
 
@@ -321,6 +330,44 @@ double nm_semilag_stable_dt(const nm_semilag *sl)
     return sl->safety * sl->alpha * sl->hc_min;
 }
 
+int nm_semilag_resolve_options(nm_semilag_options *o)
+{
+    if (o->integration == NM_INTEG_DEFAULT) o->integration = NM_INTEG_NSNI;
+    if (o->stabilize == NM_STAB_DEFAULT)
+        o->stabilize = o->integration == NM_INTEG_NSNI ? NM_STAB_GRADIENT : NM_STAB_NONE;
+    if (o->tangent == NM_TAN_DEFAULT) o->tangent = NM_TAN_CURRENT;
+    if (!(o->stab_coef > 0.0)) o->stab_coef = 1.0;
+    if (o->integration != NM_INTEG_NSNI && o->integration != NM_INTEG_SNNI7)
+        return nm_fail(NULL, 0, "semi-Lagrangian integration %d: expected NSNI or SNNI7", o->integration);
+    if (o->vci && o->integration != NM_INTEG_NSNI)
+        return nm_fail(NULL, 0, "the integration correction (--vci) is for the one-point NSNI integration");
+    if (o->stabilize == NM_STAB_SUBCELL && o->integration != NM_INTEG_SNNI7)
+        return nm_fail(NULL, 0, "the sub-cell stabilization needs the 7-point SNNI cells (--integration=snni7)");
+    if (o->stabilize == NM_STAB_GRADIENT && o->integration != NM_INTEG_NSNI)
+        return nm_fail(NULL, 0, "the gradient stabilization needs the one-point NSNI integration (--integration=nsni)");
+    if (o->stabilize < NM_STAB_NONE || o->stabilize > NM_STAB_GRADIENT || o->tangent < NM_TAN_CURRENT
+        || o->tangent > NM_TAN_ELASTIC)
+        return nm_fail(NULL, 0, "semi-Lagrangian stabilization %d / tangent %d: unknown", o->stabilize, o->tangent);
+    return NM_OK;
+}
+
+const char *nm_semilag_integration_name(int integration)
+{
+    return integration == NM_INTEG_SNNI7 ? "SNNI, 7 points per cube cell (NMAP 1.0)"
+                                         : "NSNI, one point per particle with implicit gradients";
+}
+
+const char *nm_semilag_stabilization_name(int stabilize, int tangent)
+{
+    if (stabilize == NM_STAB_SUBCELL)
+        return tangent == NM_TAN_ELASTIC ? "sub-cell (modified SNNI), elastic tangent"
+                                         : "sub-cell (modified SNNI), current tangent";
+    if (stabilize == NM_STAB_GRADIENT)
+        return tangent == NM_TAN_ELASTIC ? "gradient expansion (NSNI), elastic tangent"
+                                         : "gradient expansion (NSNI), current tangent";
+    return "none (as NMAP 1.0)";
+}
+
 int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material *mats,
                       const nm_semilag_options *opt, nm_semilag **out)
 {
@@ -369,12 +416,35 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
         sl->h[i] = cbrt(m->vol[i]);
         if (cL > 0.0 && sl->h[i] / cL < sl->hc_min) sl->hc_min = sl->h[i] / cL;
     }
-    if (opt && opt->stabilize == NM_STAB_SUBCELL) {
-        sl->stab = NM_STAB_SUBCELL;
-        sl->stab_coef = opt->stab_coef > 0.0 ? opt->stab_coef : 1.0;
-        sl->sstab = nm_alloc(18 * (size_t)n, sizeof(double), "stabilization stresses");
-        sl->fstab = nm_alloc(n3, sizeof(double), "stabilization forces");
-        sl->fstab_old = nm_alloc(n3, sizeof(double), "previous stabilization forces");
+    {
+        nm_semilag_options o;
+        if (opt) o = *opt;
+        else memset(&o, 0, sizeof o);
+        if (nm_semilag_resolve_options(&o) != NM_OK) {
+            nm_semilag_destroy(sl);
+            return NM_ERR;
+        }
+        sl->integ = o.integration;
+        sl->tangent = o.tangent;
+        if (o.integration == NM_INTEG_NSNI && o.vci) {
+            sl->vci = 1;
+            sl->vci_S = nm_alloc(n3, sizeof(double), "integration correction sums");
+            sl->vci_W = nm_alloc((size_t)n, sizeof(double), "integration correction weights");
+            sl->vci_P = nm_alloc(6 * (size_t)n, sizeof(double), "integration correction stresses");
+            sl->vci_bnd = nm_alloc((size_t)n, sizeof(unsigned char), "integration correction boundary flags");
+        }
+        sl->stab_coef = o.stab_coef;
+        if (o.stabilize != NM_STAB_NONE) {
+            int hmax = 0;
+            sl->stab = o.stabilize;
+            sl->stab_dim = o.stabilize == NM_STAB_GRADIENT ? 6 : 3;
+            sl->sstab = nm_alloc(18 * (size_t)n, sizeof(double), "stabilization stresses");
+            sl->fstab = nm_alloc(n3, sizeof(double), "stabilization forces");
+            sl->fstab_old = nm_alloc(n3, sizeof(double), "previous stabilization forces");
+            for (i = 0; i < n; i++)
+                if (mats[m->mat[i]].cls->nhist > hmax) hmax = mats[m->mat[i]].cls->nhist;
+            sl->tan_hist = nm_alloc(2 * (size_t)hmax + 1, sizeof(double), "stabilization tangent scratch");
+        }
     }
     sl->mats = mats;
     {   /* frozen nodes: fixed in x, y and z (the plate of fixed particles) */
@@ -414,8 +484,9 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
             sl->trial = nm_alloc(12 + (size_t)hmax, sizeof(double), "contact friction scratch");
         }
     }
-    sl->ws = nm_snni_ws_create(&sl->rk, 256);
-    if (!sl->ws) {
+    if (sl->integ == NM_INTEG_NSNI) sl->nws = nm_nsni_ws_create(&sl->rk, 256);
+    else sl->ws = nm_snni_ws_create(&sl->rk, 256);
+    if (!sl->ws && !sl->nws) {
         nm_semilag_destroy(sl);
         return NM_ERR;
     }
@@ -430,12 +501,14 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_free(sl->x); nm_free(sl->a); nm_free(sl->ainv); nm_free(sl->a0); nm_free(sl->ell0);
     nm_free(sl->vol); nm_free(sl->vol0); nm_free(sl->h); nm_free(sl->dprev);
     nm_free(sl->frozen_node); nm_free(sl->frozen_row); nm_free(sl->mixed_row);
-    nm_csr_free(&sl->est.nb); nm_free(sl->est.grad); nm_free(sl->est.vol);
+    nm_csr_free(&sl->est.nb); nm_free(sl->est.grad); nm_free(sl->est.vol); nm_free(sl->est.hess); nm_free(sl->est.stab_w);
     nm_slcand_free(&sl->cand);
-    nm_free(sl->sstab); nm_free(sl->fstab); nm_free(sl->fstab_old);
+    nm_free(sl->sstab); nm_free(sl->fstab); nm_free(sl->fstab_old); nm_free(sl->tan_hist);
+    nm_free(sl->vci_S); nm_free(sl->vci_W); nm_free(sl->vci_P); nm_free(sl->vci_bnd); nm_free(sl->bsurf);
     if (sl->ct) nm_contact_destroy(sl->ct);
     nm_free(sl->sig_prev); nm_free(sl->keep); nm_free(sl->sel); nm_free(sl->beta); nm_free(sl->trial);
     nm_snni_ws_destroy(sl->ws);
+    nm_nsni_ws_destroy(sl->nws);
     nm_free(sl->boff); nm_free(sl->bskip); nm_free(sl->bnb); nm_free(sl->bpsi); nm_free(sl->bgrad); nm_free(sl->bq); nm_free(sl->bf);
     nm_free(sl);
 }

@@ -35,18 +35,43 @@
 #include "material.h"
 #include "model.h"
 #include "neighbor.h"
+#include "nsni.h"
 #include "rkshape.h"
 #include "snni.h"
 
-/* Stabilization of the nodal integration's zero-energy modes (force_semilag.c). */
-enum { NM_STAB_NONE = 0, NM_STAB_SUBCELL = 1 };
+/* Integration of the semi-Lagrangian weak form (force_semilag.c):
+ *   NM_INTEG_NSNI   one point per particle with implicit gradients (nsni.h), the default;
+ *   NM_INTEG_SNNI7  the manual's SNNI: cube cells, 7 points (centre and face centres, snni.h).
+ * Stabilization of the nodal integration's zero-energy modes:
+ *   NM_STAB_NONE      none (NMAP 1.0);
+ *   NM_STAB_SUBCELL   modified SNNI after Puso, Chen, Zywicki and Elmer 2008 (SNNI7 only);
+ *   NM_STAB_GRADIENT  the gradient-expansion term of naturally stabilized nodal integration
+ *                     (Hillman and Chen 2016; NSNI only).
+ * The stabilization stresses grow with a tangent: NM_TAN_CURRENT the material's own
+ * algorithmic tangent at the point (a directional derivative of its stress update), or
+ * NM_TAN_ELASTIC the elastic lambda, G.  The value 0 of each field (NM_*_DEFAULT) takes the
+ * default of nm_semilag_resolve_options, the one place that sets them. */
+enum { NM_INTEG_DEFAULT = 0, NM_INTEG_NSNI = 1, NM_INTEG_SNNI7 = 2 };
+enum { NM_STAB_DEFAULT = 0, NM_STAB_NONE = 1, NM_STAB_SUBCELL = 2, NM_STAB_GRADIENT = 3 };
+enum { NM_TAN_DEFAULT = 0, NM_TAN_CURRENT = 1, NM_TAN_ELASTIC = 2 };
 
 typedef struct {
+    int integration;    /* NM_INTEG_* */
     int stabilize;      /* NM_STAB_* */
-    double stab_coef;   /* c of the sub-cell stabilization (default 1) */
+    int tangent;        /* NM_TAN_* */
+    double stab_coef;   /* coefficient c of the stabilization (0: the default 1) */
+    int vci;            /* NSNI: 1 turns the interior integration correction on (force_semilag.c) */
     double dt_safety;   /* adaptive step = safety * alpha * min h/c; 0 keeps dt fixed */
-    double dt_crit0;    /* stable step of the initial SNNI operator (case.c) */
+    double dt_crit0;    /* stable step of the initial operator (case.c) */
 } nm_semilag_options;
+
+/* Fill the NM_*_DEFAULT fields of o with the defaults (one-point NSNI, the gradient
+ * stabilization, the current tangent, c = 1; SNNI7 defaults to no stabilization, as the
+ * manual's NMAP 1.0) and check the combination: NM_ERR naming what does not fit. */
+int nm_semilag_resolve_options(nm_semilag_options *o);
+/* "NSNI one-point" and the like, for the run summary. */
+const char *nm_semilag_integration_name(int integration);
+const char *nm_semilag_stabilization_name(int stabilize, int tangent);
 
 /* Candidate lists of the enlarged-box search. */
 typedef struct {
@@ -93,10 +118,20 @@ typedef struct nm_semilag {
     double stat_skipped;         /* point evaluations skipped */
     unsigned char *mixed_row;    /* [n] with contact: L has candidates of another body
                                   * (set at each search); the contact code runs only there */
-    /* stabilization */
-    int stab;
+    /* integration and stabilization (nm_semilag_options, resolved) */
+    int integ;          /* NM_INTEG_NSNI or NM_INTEG_SNNI7 */
+    nm_nsni_ws *nws;    /* one-point rows (NSNI) */
+    int stab;           /* 0 (none), NM_STAB_SUBCELL or NM_STAB_GRADIENT */
+    int stab_dim;       /* numbers per row entry of the stabilization operator: 3 (sub-cell q) or 6 (d G) */
+    int tangent;        /* NM_TAN_CURRENT or NM_TAN_ELASTIC */
     double stab_coef;
-    double *sstab;      /* [18n] sub-cell stresses, 3 directions x Voigt 6 */
+    double *sstab;      /* [18n] stabilization stresses, 3 directions x Voigt 6 */
+    double *tan_hist;   /* [max history] scratch of the tangent's directional derivative */
+    /* NSNI's variationally consistent correction of interior test functions (force_semilag.c) */
+    int vci;
+    double *vci_S, *vci_W, *vci_P;   /* [3n], [n], [6n]: sum_L V b_I, sum_L V Psi_I, sum_L V Psi_I sigma_L */
+    unsigned char *vci_bnd;          /* [n] node's support meets a surface or contact point */
+    unsigned char *bsurf;            /* [SL_BLOCK] surface points of the block */
     double *fstab, *fstab_old;   /* [3n] stabilization part of f_int (energy ledger) */
     /* adaptive time step */
     const nm_material *mats;   /* for the re-estimate of the stable step at each search */
@@ -145,7 +180,8 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
  * Lanczos estimate (nm_stable_timestep_quick) on the captured operator and re-calibrate
  * alpha. */
 void nm_semilag_capture_begin(nm_semilag *sl);
-void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, double V);
+void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, const double *hess,
+                            double V);
 int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m);
 
 /* Safety * alpha * min h/c, the adaptive step (0 when not adaptive). */

@@ -11,5 +11,7 @@ void nm_smooth_free(nm_smooth *s)
     nm_free(s->grad);
     nm_free(s->vol);
     nm_free(s->rcond);
-    s->psi = s->grad = s->vol = s->rcond = NULL;
+    nm_free(s->hess);
+    nm_free(s->stab_w);
+    s->psi = s->grad = s->vol = s->rcond = s->hess = s->stab_w = NULL;
 }

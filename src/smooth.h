@@ -19,6 +19,11 @@ typedef struct {
     double *grad;     /* [3*nnz] smoothed gradient b_I(x_L) */
     double *vol;      /* [n] integration weight V_L (cell volume) */
     double *rcond;    /* [n] smallest reciprocal condition number met on L's cell, or NULL */
+    /* optional: the gradient stabilization of the one-point NSNI rows (nsni.h), for the
+     * stable-step estimate: the symmetrized derivatives of the implicit gradients [6*nnz]
+     * and per point the weight c V h^2 / 12 [n]; NULL when the rows carry none */
+    double *hess;
+    double *stab_w;
 } nm_smooth;
 
 void nm_smooth_free(nm_smooth *s);

@@ -29,6 +29,7 @@
 #include "linalg.h"
 #include "mem.h"
 #include "neighbor.h"
+#include "nsni.h"
 #include "snni.h"
 
 #define SNNI_PIVOT_TOL 1e-12   /* as rkshape.c: pivot below 1e-12 of the largest diagonal */
@@ -439,9 +440,10 @@ int nm_snni_row(nm_snni_ws *w, const double xc[3], double h, int ncand, const in
 }
 
 int nm_snni_build(const nm_rk *rk, int n, const double *x, const double *a, const double *vol,
-                  int want_rcond, nm_smooth *s)
+                  int want_rcond, int one_point, double stab_coef, nm_smooth *s)
 {
     nm_snni_ws *w = NULL;
+    nm_nsni_ws *w1 = NULL;
     nm_grid *g = NULL;
     double *ae = NULL, *ainv = NULL, hmax = 0.0;
     int *cand = NULL, ccap = 256, L, i, rc = NM_OK;
@@ -469,8 +471,9 @@ int nm_snni_build(const nm_rk *rk, int n, const double *x, const double *a, cons
         ainv[i] = 1.0 / a[i];
     }
     g = nm_grid_build(n, x, ae, &rk->kern, 0.0);
-    w = nm_snni_ws_create(rk, 256);
-    if (!g || !w) { rc = NM_ERR; goto done; }
+    if (one_point) w1 = nm_nsni_ws_create(rk, 256);
+    else w = nm_snni_ws_create(rk, 256);
+    if (!g || (!w && !w1)) { rc = NM_ERR; goto done; }
     cand = nm_alloc((size_t)ccap, sizeof(int), "SNNI candidates");
     cap = 64 * (size_t)n;
     s->nb.n = n;
@@ -479,9 +482,13 @@ int nm_snni_build(const nm_rk *rk, int n, const double *x, const double *a, cons
     s->psi = nm_alloc(cap, sizeof(double), "SNNI nodal shape values");
     s->grad = nm_alloc(3 * cap, sizeof(double), "SNNI smoothed gradients");
     s->vol = nm_alloc((size_t)n, sizeof(double), "SNNI cell volumes");
+    if (one_point && stab_coef > 0.0) {
+        s->hess = nm_alloc(6 * cap, sizeof(double), "NSNI stabilization rows");
+        s->stab_w = nm_alloc((size_t)n, sizeof(double), "NSNI stabilization weights");
+    }
     if (want_rcond) s->rcond = nm_alloc((size_t)n, sizeof(double), "SNNI rcond");
     for (L = 0; L < n; L++) {
-        int nc = nm_grid_covering(g, x + 3 * (size_t)L, cand, ccap), nnb;
+        int nc = nm_grid_covering(g, x + 3 * (size_t)L, cand, ccap), nnb, rcl;
         double rcmin;
         if (nc > ccap) {
             while (ccap < nc) ccap *= 2;
@@ -498,12 +505,20 @@ int nm_snni_build(const nm_rk *rk, int n, const double *x, const double *a, cons
             s->nb.idx = nm_realloc(s->nb.idx, cap, sizeof(int), "SNNI row nodes");
             s->psi = nm_realloc(s->psi, cap, sizeof(double), "SNNI nodal shape values");
             s->grad = nm_realloc(s->grad, 3 * cap, sizeof(double), "SNNI smoothed gradients");
+            if (s->hess) s->hess = nm_realloc(s->hess, 6 * cap, sizeof(double), "NSNI stabilization rows");
         }
         s->vol[L] = vol[L];
-        if (nm_snni_row(w, x + 3 * (size_t)L, cbrt(vol[L]), nc, cand, x, a, ainv, s->nb.idx + nnz,
-                        s->psi + nnz, s->grad + 3 * nnz, NULL, &nnb, want_rcond ? &rcmin : NULL) != NM_OK) {
-            rc = nm_fail(NULL, 0, "SNNI: node %d at (%.9g, %.9g, %.9g), cell side %g, support (%g, %g, %g)",
-                         L + 1, x[3 * L], x[3 * L + 1], x[3 * L + 2], cbrt(vol[L]), a[3 * L], a[3 * L + 1], a[3 * L + 2]);
+        if (s->stab_w) s->stab_w[L] = stab_coef * vol[L] * cbrt(vol[L]) * cbrt(vol[L]) / 12.0;
+        if (one_point)
+            rcl = nm_nsni_row(w1, x + 3 * (size_t)L, cbrt(vol[L]), nc, cand, x, a, ainv, s->nb.idx + nnz,
+                              s->psi + nnz, s->grad + 3 * nnz, stab_coef > 0.0 ? s->hess + 6 * nnz : NULL, &nnb,
+                              want_rcond ? &rcmin : NULL);
+        else
+            rcl = nm_snni_row(w, x + 3 * (size_t)L, cbrt(vol[L]), nc, cand, x, a, ainv, s->nb.idx + nnz,
+                              s->psi + nnz, s->grad + 3 * nnz, NULL, &nnb, want_rcond ? &rcmin : NULL);
+        if (rcl != NM_OK) {
+            rc = nm_fail(NULL, 0, "%s: node %d at (%.9g, %.9g, %.9g), cell side %g, support (%g, %g, %g)",
+                         one_point ? "NSNI" : "SNNI", L + 1, x[3 * L], x[3 * L + 1], x[3 * L + 2], cbrt(vol[L]), a[3 * L], a[3 * L + 1], a[3 * L + 2]);
             break;
         }
         if (want_rcond) s->rcond[L] = rcmin;
@@ -517,10 +532,12 @@ done:
     nm_free(cand);
     nm_grid_destroy(g);
     nm_snni_ws_destroy(w);
+    nm_nsni_ws_destroy(w1);
     if (rc != NM_OK) { nm_smooth_free(s); return NM_ERR; }
     if (nnz == 0) nnz = 1;
     s->nb.idx = nm_realloc(s->nb.idx, nnz, sizeof(int), "SNNI row nodes");
     s->psi = nm_realloc(s->psi, nnz, sizeof(double), "SNNI nodal shape values");
     s->grad = nm_realloc(s->grad, 3 * nnz, sizeof(double), "SNNI smoothed gradients");
+    if (s->hess) s->hess = nm_realloc(s->hess, 6 * nnz, sizeof(double), "NSNI stabilization rows");
     return NM_OK;
 }

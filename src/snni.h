@@ -51,9 +51,12 @@ int nm_snni_row(nm_snni_ws *w, const double xc[3], double h, int ncand, const in
                 int *nb, double *psi, double *grad, double *q, int *nnb, double *rcond);
 
 /* Smoothed data of n points at x [3n] with cell volumes vol [n] (side vol^(1/3)) from a
- * fresh neighbour search: the initial configuration's SNNI operator (time step,
- * --check statistics, tests).  s->vol holds the volumes. */
+ * fresh neighbour search: the initial configuration's operator (time step, --check
+ * statistics, tests), SNNI's 7-point gradients, or with one_point the implicit gradients
+ * of the one-point NSNI rows (nsni.h), with their gradient stabilization of coefficient
+ * stab_coef for the stable step when stab_coef > 0 (s->hess, s->stab_w).  s->vol holds
+ * the volumes. */
 int nm_snni_build(const nm_rk *rk, int n, const double *x, const double *a, const double *vol,
-                  int want_rcond, nm_smooth *s);
+                  int want_rcond, int one_point, double stab_coef, nm_smooth *s);
 
 #endif

@@ -25,6 +25,41 @@
 
 #define LANCZOS_MAX 300
 
+/* The stiffness of NSNI's gradient stabilization at point L (force_semilag.c, elastic
+ * tangent: the upper bound of the current one): per direction k the strain gradient
+ * e_k = sym(sum_I w_I (x) d_k grad Psi_I), S_k = C e_k, (K w)_I += W_L sum_k S_k d_k grad Psi_I
+ * with W_L = c V h^2 / 12.  h[6] is stored (00, 11, 22, 01, 12, 02). */
+static void apply_gradient_stabilization(const nm_smooth *sm, const nm_material *mat, int L, const double *w,
+                                         double *kw)
+{
+    static const int sym[3][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}};
+    double D[3][9];
+    int k, dir, i, j;
+    memset(D, 0, sizeof D);
+    for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
+        const double *wi = w + 3 * sm->nb.idx[k], *h = sm->hess + 6 * k;
+        for (dir = 0; dir < 3; dir++)
+            for (j = 0; j < 3; j++)
+                for (i = 0; i < 3; i++) D[dir][3 * i + j] += wi[i] * h[sym[dir][j]];
+    }
+    for (dir = 0; dir < 3; dir++) {
+        double e[6], S[6], tr;
+        e[0] = D[dir][0]; e[1] = D[dir][4]; e[2] = D[dir][8];
+        e[3] = 0.5 * (D[dir][1] + D[dir][3]); e[4] = 0.5 * (D[dir][5] + D[dir][7]); e[5] = 0.5 * (D[dir][2] + D[dir][6]);
+        tr = mat->lambda * (e[0] + e[1] + e[2]);
+        for (i = 0; i < 3; i++) S[i] = tr + 2.0 * mat->G * e[i];
+        for (i = 3; i < 6; i++) S[i] = 2.0 * mat->G * e[i];
+        for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
+            const double *h = sm->hess + 6 * k;
+            double *f = kw + 3 * sm->nb.idx[k], W = sm->stab_w[L];
+            double r0 = h[sym[dir][0]], r1 = h[sym[dir][1]], r2 = h[sym[dir][2]];
+            f[0] += W * (S[0] * r0 + S[3] * r1 + S[5] * r2);
+            f[1] += W * (S[3] * r0 + S[1] * r1 + S[4] * r2);
+            f[2] += W * (S[5] * r0 + S[4] * r1 + S[2] * r2);
+        }
+    }
+}
+
 static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                             const double *w, double *kw)
 {
@@ -54,6 +89,7 @@ static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const nm_mat
             f[1] += V * (s[3] * g[0] + s[1] * g[1] + s[4] * g[2]);
             f[2] += V * (s[5] * g[0] + s[4] * g[1] + s[2] * g[2]);
         }
+        if (sm->hess) apply_gradient_stabilization(sm, mat, L, w, kw);
     }
 }
 

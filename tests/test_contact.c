@@ -622,7 +622,7 @@ static int build_case(const char *name, const char *shape, const char *control_p
 
 static int open_case(const char *dir, nm_case *cs)
 {
-    nm_case_options opt = {0, 0};
+    nm_case_options opt = {0, 0, 0, 0, 0.0};
     if (nm_case_load(dir, cs) != NM_OK) return NM_ERR;
     return nm_case_discretize(cs, &opt);
 }

@@ -267,7 +267,7 @@ NM_TEST(snni_affine_velocity_gradient_exact)
     }
     for (i = 0; i < 9; i++) nB += B[i] * B[i];
     nB = sqrt(nB);
-    CHECK(nm_snni_build(&rk, n, X, a, vol, 0, &sm) == NM_OK, "%s", nm_errmsg());
+    CHECK(nm_snni_build(&rk, n, X, a, vol, 0, 0, 0.0, &sm) == NM_OK, "%s", nm_errmsg());
     for (L = 0; L < n; L++) {
         double G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, e = 0.0;
         int bd = 0;
@@ -407,13 +407,18 @@ static double bar_odd_even(const char *path)
 NM_TEST(semilag_wave_bar_energy_balance_and_stabilization)
 {
     char ctl[512], dir[512];
+    /* the manual's SNNI without and with the sub-cell stabilization (elastic tangent, as
+     * measured in docs/notes/semilag.md), and the default one-point NSNI integration */
+    static const int integ[3] = {NM_INTEG_SNNI7, NM_INTEG_SNNI7, NM_INTEG_NSNI};
+    static const int stabs[3] = {NM_STAB_NONE, NM_STAB_SUBCELL, NM_STAB_GRADIENT};
+    static const int tans[3] = {NM_TAN_ELASTIC, NM_TAN_ELASTIC, NM_TAN_CURRENT};
     int stab;
-    double err[2] = {0, 0}, bal[2] = {0, 0}, mode[2] = {0, 0};
+    double err[3] = {0, 0, 0}, bal[3] = {0, 0, 0}, mode[3] = {0, 0, 0};
     snprintf(ctl, sizeof ctl, "%s/slwave_ctl.dat", nm_test_tmpdir);
     write_control(ctl, 1004, 1, 20, 1.5, 29.0e6, 0.0, 0.73395e-3, 1.0e-4, 2.0e-8, "1\n1 1 1000 0 0");
     CHECK(nm_test_make_case("slwave", "box 0 0 0 5 0.02 0.02 251 2 2\nfix x=5 xyz\n", ctl, dir, sizeof dir) == 0,
           "prepro failed");
-    for (stab = 0; stab <= 1; stab++) {
+    for (stab = 0; stab <= 2; stab++) {
         nm_case cs;
         nm_run_options ro;
         nm_run_report rep;
@@ -424,7 +429,9 @@ NM_TEST(semilag_wave_bar_energy_balance_and_stabilization)
         snprintf(ro.outdir, sizeof ro.outdir, "%s/out%d", dir, stab);
         ro.dt = 2.0e-8;
         ro.blowup_error = 0.5;
-        ro.stabilize = stab ? NM_STAB_SUBCELL : NM_STAB_NONE;
+        ro.integration = integ[stab];
+        ro.stabilize = stabs[stab];
+        ro.tangent = tans[stab];
         CHECK(nm_barcheck_init(&bar, &cs, NULL) == NM_OK, "%s", nm_errmsg());
         ro.bar = &bar;
         CHECK(nm_run(&cs, &ro, &rep) == NM_OK, "stab %d: %s", stab, nm_errmsg());
@@ -443,14 +450,17 @@ NM_TEST(semilag_wave_bar_energy_balance_and_stabilization)
         nm_barcheck_free(&bar);
         nm_case_free(&cs);
     }
-    fprintf(stderr, "  semi-Lagrangian wave bar: free-end L2 error %.3g (none) / %.3g (sub-cell), "
-            "energy balance %.3g / %.3g, odd-even amplitude %.3g / %.3g\n", err[0], err[1], bal[0], bal[1],
-            mode[0], mode[1]);
+    fprintf(stderr, "  semi-Lagrangian wave bar: free-end L2 error %.3g (SNNI) / %.3g (SNNI, sub-cell) / %.3g (NSNI), "
+            "energy balance %.3g / %.3g / %.3g, odd-even amplitude %.3g / %.3g / %.3g\n", err[0], err[1], err[2],
+            bal[0], bal[1], bal[2], mode[0], mode[1], mode[2]);
     CHECK(mode[0] >= 0.0 && mode[1] >= 0.0, "DISP_5000.OUT unread: %g %g", mode[0], mode[1]);
     CHECK(mode[1] < 0.1 * mode[0], "odd-even amplitude %.3g (sub-cell) vs %.3g (none)", mode[1], mode[0]);
     CHECK(isfinite(err[0]), "unstabilized error %g", err[0]);
     CHECK(bal[0] < 1e-3, "unstabilized energy balance %.3g", bal[0]);
     CHECK(err[1] < 0.02, "stabilized free-end error %.3g", err[1]);
     CHECK(bal[1] < 1e-4, "stabilized energy balance %.3g", bal[1]);
+    CHECK(mode[2] >= 0.0 && mode[2] < 0.1 * mode[0], "odd-even amplitude %.3g (NSNI) vs %.3g (SNNI)", mode[2], mode[0]);
+    CHECK(err[2] < 0.02, "NSNI free-end error %.3g", err[2]);
+    CHECK(bal[2] < 1e-4, "NSNI energy balance %.3g", bal[2]);
 }
 

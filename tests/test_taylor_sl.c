@@ -5,7 +5,8 @@
  *
  * The case is the one examples/taylor_bar/make_case.sh writes (NR = 3 rings: 741 bar
  * particles in 19 layers at spacing 1.30 mm, 1,156 plate particles; the manual's body
- * scale 1.6501), run as NMAP 1.0 runs it: no stabilization.  (Until the stable step was
+ * scale 1.6501), run as NMAP 1.0 runs it: the 7-point SNNI, no stabilization
+ * (--integration=snni7; the default one-point integration is tested below).  (Until the stable step was
  * estimated by the Lanczos process this resolution blew up at the flaring rim at 27 us
  * and the test used the sub-cell stabilization; the power iteration it replaced
  * underestimated omega_max.)  See docs/notes/taylor_sl.md and VALIDATION.md 4b for the
@@ -81,12 +82,12 @@ NM_TEST(taylor_bar_semilag_coarse_height)
     int n, nbar = 0, i;
     snprintf(dir, sizeof dir, "%s/taylor_sl3", nm_test_tmpdir);
     nm_test_system("rm -rf %s", dir);
-    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
+    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s 1.6501 > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
           "make_case.sh failed (see %s.log)", dir);
     snprintf(cdir, sizeof cdir, "%s/case", dir);
     if (nm_case_load(cdir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
     {
-        nm_case_options opt = {0, 0};
+        nm_case_options opt = {0, 0, NM_INTEG_SNNI7, NM_STAB_NONE, 0.0};
         if (nm_case_discretize(&cs, &opt) != NM_OK) { CHECK(0, "discretize: %s", nm_errmsg()); nm_case_free(&cs); return; }
     }
     n = cs.mdl.n;
@@ -98,6 +99,8 @@ NM_TEST(taylor_bar_semilag_coarse_height)
     snprintf(ro.outdir, sizeof ro.outdir, "%s/out", cdir);
     ro.dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
     ro.blowup_error = 0.5;
+    ro.integration = NM_INTEG_SNNI7;   /* NMAP 1.0's own method: 7-point SNNI, no stabilization */
+    ro.stabilize = NM_STAB_NONE;
     CHECK(nm_run(&cs, &ro, &rep) == NM_OK, "run: %s", nm_errmsg());
     CHECK(fabs(rep.final_time - 4.5e-5) < 1e-12, "final time %.9g", rep.final_time);
     snprintf(disp, sizeof disp, "%s/DISP_%03d.OUT", ro.outdir, rep.steps);
@@ -149,7 +152,7 @@ NM_TEST(taylor_bar_semilag_frozen_plate_skip_changes_nothing)
         nm_case cs;
         nm_run_options ro;
         nm_run_report rep;
-        nm_case_options opt = {0, 0};
+        nm_case_options opt = {0, 0, 0, 0, 0.0};
         int nfixed = 0;
         if (nm_case_load(cdir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
         if (nm_case_discretize(&cs, &opt) != NM_OK) { CHECK(0, "discretize: %s", nm_errmsg()); nm_case_free(&cs); return; }
@@ -201,9 +204,156 @@ NM_TEST(taylor_bar_semilag_twice_gives_identical_bytes)
     int rc;
     snprintf(dir, sizeof dir, "%s/taylor_det", nm_test_tmpdir);
     nm_test_system("rm -rf %s", dir);
-    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
+    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s 2.0 > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
           "make_case.sh failed (see %s.log)", dir);
     snprintf(cdir, sizeof cdir, "%s/case", dir);
     rc = nm_test_run_twice(cdir, "--max-steps 60", dir, "DISP_060");
     CHECK(rc == 0, "%s in %s", rc < 0 ? "a run failed (see twice1.log)" : "outputs of two identical runs differ", dir);
+}
+
+/* FNV-1a (64 bit) of the files' bytes, in order; 0 if one cannot be read. */
+static unsigned long long hash_files(const char *dir, const char *const *names, int count)
+{
+    unsigned long long h = 0xcbf29ce484222325ULL;
+    int i;
+    for (i = 0; i < count; i++) {
+        char path[1200];
+        long len = 0, k;
+        char *b;
+        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        b = slurp(path, &len);
+        if (!b) return 0;
+        for (k = 0; k < len; k++) {
+            h ^= (unsigned char)b[k];
+            h *= 0x100000001b3ULL;
+        }
+        free(b);
+    }
+    return h;
+}
+
+/* --integration=snni7 is the manual's SNNI exactly as before the one-point integration
+ * came: 150 steps of the NR 3 bar at scale 2.0 (impact, searches, contact) give the bytes
+ * of DISP_150.OUT, SIGEP_150.OUT and history.csv that the code wrote before the change
+ * (commit 39ebc7f; FNV-1a hash of the three files). */
+NM_TEST(taylor_bar_snni7_option_gives_the_earlier_bytes)
+{
+    static const char *const files[] = {"DISP_150.OUT", "SIGEP_150.OUT", "history.csv"};
+    char dir[512];
+    unsigned long long h;
+    snprintf(dir, sizeof dir, "%s/taylor_snni7", nm_test_tmpdir);
+    nm_test_system("rm -rf %s", dir);
+    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s 2.0 > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
+          "make_case.sh failed (see %s.log)", dir);
+    CHECK(nm_test_system("%s --quiet --no-vtk --max-steps 150 --integration=snni7 -o %s/out %s/case > %s/run.log 2>&1",
+                         nm_test_nmap, dir, dir, dir) == 0, "run failed (see %s/run.log)", dir);
+    {
+        char out[600];
+        snprintf(out, sizeof out, "%s/out", dir);
+        h = hash_files(out, files, 3);
+    }
+    CHECK(h == 0xbdfb72738ec659cfULL, "outputs hash to %016llx, expected bdfb72738ec659cf", h);
+}
+
+/* Column order of a bar (nodes 0..nbar-1) from its initial X and final x: adjacent pairs
+ * of particles with the same initial x, y whose z order has inverted, and how far above
+ * the lowest bar particle the initial bottom layer reaches, in initial axial spacings. */
+static void column_order(const double *X, const double *x, int nbar, int *pairs, int *inverted, double *face)
+{
+    int i, j;
+    double h = HUGE_VAL, z0 = HUGE_VAL, zmin = HUGE_VAL, zf = -HUGE_VAL;
+    *pairs = *inverted = 0;
+    for (i = 0; i < nbar; i++) {
+        if (X[3 * i + 2] < z0) z0 = X[3 * i + 2];
+        if (x[3 * i + 2] < zmin) zmin = x[3 * i + 2];
+    }
+    for (i = 0; i < nbar; i++) {
+        int up = -1;   /* the next particle above i in its column */
+        for (j = 0; j < nbar; j++)
+            if (j != i && fabs(X[3 * j] - X[3 * i]) < 1e-9 && fabs(X[3 * j + 1] - X[3 * i + 1]) < 1e-9
+                && X[3 * j + 2] > X[3 * i + 2] && (up < 0 || X[3 * j + 2] < X[3 * up + 2]))
+                up = j;
+        if (up >= 0) {
+            (*pairs)++;
+            if (x[3 * up + 2] - x[3 * i + 2] <= 0.0) (*inverted)++;
+            if (X[3 * up + 2] - X[3 * i + 2] < h) h = X[3 * up + 2] - X[3 * i + 2];
+        }
+        if (fabs(X[3 * i + 2] - z0) < 1e-9 && x[3 * i + 2] > zf) zf = x[3 * i + 2];
+    }
+    *face = (zf - zmin) / h;
+}
+
+/* The default semi-Lagrangian integration (one-point NSNI with the gradient
+ * stabilization, current tangent) on the NR 3 bar at NMAP's supports (scale 2.0), against
+ * the manual's SNNI on the same case.  Measured (VALIDATION.md 4c): NSNI 29 of 702 column
+ * pairs inverted, face layer 0.54 spacings, height 1.691 cm, largest radius 0.679 cm,
+ * energy balance 8.6e-4, stabilization work 7.5 % of the internal work; SNNI 7-point the
+ * same figures as the issue (the column inversions several times more).  The issue's
+ * targets for order (<= 1 %), height (1 %), radius (3 %) and stabilization work (2 %)
+ * are NOT met at this resolution; what is asserted: the run finishes, the energy balance
+ * holds to 1e-3 with the stabilization work in it, the face layer stays within 1.5
+ * spacings of the lowest particle, the column inversions are at most half of SNNI's,
+ * and a bar particle never enters the plate. */
+NM_TEST(taylor_bar_semilag_default_integration_keeps_more_order)
+{
+    char dir[512], cdir[600], disp[1200];
+    int pass, inv[2] = {0, 0}, pairs[2] = {0, 0};
+    double face[2] = {0, 0}, H[2] = {0, 0}, R[2] = {0, 0}, gap[2] = {0, 0}, bal[2] = {0, 0}, share[2] = {0, 0};
+    snprintf(dir, sizeof dir, "%s/taylor_nsni3", nm_test_tmpdir);
+    nm_test_system("rm -rf %s", dir);
+    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s 2.0 > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
+          "make_case.sh failed (see %s.log)", dir);
+    snprintf(cdir, sizeof cdir, "%s/case", dir);
+    for (pass = 0; pass < 2; pass++) {
+        nm_case cs;
+        nm_run_options ro;
+        nm_run_report rep;
+        nm_case_options opt = {0, 0, 0, 0, 0.0};
+        double *X, *x;
+        int n, nbar = 0, i;
+        opt.integration = pass == 0 ? NM_INTEG_DEFAULT : NM_INTEG_SNNI7;
+        if (nm_case_load(cdir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
+        if (nm_case_discretize(&cs, &opt) != NM_OK) { CHECK(0, "discretize: %s", nm_errmsg()); nm_case_free(&cs); return; }
+        n = cs.mdl.n;
+        for (i = 0; i < n; i++) if (cs.mdl.body[i] == 0) nbar = i + 1;
+        X = malloc(3 * (size_t)n * sizeof(double));
+        x = calloc(3 * (size_t)n, sizeof(double));
+        memcpy(X, cs.mdl.X, 3 * (size_t)n * sizeof(double));
+        memset(&ro, 0, sizeof ro);
+        snprintf(ro.outdir, sizeof ro.outdir, "%s/out%d", cdir, pass);
+        ro.dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
+        ro.blowup_error = 0.5;
+        ro.integration = opt.integration;
+        CHECK(nm_run(&cs, &ro, &rep) == NM_OK, "run %d: %s", pass, nm_errmsg());
+        CHECK(fabs(rep.final_time - 4.5e-5) < 1e-12, "final time %.9g", rep.final_time);
+        snprintf(disp, sizeof disp, "%s/DISP_%03d.OUT", ro.outdir, rep.steps);
+        CHECK(bar_geometry(disp, X, n, nbar, &H[pass], &R[pass], &gap[pass]) == 0, "cannot read %s", disp);
+        {   /* final positions for the column measure */
+            FILE *f = fopen(disp, "r");
+            char line[512];
+            if (f && fgets(line, sizeof line, f))
+                while (fgets(line, sizeof line, f)) {
+                    int id;
+                    double p[3];
+                    if (sscanf(line, "%d %lf %lf %lf", &id, &p[0], &p[1], &p[2]) == 4 && id >= 1 && id <= n)
+                        memcpy(x + 3 * (id - 1), p, sizeof p);
+                }
+            if (f) fclose(f);
+        }
+        column_order(X, x, nbar, &pairs[pass], &inv[pass], &face[pass]);
+        bal[pass] = rep.max_energy_error;
+        share[pass] = rep.energy.stabilization / fabs(rep.energy.internal);
+        free(X);
+        free(x);
+        nm_case_free(&cs);
+    }
+    fprintf(stderr, "  Taylor bar NR 3, scale 2.0: NSNI %d of %d column pairs inverted, face %.2f spacings, height "
+            "%.4f cm, face radius %.4f cm, balance %.3g, stabilization %.2f %%; SNNI %d inverted, face %.2f, height "
+            "%.4f cm, face radius %.4f cm, balance %.3g\n", inv[0], pairs[0], face[0], 100 * H[0], 100 * R[0], bal[0],
+            100 * share[0], inv[1], face[1], 100 * H[1], 100 * R[1], bal[1]);
+    CHECK(pairs[0] == 702 && pairs[1] == 702, "column pairs %d / %d", pairs[0], pairs[1]);
+    CHECK(bal[0] < 1e-3, "energy balance with the stabilization %.3g", bal[0]);
+    CHECK(face[0] <= 1.5, "face layer %.3g spacings above the lowest bar particle", face[0]);
+    CHECK(2 * inv[0] <= inv[1], "NSNI column inversions %d vs SNNI's %d", inv[0], inv[1]);
+    CHECK(gap[0] > 0.0, "a bar particle entered the plate (gap %.3g m)", gap[0]);
 }

@@ -6,12 +6,13 @@
 # stands one spacing above a square plate of fixed particles (4 layers, half-width 1.05 cm,
 # the same spacing) that plays the rigid surface, as in the manual.  Semi-Lagrangian RKPM
 # with SNNI and frictionless level-set kernel contact (ICONTACT 2, FRIC_COEFF 0).
-# SCALE is the body support factor (default the manual's 1.6501).  The manual's own
-# Taylor input has sizes of about 0.61 x the mean spacing, so 1.6501 gave supports of
-# 2.5 spacings there; this preprocessor writes 0.501 x the lattice spacing, so SCALE 2.0
-# gives NMAP's 2.5 spacings (VALIDATION.md uses 2.0; the coarse test uses 1.6501).
+# SCALE is the body support factor, default 2.0.  The manual's own Taylor input has sizes
+# of about 0.61 x the mean spacing, so its factor 1.6501 gave supports of 2.5 spacings
+# there; this preprocessor writes 0.501 x the lattice spacing, so SCALE 2.0 gives NMAP's
+# 2.5 spacings (the manual's literal 1.6501 gives 2.07 spacings: the 7-point SNNI runs with
+# it, the default one-point integration inverts a rim cell at NR 3; VALIDATION.md 4b).
 set -e
-NR=${1:?rings}; OUT=${2:?output directory}; NMAP=${3:-./nmap}; SCALE=${4:-1.6501}
+NR=${1:?rings}; OUT=${2:?output directory}; NMAP=${3:-./nmap}; SCALE=${4:-2.0}
 here=$(cd "$(dirname "$0")" && pwd)
 R=0.00391; H=0.02346
 h=$(awk "BEGIN{print $R/$NR}")

@@ -4,8 +4,11 @@
 # CASE_DIR is the case make_case.sh wrote (DIR/case); DISP_FILE defaults to the last
 # DISP_*.OUT in CASE_DIR/out.  Prints, in cm: the bar's height (extent of its particles
 # along z), its top above the plate's top particles, its lowest particle above the plate
-# (negative: inside it), and the impact-face radius (largest radius of the particles that
-# started in the bar's lowest layer).  Bar = node group 1 of NMAP_Input.dat.
+# (negative: inside it), the impact-face radius (largest radius of the particles that
+# started in the bar's lowest layer), the largest radius of any bar particle, and the order:
+# in every initial axial column (bar particles with the same initial x, y) the adjacent
+# pairs whose axial order has inverted, the deepest inversion, and how far above the lowest
+# bar particle the impact-face layer reaches (both in initial axial spacings).  Bar = node group 1 of NMAP_Input.dat.
 set -e
 CASE=${1:?case directory}
 last=$(ls "$CASE"/out | sed -n 's/^DISP_\([0-9]*\)\.OUT$/\1/p' | sort -n | tail -1)
@@ -14,7 +17,7 @@ nbar=$(awk '/^\* *Node Group Definition/ {g = 1; next} g && $1 == 1 && NF == 5 {
 [ -n "$nbar" ] || { echo "measure: no node group 1 in $CASE/NMAP_Input.dat" >&2; exit 1; }
 awk -v nbar="$nbar" -v disp="$DISP" '
     FNR == 1 { file++ ; next }
-    file == 1 { z0[$1] = $4 + 0; next }            # input_coor.dat: id X Y Z
+    file == 1 { X0[$1] = $2 + 0; Y0[$1] = $3 + 0; z0[$1] = $4 + 0; next }   # input_coor.dat: id X Y Z
     file == 2 { x[$1] = $2; y[$1] = $3; z[$1] = $4; n++ }
     END {
         zlow = 1e300
@@ -30,4 +33,32 @@ awk -v nbar="$nbar" -v disp="$DISP" '
         }
         printf "%s: height %.4f cm, top above plate %.4f cm, lowest bar particle %+.3f mm, face radius %.4f cm\n",
                disp, 100 * (zmax - zmin), 100 * (zmax - zp), 1000 * (zmin - zp), 100 * r
+        # largest radius of any bar particle
+        rmax = 0
+        for (i = 1; i <= nbar; i++) { ri = sqrt(x[i] * x[i] + y[i] * y[i]); if (ri > rmax) rmax = ri }
+        # columns: bar particles with the same initial x, y (rounded to 1e-7 m), sorted by Z
+        for (i = 1; i <= nbar; i++) {
+            key = sprintf("%.7f %.7f", X0[i], Y0[i]); c = ++cnt[key]; col[key, c] = i
+            if (z0[i] - zlow < 1e-9) face[++nf] = i
+        }
+        npair = 0; ninv = 0; deep = 0; h = -1
+        for (key in cnt) {
+            m = cnt[key]
+            for (a = 2; a <= m; a++) {      # insertion sort of the column by initial Z
+                t = col[key, a]; b = a - 1
+                while (b >= 1 && z0[col[key, b]] > z0[t]) { col[key, b + 1] = col[key, b]; b-- }
+                col[key, b + 1] = t
+            }
+            for (a = 1; a < m; a++) {
+                lo = col[key, a]; hi = col[key, a + 1]; dz0 = z0[hi] - z0[lo]
+                if (h < 0 || dz0 < h) h = dz0
+                npair++
+                if (z[hi] - z[lo] <= 0) { ninv++; if ((z[lo] - z[hi]) > deep) deep = z[lo] - z[hi] }
+            }
+        }
+        fmax = -1e300
+        for (a = 1; a <= nf; a++) if (z[face[a]] > fmax) fmax = z[face[a]]
+        printf "  largest radius %.4f cm; columns: %d of %d adjacent pairs inverted (%.2f %%), deepest %.2f spacings; " \
+               "face layer within %.2f spacings of the lowest bar particle\n",
+               100 * rmax, ninv, npair, 100 * ninv / (npair > 0 ? npair : 1), deep / h, (fmax - zmin) / h
     }' "$CASE/input_coor.dat" "$DISP"

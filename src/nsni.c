@@ -1,0 +1,255 @@
+/* nsni.c - one-point rows with implicit gradients and their derivatives (see nsni.h),
+ * after Hillman and Chen 2016 (naturally stabilized nodal integration); manual eqs. 1-10
+ * and 13-18 for the RK construction on the current configuration.
+ *
+ * Per row, in three passes over the candidates:
+ *  1. the covering test at x_L (one multiply per axis) compacts the survivors;
+ *  2. their 1-D spline values and slopes (flat loops), the windows phi_I and their
+ *     gradients d phi_I / d x, and the products of H(z_I) (the 10 entries of H H^T);
+ *  3. the moment matrix M and its three derivatives D_k = sum d_k phi H H^T are summed;
+ *     then one 4x4 Cholesky factorization gives C = M^-1 and the 3 x 3 vectors
+ *     d_k C e_(j+1) = -C (d_k M) C e_(j+1); a last pass forms Psi, G and d G per node.
+ * About 200 floating-point operations per row node (the 7-point SNNI row costs about 650).
+ *
+ * Calls: kernel.c (nm_bspline for degrees other than 3 and 4), linalg.c (Cholesky), mem.c,
+ * error.c.
+ */
+#include <math.h>
+#include <string.h>
+#include "error.h"
+#include "linalg.h"
+#include "mem.h"
+#include "nsni.h"
+
+#define NSNI_PIVOT_TOL 1e-12   /* as rkshape.c and snni.c */
+
+struct nm_nsni_ws {
+    nm_rk rk;
+    int cap;
+    int *surv;        /* [cap] candidates that cover x_L */
+    double *t;        /* [3 cap] normalized offsets (x_L - x_I)_d / a_Id of the survivors */
+    double *w, *dw;   /* [3 cap] 1-D spline values and slopes dw/dt */
+    double *phi;      /* [4 cap] phi_I and d phi_I / d x_k, k = 0..2 */
+    double *qv;       /* [10 cap] the entries of H H^T (packed lower: 1, x, xx, y, yx, yy, z, zx, zy, zz) */
+    double centroid[3];   /* of the last row (nm_nsni_last_centroid) */
+};
+
+/* packed index of entry (a, b) of the symmetric 4x4 H H^T */
+static const int PK[4][4] = {{0, 1, 3, 6}, {1, 2, 4, 7}, {3, 4, 5, 8}, {6, 7, 8, 9}};
+
+static void grow(nm_nsni_ws *w, int need)
+{
+    int cap = w->cap > 0 ? w->cap : 64;
+    while (cap < need) cap *= 2;
+    if (cap == w->cap) return;
+    nm_free(w->surv); nm_free(w->t); nm_free(w->w); nm_free(w->dw); nm_free(w->phi); nm_free(w->qv);
+    w->cap = cap;
+    w->surv = nm_alloc((size_t)cap, sizeof(int), "NSNI survivors");
+    w->t = nm_alloc(3 * (size_t)cap, sizeof(double), "NSNI spline arguments");
+    w->w = nm_alloc(3 * (size_t)cap, sizeof(double), "NSNI spline values");
+    w->dw = nm_alloc(3 * (size_t)cap, sizeof(double), "NSNI spline slopes");
+    w->phi = nm_alloc(4 * (size_t)cap, sizeof(double), "NSNI windows");
+    w->qv = nm_alloc(10 * (size_t)cap, sizeof(double), "NSNI basis products");
+}
+
+nm_nsni_ws *nm_nsni_ws_create(const nm_rk *rk, int cap)
+{
+    nm_nsni_ws *w;
+    if (!rk || rk->norder != 1 || rk->kern.degree < 1 || rk->kern.degree > 5) {
+        nm_fail(NULL, 0, "one-point (NSNI) integration: expected NORDER 1 and a B-spline kernel of degree 1..5, "
+                "found NORDER %d (use --integration=snni7 for other orders)", rk ? rk->norder : -1);
+        return NULL;
+    }
+    w = nm_alloc(1, sizeof *w, "NSNI workspace");
+    w->rk = *rk;
+    grow(w, cap > 0 ? cap : 64);
+    return w;
+}
+
+void nm_nsni_ws_destroy(nm_nsni_ws *w)
+{
+    if (!w) return;
+    nm_free(w->surv); nm_free(w->t); nm_free(w->w); nm_free(w->dw); nm_free(w->phi); nm_free(w->qv);
+    nm_free(w);
+}
+
+/* max(x, 0) without a branch */
+static double positive_part(double x)
+{
+    return 0.5 * (x + fabs(x));
+}
+
+/* 1-D spline w(t) on [-1, 1] and its slope dw/dt at m arguments (kernel.c's nm_bspline;
+ * degrees 4 and 3 written out in the mirror truncated-power form, branch-free):
+ *   B_4(u) = [(5/2 - u)_+^4 - 5 (3/2 - u)_+^4 + 10 (1/2 - u)_+^4] / 24,   u = 5/2 |t|
+ *   B_3(u) = [(2 - u)_+^3 - 4 (1 - u)_+^3] / 6,                          u = 2 |t|
+ * and dw/dt = sign(t) (k+1)/2 dB/du. */
+static void spline_values_and_slopes(int deg, int m, const double *t, double *w, double *dw)
+{
+    int j;
+    if (deg == 4) {
+        for (j = 0; j < m; j++) {
+            double u = fabs(t[j]) * 2.5, sg = t[j] >= 0.0 ? 1.0 : -1.0;
+            double a = positive_part(2.5 - u), b = positive_part(1.5 - u), c = positive_part(0.5 - u);
+            double a3 = a * a * a, b3 = b * b * b, c3 = c * c * c;
+            w[j] = (1.0 / 24.0) * (a3 * a) - (5.0 / 24.0) * (b3 * b) + (10.0 / 24.0) * (c3 * c);
+            dw[j] = -sg * 2.5 * ((4.0 / 24.0) * a3 - (20.0 / 24.0) * b3 + (40.0 / 24.0) * c3);
+        }
+    } else if (deg == 3) {
+        for (j = 0; j < m; j++) {
+            double u = fabs(t[j]) * 2.0, sg = t[j] >= 0.0 ? 1.0 : -1.0;
+            double a = positive_part(2.0 - u), b = positive_part(1.0 - u);
+            w[j] = (1.0 / 6.0) * (a * a * a) - (4.0 / 6.0) * (b * b * b);
+            dw[j] = -sg * 2.0 * (0.5 * (a * a) - 2.0 * (b * b));
+        }
+    } else {
+        for (j = 0; j < m; j++) w[j] = nm_bspline(deg, t[j], dw + j);
+    }
+}
+
+/* Survivors (nodes whose support covers xL), their windows and window gradients. */
+static int windows(nm_nsni_ws *w, const double xL[3], int ncand, const int *cand,
+                   const double *x, const double *a, const double *ainv)
+{
+    int k, ns = 0, j;
+    if (!w->rk.kern.spherical) {
+        for (k = 0; k < ncand; k++) {
+            const double *xi = x + 3 * (size_t)cand[k], *ai = ainv + 3 * (size_t)cand[k];
+            double *t = w->t + 3 * (size_t)ns;
+            t[0] = (xL[0] - xi[0]) * ai[0];
+            t[1] = (xL[1] - xi[1]) * ai[1];
+            t[2] = (xL[2] - xi[2]) * ai[2];
+            w->surv[ns] = k;
+            ns += (fabs(t[0]) < 1.0) & (fabs(t[1]) < 1.0) & (fabs(t[2]) < 1.0);
+        }
+        spline_values_and_slopes(w->rk.kern.degree, 3 * ns, w->t, w->w, w->dw);
+        for (j = 0; j < ns; j++) {
+            const double *ai = ainv + 3 * (size_t)cand[w->surv[j]], *wv = w->w + 3 * (size_t)j;
+            const double *dv = w->dw + 3 * (size_t)j;
+            double *ph = w->phi + 4 * (size_t)j;
+            ph[0] = wv[0] * wv[1] * wv[2];
+            ph[1] = dv[0] * ai[0] * wv[1] * wv[2];
+            ph[2] = wv[0] * dv[1] * ai[1] * wv[2];
+            ph[3] = wv[0] * wv[1] * dv[2] * ai[2];
+        }
+    } else {   /* spherical: phi = w(r / a), grad phi = w'(r / a) / a * z / r */
+        for (k = 0; k < ncand; k++) {
+            const double *xi = x + 3 * (size_t)cand[k];
+            double z0 = xL[0] - xi[0], z1 = xL[1] - xi[1], z2 = xL[2] - xi[2];
+            double r = sqrt(z0 * z0 + z1 * z1 + z2 * z2), ar = a[3 * (size_t)cand[k]];
+            if (r < ar) {
+                double dwt, wv = nm_bspline(w->rk.kern.degree, r / ar, &dwt), g = r > 0.0 ? dwt / (ar * r) : 0.0;
+                double *ph = w->phi + 4 * (size_t)ns;
+                ph[0] = wv;
+                ph[1] = g * z0;
+                ph[2] = g * z1;
+                ph[3] = g * z2;
+                w->surv[ns++] = k;
+            }
+        }
+    }
+    return ns;
+}
+
+int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const int *cand,
+                const double *x, const double *a, const double *ainv,
+                int *nb, double *psi, double *grad, double *hess, int *nnb, double *rcond)
+{
+    double M[10] = {0}, D[3][10], Mf[16], Lf[16], C[16], dM[16], t4[4], dC[3][3][4], invs;
+    int ns, j, e, k, jj, r, c;
+    *nnb = 0;
+    if (!(h > 0.0) || !isfinite(h))
+        return nm_fail(NULL, 0, "NSNI: cell side %g at (%.9g, %.9g, %.9g), expected > 0", h, xL[0], xL[1], xL[2]);
+    if (ncand > w->cap) grow(w, ncand);
+    invs = 1.0 / h;
+    ns = windows(w, xL, ncand, cand, x, a, ainv);
+    if (ns < 4)
+        return nm_fail(NULL, 0, "NSNI: moment matrix singular at (%.9g, %.9g, %.9g): %d nodes cover the point, "
+                       "NORDER 1 needs at least 4 with a non-degenerate spread", xL[0], xL[1], xL[2], ns);
+    memset(D, 0, sizeof D);
+    for (j = 0; j < ns; j++) {
+        const double *xi = x + 3 * (size_t)cand[w->surv[j]], *ph = w->phi + 4 * (size_t)j;
+        double zx = (xL[0] - xi[0]) * invs, zy = (xL[1] - xi[1]) * invs, zz = (xL[2] - xi[2]) * invs;
+        double *q = w->qv + 10 * (size_t)j;
+        q[0] = 1.0; q[1] = zx; q[2] = zx * zx; q[3] = zy; q[4] = zy * zx; q[5] = zy * zy;
+        q[6] = zz; q[7] = zz * zx; q[8] = zz * zy; q[9] = zz * zz;
+        for (e = 0; e < 10; e++) {
+            M[e] += ph[0] * q[e];
+            D[0][e] += ph[1] * q[e];
+            D[1][e] += ph[2] * q[e];
+            D[2][e] += ph[3] * q[e];
+        }
+    }
+    /* centroid: sum phi (x_I - x_L) / sum phi = -s M_0d / M_00, with z = (x_L - x_I)/s */
+    for (k = 0; k < 3; k++) w->centroid[k] = M[0] > 0.0 ? -h * M[PK[0][k + 1]] / M[0] : 0.0;
+    /* C = M^-1 by one Cholesky factorization and four solves */
+    for (r = 0; r < 4; r++)
+        for (c = 0; c < 4; c++) Mf[4 * r + c] = Lf[4 * r + c] = M[PK[r][c]];
+    if (nm_chol_factor(4, Lf, NSNI_PIVOT_TOL) != 0)
+        return nm_fail(NULL, 0, "NSNI: moment matrix singular at (%.9g, %.9g, %.9g): %d nodes cover the point "
+                       "but their spread is degenerate", xL[0], xL[1], xL[2], ns);
+    if (rcond) *rcond = nm_chol_rcond(4, Mf, Lf);
+    for (c = 0; c < 4; c++) {
+        for (r = 0; r < 4; r++) t4[r] = r == c ? 1.0 : 0.0;
+        nm_chol_solve(4, Lf, t4);
+        for (r = 0; r < 4; r++) C[4 * r + c] = t4[r];
+    }
+    /* d_k C e_(j+1) = -C (d_k M) C e_(j+1), d_k M = D_k + (e_(k+1) m0^T + m0 e_(k+1)^T) / s */
+    if (hess)
+        for (k = 0; k < 3; k++) {
+            for (r = 0; r < 4; r++)
+                for (c = 0; c < 4; c++) dM[4 * r + c] = D[k][PK[r][c]];
+            for (r = 0; r < 4; r++) {
+                dM[4 * (k + 1) + r] += invs * M[PK[r][0]];
+                dM[4 * r + k + 1] += invs * M[PK[r][0]];
+            }
+            for (jj = 0; jj < 3; jj++) {
+                double u[4];
+                for (r = 0; r < 4; r++) {
+                    u[r] = 0.0;
+                    for (c = 0; c < 4; c++) u[r] += dM[4 * r + c] * C[4 * c + jj + 1];
+                }
+                for (r = 0; r < 4; r++) {
+                    double s = 0.0;
+                    for (c = 0; c < 4; c++) s += C[4 * r + c] * u[c];
+                    dC[k][jj][r] = -s;
+                }
+            }
+        }
+    for (j = 0; j < ns; j++) {
+        const double *q = w->qv + 10 * (size_t)j, *ph = w->phi + 4 * (size_t)j;
+        double H[4], A[3], dG[3][3];
+        H[0] = 1.0; H[1] = q[1]; H[2] = q[3]; H[3] = q[6];
+        nb[j] = cand[w->surv[j]];
+        psi[j] = ph[0] * (H[0] * C[0] + H[1] * C[4] + H[2] * C[8] + H[3] * C[12]);
+        for (jj = 0; jj < 3; jj++) {
+            A[jj] = H[0] * C[jj + 1] + H[1] * C[4 + jj + 1] + H[2] * C[8 + jj + 1] + H[3] * C[12 + jj + 1];
+            grad[3 * j + jj] = -invs * ph[0] * A[jj];
+        }
+        if (!hess) continue;
+        for (k = 0; k < 3; k++)
+            for (jj = 0; jj < 3; jj++) {
+                const double *v = dC[k][jj];
+                dG[k][jj] = -invs * (ph[1 + k] * A[jj] + ph[0] * invs * C[4 * (k + 1) + jj + 1]
+                                     + ph[0] * (H[0] * v[0] + H[1] * v[1] + H[2] * v[2] + H[3] * v[3]));
+            }
+        {
+            double *hs = hess + 6 * (size_t)j;
+            hs[0] = dG[0][0];
+            hs[1] = dG[1][1];
+            hs[2] = dG[2][2];
+            hs[3] = 0.5 * (dG[0][1] + dG[1][0]);
+            hs[4] = 0.5 * (dG[1][2] + dG[2][1]);
+            hs[5] = 0.5 * (dG[0][2] + dG[2][0]);
+        }
+    }
+    *nnb = ns;
+    return NM_OK;
+}
+
+void nm_nsni_last_centroid(const nm_nsni_ws *w, double c[3])
+{
+    c[0] = w->centroid[0];
+    c[1] = w->centroid[1];
+    c[2] = w->centroid[2];
+}
