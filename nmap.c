@@ -54,7 +54,9 @@ static void usage(FILE *f)
         "                    modes: gradient (default with nsni: the gradient expansion of\n"
         "                    NSNI), subcell (snni7 only: modified SNNI) or none (default with\n"
         "                    snni7, as NMAP 1.0)\n"
-        "  --stab-tangent=T  current (default: the material's own tangent) or elastic\n"
+        "  --stab-tangent=T  points (default with gradient: two stress points per direction,\n"
+        "                    each a material point of its own), current (default with subcell:\n"
+        "                    the material's own tangent) or elastic\n"
         "  --stab-coef C     coefficient of the stabilization (default 1)\n"
         "  --vci             with nsni: correct the interior test functions so that the\n"
         "                    linear patch test holds on any particle arrangement (off by\n"
@@ -71,7 +73,8 @@ static int parse_choice(const char *a, nm_options *o)
         {"--integration=nsni", NM_INTEG_NSNI}, {"--integration=snni7", NM_INTEG_SNNI7},
         {"--stabilize=none", NM_STAB_NONE}, {"--stabilize=subcell", NM_STAB_SUBCELL},
         {"--stabilize=gradient", NM_STAB_GRADIENT},
-        {"--stab-tangent=current", NM_TAN_CURRENT}, {"--stab-tangent=elastic", NM_TAN_ELASTIC}};
+        {"--stab-tangent=current", NM_TAN_CURRENT}, {"--stab-tangent=elastic", NM_TAN_ELASTIC},
+        {"--stab-tangent=points", NM_TAN_POINTS}};
     size_t i;
     for (i = 0; i < sizeof words / sizeof words[0]; i++)
         if (strcmp(a, words[i].opt) == 0) {
@@ -81,7 +84,7 @@ static int parse_choice(const char *a, nm_options *o)
             return 0;
         }
     fprintf(stderr, "error: %s: expected --integration=nsni|snni7, --stabilize=none|subcell|gradient "
-                    "or --stab-tangent=current|elastic\n", a);
+                    "or --stab-tangent=current|elastic|points\n", a);
     return 2;
 }
 

@@ -452,10 +452,14 @@ static void current_tangent_apply(const nm_semilag *sl, const nm_material *mat, 
 
 /* Increment of point L's stabilization stresses, one per direction (rotated with Q like
  * the stress): S_k <- Q S_k Q^T + c C_t : e_k. */
-static void stabilization_increment(nm_semilag *sl, const nm_material *mat, int L, double e[3][6],
-                                    const double Q[9], const material_step *pre, const double *sig_new)
+static int stress_points_update(nm_solver *s, nm_semilag *sl, const nm_material *mat, int L, double e[3][6],
+                                const double Q[9], const material_step *pre);
+
+static int stabilization_increment(nm_solver *s, nm_semilag *sl, const nm_material *mat, int L, double e[3][6],
+                                   const double Q[9], const material_step *pre, const double *sig_new)
 {
     int dir, i;
+    if (sl->tangent == NM_TAN_POINTS) return stress_points_update(s, sl, mat, L, e, Q, pre);
     for (dir = 0; dir < 3; dir++) {
         double *S = sl->sstab + 18 * (size_t)L + 6 * dir, ce[6];
         nm_rotate_voigt(Q, S);
@@ -463,6 +467,67 @@ static void stabilization_increment(nm_semilag *sl, const nm_material *mat, int 
         else current_tangent_apply(sl, mat, pre, sig_new, sl->tan_hist + pre->nh, e[dir], ce);
         for (i = 0; i < 6; i++) S[i] += sl->stab_coef * ce[i];
     }
+    return NM_OK;
+}
+
+/* Stress points of the gradient stabilization (NM_TAN_POINTS).  The second-moment term
+ * (V h^2/12) S_k : d eps_,k is the gradient part of a two-point Gauss rule along k, whose
+ * points lie at +-r = +-h/sqrt(12) from the particle.  Each of the 6 points is a material
+ * point of its own, with its own stress and history, strained by
+ *     deps_k(+-) = deps(x_L) +- r d eps_,k,
+ * and S_k = c (sigma_k(+) - sigma_k(-)) / (2 r).  For linear elasticity this is exactly
+ * S_k += c C : d eps_,k (the elastic-tangent form); in plastic flow each stress point
+ * stays on its yield surface, so the stress gradient the stabilization carries is bounded
+ * by what the material can carry, where the tangent forms accumulate it without bound. */
+static int stress_points_update(nm_solver *s, nm_semilag *sl, const nm_material *mat, int L, double e[3][6],
+                                const double Q[9], const material_step *pre)
+{
+    double r = sl->h[L] / sqrt(12.0);
+    int dir, sg, i, nh = pre->nh;
+    for (dir = 0; dir < 3; dir++) {
+        double *S = sl->sstab + 18 * (size_t)L + 6 * dir;
+        for (sg = 0; sg < 2; sg++) {
+            double *sp = sl->spts + 36 * (size_t)L + 12 * dir + 6 * sg, de[6], sgn = sg ? 1.0 : -1.0;
+            double *hp = nh ? sl->sphist + 6 * (size_t)s->hist_off[L] + (size_t)(2 * dir + sg) * (size_t)nh : NULL;
+            for (i = 0; i < 6; i++) de[i] = pre->deps[i] + sgn * r * e[dir][i];
+            nm_rotate_voigt(Q, sp);
+            if (mat->cls->update(mat, &pre->ctx, de, sp, hp) != NM_OK)
+                return nm_fail(NULL, 0, "material update failed at a stress point of node %d (step %d, t = %.6g)",
+                               L + 1, s->step, s->t);
+        }
+        for (i = 0; i < 6; i++)
+            S[i] = sl->stab_coef * (sl->spts[36 * (size_t)L + 12 * dir + 6 + i] - sl->spts[36 * (size_t)L + 12 * dir + i])
+                 / (2.0 * r);
+    }
+    return NM_OK;
+}
+
+/* Where the stabilization acts: at every point whose row holds nodes of its own body only,
+ * and at frictionless contact points (fr, mu = 0), where it sees the projected motion and
+ * transmits only normal force.  A point in a frictional contact (mu > 0) carries none: its
+ * Coulomb bound (stick_fraction) is checked on the stress forces, and the stabilization's
+ * share of the interface force would escape it (the sliding block felt 1.06 times mu
+ * times the normal impulse with it, 0.16 when it carried only normal force); nor does a
+ * point whose row meets another body without a contact frame. */
+static int stabilized_here(const nm_semilag *sl, int L, int nnb, const int *nb, int fr, double mu)
+{
+    int k, bL;
+    if (fr) return mu == 0.0;
+    if (!sl->ct || !sl->mixed_row[L]) return 1;
+    bL = nm_contact_body(sl->ct, L);
+    for (k = 0; k < nnb; k++)
+        if (nm_contact_body(sl->ct, nb[k]) != bL) return 0;
+    return 1;
+}
+
+/* The stabilization of a point where it does not act restarts: stresses zero, stress
+ * points at the point's stress. */
+static void stabilization_reset(nm_semilag *sl, int L, const double *sig)
+{
+    int m;
+    memset(sl->sstab + 18 * (size_t)L, 0, 18 * sizeof(double));
+    if (sl->spts)
+        for (m = 0; m < 6; m++) memcpy(sl->spts + 36 * (size_t)L + 6 * m, sig, 6 * sizeof(double));
 }
 
 /* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume.  In a
@@ -501,12 +566,13 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
     }
     sl->vol[L] = Vnew;
     sl->h[L] = cbrt(Vnew);
-    if (sl->stab) {
+    if (sl->stab && !stabilized_here(sl, L, nnb, nb, fr, mu)) {
+        stabilization_reset(sl, L, sig);
+    } else if (sl->stab) {
         double e[3][6];
-        /* frictionless across a contact (beta 0): the Coulomb bound of stick_fraction
-         * covers the stress forces, so the stabilization must not transmit shear */
+        /* frictionless across a contact (beta 0): the stabilization transmits no shear */
         stabilization_strains(sl, L, nnb, nb, q, d, fr, n, dbar, 0.0, e);
-        stabilization_increment(sl, mat, L, e, Q, &pre, sig);
+        if ((rc = stabilization_increment(s, sl, mat, L, e, Q, &pre, sig)) != NM_OK) return rc;
     }
     cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
     if (cL > 0.0 && sl->h[L] / cL < sl->hc_min) sl->hc_min = sl->h[L] / cL;
@@ -618,7 +684,7 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
                 f[3 * k + 2] += w * t[2];
             }
     }
-    if (sl->stab) stabilization_forces(sl, L, nnb, nb, psi, q, fr, n, wown, 0.0, f);
+    if (sl->stab && stabilized_here(sl, L, nnb, nb, fr, mu)) stabilization_forces(sl, L, nnb, nb, psi, q, fr, n, wown, 0.0, f);
     if (sl->ct && sl->mixed_row[L] && !fr) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
@@ -717,6 +783,16 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         sl->fstab_old = sl->fstab;
         sl->fstab = t;
         memset(sl->fstab, 0, 3 * (size_t)n * sizeof(double));
+    }
+    if (sl->spts && s->hist && !sl->sphist) {   /* the stress points start from the points' histories */
+        int L, m;
+        sl->sphist = nm_alloc(6 * (size_t)s->hist_off[n] + 1, sizeof(double), "stress-point histories");
+        for (L = 0; L < n; L++) {
+            int nh = s->hist_off[L + 1] - s->hist_off[L];
+            for (m = 0; m < 6; m++)
+                if (nh) memcpy(sl->sphist + 6 * (size_t)s->hist_off[L] + (size_t)m * (size_t)nh, s->hist + s->hist_off[L],
+                               (size_t)nh * sizeof(double));
+        }
     }
     if (sl->vci) {
         memset(sl->vci_S, 0, 3 * (size_t)n * sizeof(double));

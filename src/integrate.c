@@ -115,7 +115,7 @@ int nm_solver_init(nm_solver *s, const nm_control *c, const nm_model *m,
 
 int nm_solver_init_ex(nm_solver *s, const nm_control *c, const nm_model *m,
                       const nm_material *mats, const nm_smooth *sm, double dt, int bc_mode,
-                      const void *semilag_options)
+                      const struct nm_semilag_options *semilag_options)
 {
     int i, k;
     size_t n3;
@@ -157,11 +157,11 @@ int nm_solver_init_ex(nm_solver *s, const nm_control *c, const nm_model *m,
     }
     if (c->lsemi == 1) {
         /* no total F in the semi-Lagrangian path: its own state instead */
-        if (nm_semilag_create(c, m, mats, (const nm_semilag_options *)semilag_options, &s->sl) != NM_OK)
+        if (nm_semilag_create(c, m, mats, semilag_options, &s->sl) != NM_OK)
             return NM_ERR;
         s->variable_dt = s->sl->adaptive;
     } else {
-        const nm_semilag_options *o = (const nm_semilag_options *)semilag_options;
+        const nm_semilag_options *o = semilag_options;
         if (o && o->dt_crit0 > 0.0 && o->dt_safety > 0.0) {
             s->lag_dt_crit0 = o->dt_crit0;
             s->lag_safety = o->dt_safety;

@@ -335,7 +335,7 @@ int nm_semilag_resolve_options(nm_semilag_options *o)
     if (o->integration == NM_INTEG_DEFAULT) o->integration = NM_INTEG_NSNI;
     if (o->stabilize == NM_STAB_DEFAULT)
         o->stabilize = o->integration == NM_INTEG_NSNI ? NM_STAB_GRADIENT : NM_STAB_NONE;
-    if (o->tangent == NM_TAN_DEFAULT) o->tangent = NM_TAN_CURRENT;
+    if (o->tangent == NM_TAN_DEFAULT) o->tangent = o->stabilize == NM_STAB_GRADIENT ? NM_TAN_POINTS : NM_TAN_CURRENT;
     if (!(o->stab_coef > 0.0)) o->stab_coef = 1.0;
     if (o->integration != NM_INTEG_NSNI && o->integration != NM_INTEG_SNNI7)
         return nm_fail(NULL, 0, "semi-Lagrangian integration %d: expected NSNI or SNNI7", o->integration);
@@ -345,8 +345,10 @@ int nm_semilag_resolve_options(nm_semilag_options *o)
         return nm_fail(NULL, 0, "the sub-cell stabilization needs the 7-point SNNI cells (--integration=snni7)");
     if (o->stabilize == NM_STAB_GRADIENT && o->integration != NM_INTEG_NSNI)
         return nm_fail(NULL, 0, "the gradient stabilization needs the one-point NSNI integration (--integration=nsni)");
+    if (o->tangent == NM_TAN_POINTS && o->stabilize != NM_STAB_GRADIENT)
+        return nm_fail(NULL, 0, "stress points (--stab-tangent=points) are for the gradient stabilization");
     if (o->stabilize < NM_STAB_NONE || o->stabilize > NM_STAB_GRADIENT || o->tangent < NM_TAN_CURRENT
-        || o->tangent > NM_TAN_ELASTIC)
+        || o->tangent > NM_TAN_POINTS)
         return nm_fail(NULL, 0, "semi-Lagrangian stabilization %d / tangent %d: unknown", o->stabilize, o->tangent);
     return NM_OK;
 }
@@ -364,6 +366,7 @@ const char *nm_semilag_stabilization_name(int stabilize, int tangent)
                                          : "sub-cell (modified SNNI), current tangent";
     if (stabilize == NM_STAB_GRADIENT)
         return tangent == NM_TAN_ELASTIC ? "gradient expansion (NSNI), elastic tangent"
+             : tangent == NM_TAN_POINTS  ? "gradient expansion (NSNI), stress points"
                                          : "gradient expansion (NSNI), current tangent";
     return "none (as NMAP 1.0)";
 }
@@ -444,6 +447,8 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
             for (i = 0; i < n; i++)
                 if (mats[m->mat[i]].cls->nhist > hmax) hmax = mats[m->mat[i]].cls->nhist;
             sl->tan_hist = nm_alloc(2 * (size_t)hmax + 1, sizeof(double), "stabilization tangent scratch");
+            if (o.tangent == NM_TAN_POINTS)
+                sl->spts = nm_alloc(36 * (size_t)n, sizeof(double), "stabilization stress points");
         }
     }
     sl->mats = mats;
@@ -504,6 +509,7 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_csr_free(&sl->est.nb); nm_free(sl->est.grad); nm_free(sl->est.vol); nm_free(sl->est.hess); nm_free(sl->est.stab_w);
     nm_slcand_free(&sl->cand);
     nm_free(sl->sstab); nm_free(sl->fstab); nm_free(sl->fstab_old); nm_free(sl->tan_hist);
+    nm_free(sl->spts); nm_free(sl->sphist);
     nm_free(sl->vci_S); nm_free(sl->vci_W); nm_free(sl->vci_P); nm_free(sl->vci_bnd); nm_free(sl->bsurf);
     if (sl->ct) nm_contact_destroy(sl->ct);
     nm_free(sl->sig_prev); nm_free(sl->keep); nm_free(sl->sel); nm_free(sl->beta); nm_free(sl->trial);

@@ -48,14 +48,17 @@
  *   NM_STAB_GRADIENT  the gradient-expansion term of naturally stabilized nodal integration
  *                     (Hillman and Chen 2016; NSNI only).
  * The stabilization stresses grow with a tangent: NM_TAN_CURRENT the material's own
- * algorithmic tangent at the point (a directional derivative of its stress update), or
- * NM_TAN_ELASTIC the elastic lambda, G.  The value 0 of each field (NM_*_DEFAULT) takes the
+ * algorithmic tangent at the point (a directional derivative of its stress update),
+ * NM_TAN_ELASTIC the elastic lambda, G, or NM_TAN_POINTS (gradient stabilization only):
+ * no tangent, the stress gradient taken from two stress points per direction, each a
+ * material point of its own (force_semilag.c), so that it stays within what the
+ * material can carry.  The value 0 of each field (NM_*_DEFAULT) takes the
  * default of nm_semilag_resolve_options, the one place that sets them. */
 enum { NM_INTEG_DEFAULT = 0, NM_INTEG_NSNI = 1, NM_INTEG_SNNI7 = 2 };
 enum { NM_STAB_DEFAULT = 0, NM_STAB_NONE = 1, NM_STAB_SUBCELL = 2, NM_STAB_GRADIENT = 3 };
-enum { NM_TAN_DEFAULT = 0, NM_TAN_CURRENT = 1, NM_TAN_ELASTIC = 2 };
+enum { NM_TAN_DEFAULT = 0, NM_TAN_CURRENT = 1, NM_TAN_ELASTIC = 2, NM_TAN_POINTS = 3 };
 
-typedef struct {
+typedef struct nm_semilag_options {
     int integration;    /* NM_INTEG_* */
     int stabilize;      /* NM_STAB_* */
     int tangent;        /* NM_TAN_* */
@@ -66,8 +69,10 @@ typedef struct {
 } nm_semilag_options;
 
 /* Fill the NM_*_DEFAULT fields of o with the defaults (one-point NSNI, the gradient
- * stabilization, the current tangent, c = 1; SNNI7 defaults to no stabilization, as the
- * manual's NMAP 1.0) and check the combination: NM_ERR naming what does not fit. */
+ * stabilization with stress points, c = 1; SNNI7 defaults to no stabilization, as the
+ * manual's NMAP 1.0, and its sub-cell stabilization to the current tangent) and check
+ * the combination: NM_ERR naming what does not fit.  The choice is measured in
+ * VALIDATION.md 4c. */
 int nm_semilag_resolve_options(nm_semilag_options *o);
 /* "NSNI one-point" and the like, for the run summary. */
 const char *nm_semilag_integration_name(int integration);
@@ -127,6 +132,8 @@ typedef struct nm_semilag {
     double stab_coef;
     double *sstab;      /* [18n] stabilization stresses, 3 directions x Voigt 6 */
     double *tan_hist;   /* [max history] scratch of the tangent's directional derivative */
+    double *spts;       /* NM_TAN_POINTS: [36n] stresses of the 6 stress points, 12 k + 6 (0 -, 1 +) */
+    double *sphist;     /* NM_TAN_POINTS: their histories, 6 per point's history (from the first evaluation) */
     /* NSNI's variationally consistent correction of interior test functions (force_semilag.c) */
     int vci;
     double *vci_S, *vci_W, *vci_P;   /* [3n], [n], [6n]: sum_L V b_I, sum_L V Psi_I, sum_L V Psi_I sigma_L */

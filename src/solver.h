@@ -89,11 +89,12 @@ typedef struct {
  * dt is the step to use (already checked against the stable step). */
 int nm_solver_init(nm_solver *s, const nm_control *c, const nm_model *m,
                    const nm_material *mats, const nm_smooth *sm, double dt, int bc_mode);
-/* The same with the semi-Lagrangian options (semilag.h's nm_semilag_options; NULL for
- * the defaults: no stabilization, fixed dt).  Ignored when LSEMI = 0. */
+/* The same with the semi-Lagrangian options (semilag.h; NULL for the defaults of
+ * nm_semilag_resolve_options and a fixed dt).  Ignored when LSEMI = 0. */
+struct nm_semilag_options;
 int nm_solver_init_ex(nm_solver *s, const nm_control *c, const nm_model *m,
                       const nm_material *mats, const nm_smooth *sm, double dt, int bc_mode,
-                      const void *semilag_options);
+                      const struct nm_semilag_options *semilag_options);
 /* 1 when the run has reached its end (step count, or TIMS(2) with a variable step). */
 int nm_solver_done(const nm_solver *s);
 /* One explicit Newmark step (beta = 0, GAMMA).  NM_ERR on instability, with a message
