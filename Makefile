@@ -11,7 +11,8 @@ LDLIBS   = -lm
 BUILD   ?= build
 NMAP    ?= ./nmap
 
-SRC      = $(sort $(wildcard src/*.c))
+SRC      = $(sort $(wildcard src/*.c src/materials/*.c))
+HDR      = $(wildcard src/*.h src/materials/*.h)
 OBJ      = $(SRC:src/%.c=$(BUILD)/%.o)
 TSRC     = $(sort $(wildcard tests/test_*.c))
 TOBJ     = $(TSRC:tests/%.c=$(BUILD)/%.o)
@@ -20,7 +21,8 @@ LIB      = $(BUILD)/libnmap.a
 .PHONY: all test sanitize run bench check-vtk clean
 all: $(NMAP)
 
-$(BUILD)/%.o: src/%.c src/*.h | $(BUILD)
+$(BUILD)/%.o: src/%.c $(HDR) | $(BUILD)
+	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(DETFLAGS) -Isrc -c $< -o $@
 
 $(LIB): $(OBJ)
@@ -37,7 +39,7 @@ $(BUILD):
 $(BUILD)/tests.inc: $(TSRC) | $(BUILD)
 	sed -n 's/^NM_TEST(\([A-Za-z0-9_]*\)).*/NM_TEST_ENTRY(\1)/p' $(TSRC) > $@
 
-$(BUILD)/test_%.o: tests/test_%.c tests/harness.h src/*.h | $(BUILD)
+$(BUILD)/test_%.o: tests/test_%.c tests/harness.h $(HDR) | $(BUILD)
 	$(CC) $(CFLAGS) $(DETFLAGS) -Isrc -Itests -c $< -o $@
 
 $(BUILD)/nmap_tests: tests/main.c $(BUILD)/tests.inc $(TOBJ) $(LIB)

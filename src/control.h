@@ -100,9 +100,12 @@ typedef struct {
     nm_icset *vel;
 } nm_control;
 
-/* Parameter count of a material type (Tables 1-4), 0 for an unknown type. */
+/* Parameter count of a material type (Tables 1-4), 0 for an unknown type; its name
+ * ("unknown"); the name of its parameter k ("?").  From the model classes' own tables
+ * (material.c). */
 int nm_material_param_count(int type);
 const char *nm_material_type_name(int type);
+const char *nm_material_param_name(int type, int k);
 
 /* Read and check NMAP_Input.dat.  On error returns NM_ERR with a message naming the
  * file, the line, the card, what was expected and what was found. */

@@ -1,6 +1,6 @@
 /* input_control.c - reads and checks the control file NMAP_Input.dat (manual ch. 3:
- * the cards of Figure 2, the variable definitions, and Tables 1-4 for the parameter
- * counts of the material sets).
+ * the cards of Figure 2 and the variable definitions; the parameter counts and names of
+ * Tables 1-4 come from the material classes, nm_material_param_count / _name).
  *
  * The file is read card by card, one logical line per record, in the order of
  * Figure 2.  '#' lines and blank lines are comments.  Omitted trailing values that the
@@ -32,50 +32,6 @@ typedef struct {
     const char *p;      /* cursor in t.line */
     int prev_comment;   /* the physical line before the current one was a '#' comment */
 } reader;
-
-/* ---------------------------------------------------------------- material tables */
-
-static const char *const elastic_names[] = { "E", "NU", "RHO", "DAMP" };
-static const char *const dp_names[] = { "E", "NU", "B", "XH", "XK", "A", "BB", "RHO", "DAMP" };
-static const char *const j2_names[] = { "E", "NU", "BETA", "H", "YIELD", "CE1", "FTOL",
-                                        "RHO", "DAMP" };
-static const char *const afc_names[] = { "G", "C1", "C2", "C3", "C4", "C5", "Q1", "Q2",
-    "PMIN", "C6", "C7", "C", "D", "S", "C9", "C10", "D1", "AN", "TXETXCR", "PRECRIT",
-    "HMIN", "RHO", "DAMP", "Fc", "IDAM", "IFAIL", "CONVERT" };
-
-int nm_material_param_count(int type)
-{
-    switch (type) {
-    case NM_MAT_ELASTIC: return 4;           /* Table 1 */
-    case NM_MAT_DRUCKER_PRAGER: return 9;    /* Table 2 */
-    case NM_MAT_J2: return 9;                /* Table 3 */
-    case NM_MAT_AFC_MACRO:
-    case NM_MAT_AFC_MULTI: return 27;        /* Table 4 */
-    default: return 0;
-    }
-}
-
-const char *nm_material_type_name(int type)
-{
-    switch (type) {
-    case NM_MAT_ELASTIC: return "linear elastic";
-    case NM_MAT_DRUCKER_PRAGER: return "Drucker-Prager with damage";
-    case NM_MAT_J2: return "J2 plasticity";
-    case NM_MAT_AFC_MACRO: return "AFC macroscale";
-    case NM_MAT_AFC_MULTI: return "AFC multiscale";
-    default: return "unknown";
-    }
-}
-
-static const char *param_name(int type, int k)
-{
-    switch (type) {
-    case NM_MAT_ELASTIC: return elastic_names[k];
-    case NM_MAT_DRUCKER_PRAGER: return dp_names[k];
-    case NM_MAT_J2: return j2_names[k];
-    default: return afc_names[k];
-    }
-}
 
 /* ---------------------------------------------------------------- lines and tokens */
 
@@ -551,7 +507,7 @@ static int read_param_list(reader *r, nm_control *c, int k)
                         m->id, id);
     for (j = 0; j < m->nparam; j++) {
         snprintf(var, sizeof var, "material set %d (%s): parameter %d of %d (%s)", m->id, nm_material_type_name(m->type),
-                j + 1, m->nparam, param_name(m->type, j));
+                j + 1, m->nparam, nm_material_param_name(m->type, j));
         while (!next_tok(r, tok)) {
             /* the list continues on the next line, unless that line starts the next list */
             char shown[160];

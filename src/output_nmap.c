@@ -12,7 +12,7 @@
  *  - Binary: little-endian whatever the machine; a 16-byte header ("NMAPDISP" or
  *    "NMAPSIGE", int32 format version 1, int32 column count 10 or 14), int32 node
  *    count, then per node int32 node number and (columns - 1) float64.
- * Calls: error.h, platform.h (nm_make_dir), libc.  Never prints.
+ * Calls: error.h, material.h (the parameter tables of the models), platform.h (nm_make_dir), libc.  Never prints.
  */
 #include <errno.h>
 #include <math.h>
@@ -21,6 +21,7 @@
 #include <string.h>
 #include <stdlib.h>
 #include "error.h"
+#include "material.h"
 #include "output.h"
 #include "platform.h"
 
@@ -238,69 +239,6 @@ int nm_write_support_size(const char *dir, int n, const double *size3)
 
 /* ---------------------------------------------------------------- NMAP_Model.OUT */
 
-/* Parameter names of Tables 1-4, in the order of the parameter list. */
-static const char *const names_elastic[] = { "E", "NU", "RHO", "DAMP" };
-static const char *const names_dp[] = { "E", "NU", "B", "XH", "XK", "A", "BB", "RHO", "DAMP" };
-static const char *const names_j2[] = { "E", "NU", "BETA", "H", "YIELD", "CE1", "FTOL",
-                                        "RHO", "DAMP" };
-static const char *const names_afc[] = {
-    "G", "C1", "C2", "C3", "C4", "C5", "Q1", "Q2", "PMIN", "C6", "C7", "C", "D", "S",
-    "C9", "C10", "D1", "AN", "TXETXCR", "PRECRIT", "HMIN", "RHO", "DAMP", "Fc", "IDAM",
-    "IFAIL", "CONVERT" };
-
-static const char *const desc_elastic[] = {
-    "Young's modulus", "Poisson's ratio", "Density", "Mass proportional damping" };
-static const char *const desc_dp[] = {
-    "Young's modulus", "Poisson's ratio", "Yield surface parameter",
-    "Yield surface parameter", "Yield surface parameter",
-    "Parameter for damage accumulation function",
-    "Parameter for damage accumulation function", "Density", "Mass proportional damping" };
-static const char *const desc_j2[] = {
-    "Young's modulus", "Poisson's ratio", "Yield surface hardening parameter",
-    "Yield surface hardening parameter", "Yield strength",
-    "Yield surface hardening parameter (1: bilinear, else power law)",
-    "Tolerance for checking yield function", "Density", "Mass proportional damping" };
-static const char *const desc_afc[] = {
-    "Shear modulus", "Failure surface parameter", "Failure surface parameter",
-    "Failure surface parameter", "Failure surface parameter", "Failure surface parameter",
-    "Artificial bulk viscosity parameter", "Artificial bulk viscosity parameter",
-    "Maximum allowable tensile pressure", "Equation of state parameter",
-    "Equation of state parameter", "Equation of state parameter",
-    "Equation of state parameter", "Equation of state parameter",
-    "Equation of state parameter", "Equation of state parameter",
-    "Damage evolution equation parameter", "Failure surface parameter",
-    "Extension failure surface parameter", "Extension failure surface parameter",
-    "Artificial bulk viscosity parameter", "Density", "Mass proportional damping",
-    "Tensile strength parameter (multiscale model)", "Compute damage (0 no, 1 yes)",
-    "Apply damage to failure surface (0 no, 1 yes)",
-    "Unit conversion multiplier" };
-
-typedef struct {
-    int type;
-    const char *title;
-    int count;
-    const char *const *name;
-    const char *const *desc;
-} param_table;
-
-static const param_table tables[] = {
-    { NM_MAT_ELASTIC, "linear elastic (Table 1)", 4, names_elastic, desc_elastic },
-    { NM_MAT_DRUCKER_PRAGER, "Drucker-Prager geomaterial with damage (Table 2)", 9,
-      names_dp, desc_dp },
-    { NM_MAT_J2, "J2 plasticity, isotropic or kinematic hardening (Table 3)", 9,
-      names_j2, desc_j2 },
-    { NM_MAT_AFC_MACRO, "AFC model, macroscale (Table 4)", 27, names_afc, desc_afc },
-    { NM_MAT_AFC_MULTI, "AFC model, multiscale (Table 4)", 27, names_afc, desc_afc }
-};
-
-static const param_table *table_of(int type)
-{
-    size_t k;
-    for (k = 0; k < sizeof tables / sizeof tables[0]; k++)
-        if (tables[k].type == type) return &tables[k];
-    return NULL;
-}
-
 /* Shortest of %.15g / %.16g / %.17g that reads back as the same double. */
 static const char *real(char *buf, size_t cap, double v)
 {
@@ -453,21 +391,21 @@ static void echo_control(FILE *fp, const nm_control *c)
     fprintf(fp, "  # MAT_ID: Set ID, Set Type, Node Group\n");
     for (k = 0; k < c->nmat; k++) {
         const nm_matset *ms = &c->mat[k];
-        const param_table *t = table_of(ms->type);
+        const nm_material_class *t = nm_material_class_of(ms->type);
         fprintf(fp, "  %10d %4d %10d    ! %s\n", ms->id, ms->type, ms->group,
                 t ? t->title : "unknown type");
     }
     for (k = 0; k < c->nmat; k++) {
         const nm_matset *ms = &c->mat[k];
-        const param_table *t = table_of(ms->type);
+        const nm_material_class *t = nm_material_class_of(ms->type);
         int np = ms->nparam < 0 ? 0 : ms->nparam > NM_MAX_MAT_PARAMS ? NM_MAX_MAT_PARAMS
                                                                      : ms->nparam;
         fprintf(fp, "  # Set Info: parameters of material set %d (%d values)\n", ms->id, np);
         for (j = 0; j < np; j++) {
             char nm[16];
-            if (t && j < t->count) snprintf(note, sizeof note, "%s", t->desc[j]);
+            if (t && j < t->nparam) snprintf(note, sizeof note, "%s", t->param[j].desc);
             else note[0] = '\0';
-            if (t && j < t->count) snprintf(nm, sizeof nm, "%s", t->name[j]);
+            if (t && j < t->nparam) snprintf(nm, sizeof nm, "%s", t->param[j].name);
             else snprintf(nm, sizeof nm, "P%d", j + 1);
             fprintf(fp, "    %-8s = %-24s%s%s\n", nm, real(b, sizeof b, ms->param[j]),
                     note[0] ? " ! " : "", note);

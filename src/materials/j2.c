@@ -1,4 +1,4 @@
-/* mat_j2.c - J2 rate-independent plasticity, material type 3 (manual Table 3:
+/* j2.c - J2 rate-independent plasticity, material type 3 (manual Table 3:
  * E, NU, BETA, H, YIELD, CE1, FTOL, RHO, DAMP = param[0..8]).
  *
  * Decoding of BETA/H/CE1 (docs/physics.md 4.2, decided; see docs/notes/j2.md):
@@ -21,15 +21,14 @@
  * deviatoric), [7] plastic multiplier dg of the last step (0 when elastic).
  * On NM_ERR (non-finite input, no convergence) sig and hist are left partly updated;
  * the caller stops the run.
- * Calls: nm_elastic_constants (mat_elastic.c), libm.  No allocation. */
+ * Calls: nm_elastic_constants (elastic.c), libm.  No allocation. */
 #include <float.h>
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 #include "error.h"
 #include "material.h"
 
-/* indices into m->extra */
-enum { X_BETA, X_H, X_YIELD, X_CE1, X_FTOL, X_POWER, X_HISO, X_HKIN, X_C, X_TOLF };
 /* indices into the history */
 enum { J2_EPS = 0, J2_ALPHA = 1, J2_DG = 7, J2_NHIST = 8 };
 
@@ -40,17 +39,17 @@ static const double SQRT23 = 0.81649658092772603273;  /* sqrt(2/3) */
 /* K(e): flow stress (radius of the yield surface in von Mises measure). */
 static double flow_stress(const nm_material *m, double e)
 {
-    if (m->extra[X_POWER] != 0.0)
-        return m->extra[X_YIELD] * pow(1.0 + m->extra[X_C] * e, m->extra[X_CE1]);
-    return m->extra[X_YIELD] + m->extra[X_HISO] * e;
+    if (m->k.j2.power)
+        return m->k.j2.yield * pow(1.0 + m->k.j2.c * e, m->k.j2.ce1);
+    return m->k.j2.yield + m->k.j2.hiso * e;
 }
 
 /* K(e) and dK/de of the power law with one pow(): dK/de = CE1 c K / (1 + c e), finite
  * for e >= 0 since 1 + c e >= 1 (no singularity at e = 0 even for CE1 < 1). */
 static double power_flow_and_slope(const nm_material *m, double e, double *dK)
 {
-    double c = m->extra[X_C], n = m->extra[X_CE1], b = 1.0 + c * e;
-    double K = m->extra[X_YIELD] * pow(b, n);
+    double c = m->k.j2.c, n = m->k.j2.ce1, b = 1.0 + c * e;
+    double K = m->k.j2.yield * pow(b, n);
     *dK = n * c * K / b;
     return K;
 }
@@ -59,7 +58,6 @@ static int j2_setup(nm_material *m, char *err, int errlen)
 {
     const double *p = m->param;
     double beta = p[2], H = p[3], Y = p[4], ce1 = p[5], ftol = p[6];
-    int i;
     if (nm_elastic_constants(m, p[0], p[1], p[7], p[8], err, errlen) != NM_OK)
         return NM_ERR;
     if (!(Y > 0.0) || !isfinite(Y)) {
@@ -78,13 +76,13 @@ static int j2_setup(nm_material *m, char *err, int errlen)
         snprintf(err, (size_t)errlen, "hardening parameter BETA must be finite, found %g", beta);
         return NM_ERR;
     }
-    for (i = 0; i < 16; i++) m->extra[i] = 0.0;
-    m->extra[X_BETA] = beta;
-    m->extra[X_H] = H;
-    m->extra[X_YIELD] = Y;
-    m->extra[X_CE1] = ce1;
-    m->extra[X_FTOL] = ftol;
-    m->extra[X_TOLF] = ftol * SQRT23 * Y;
+    memset(&m->k, 0, sizeof m->k);
+    m->k.j2.beta = beta;
+    m->k.j2.H = H;
+    m->k.j2.yield = Y;
+    m->k.j2.ce1 = ce1;
+    m->k.j2.ftol = ftol;
+    m->k.j2.tolf = ftol * SQRT23 * Y;
     if (ce1 == 1.0) {
         /* bilinear, combined linear hardening */
         if (!(beta >= 0.0 && beta <= 1.0)) {
@@ -98,9 +96,9 @@ static int j2_setup(nm_material *m, char *err, int errlen)
                      "hardening modulus H must be >= 0 for the bilinear law (CE1 = 1), found %g", H);
             return NM_ERR;
         }
-        m->extra[X_POWER] = 0.0;
-        m->extra[X_HISO] = beta * H;
-        m->extra[X_HKIN] = (1.0 - beta) * H;
+        m->k.j2.power = 0;
+        m->k.j2.hiso = beta * H;
+        m->k.j2.hkin = (1.0 - beta) * H;
     } else {
         double c = (1.0 - beta) * H;
         if (!(ce1 > 0.0) || !isfinite(ce1)) {
@@ -114,10 +112,10 @@ static int j2_setup(nm_material *m, char *err, int errlen)
                      beta, H);
             return NM_ERR;
         }
-        m->extra[X_POWER] = 1.0;
-        m->extra[X_C] = c;
-        m->extra[X_HISO] = 0.0;
-        m->extra[X_HKIN] = 0.0;
+        m->k.j2.power = 1;
+        m->k.j2.c = c;
+        m->k.j2.hiso = 0.0;
+        m->k.j2.hkin = 0.0;
     }
     return NM_OK;
 }
@@ -169,8 +167,8 @@ static double norm_sym(const double a[6])
 static int power_law_multiplier(const nm_material *m, double q_tr, double f_tr, double e_n,
                                 double K_n, double hi, double *dg_out)
 {
-    double two_g = 2.0 * m->G, tol = m->extra[X_TOLF];
-    double c = m->extra[X_C], n = m->extra[X_CE1];
+    double two_g = 2.0 * m->G, tol = m->k.j2.tolf;
+    double c = m->k.j2.c, n = m->k.j2.ce1;
     double lo = 0.0, x, g, dK;
     int it;
     /* g is convex for CE1 < 1 (start left: Newton then rises monotonically to the root)
@@ -203,7 +201,7 @@ static int j2_update(const nm_material *m, const nm_matctx *ctx, const double de
     double *alpha = hist + J2_ALPHA;
     double tr = deps[0] + deps[1] + deps[2];
     double lam_tr = m->lambda * tr, two_g = 2.0 * m->G;
-    double hkin = m->extra[X_HKIN];
+    double hkin = m->k.j2.hkin;
     double p3, xi[6], q_tr, f_tr, K_n, dg, e_n = hist[J2_EPS];
     int i;
 
@@ -225,16 +223,16 @@ static int j2_update(const nm_material *m, const nm_matctx *ctx, const double de
     K_n = flow_stress(m, e_n);
     f_tr = q_tr - SQRT23 * K_n;
     hist[J2_DG] = 0.0;
-    if (f_tr <= m->extra[X_TOLF]) return NM_OK;
+    if (f_tr <= m->k.j2.tolf) return NM_OK;
 
     /* radial return */
     {
         double hi = f_tr / (two_g + (2.0 / 3.0) * hkin);
         double scale_s, scale_a;
-        if (m->extra[X_POWER] != 0.0) {
+        if (m->k.j2.power) {
             if (power_law_multiplier(m, q_tr, f_tr, e_n, K_n, hi, &dg) != NM_OK) return NM_ERR;
         } else {
-            dg = f_tr / (two_g + (2.0 / 3.0) * m->extra[X_H]);  /* g linear: exact */
+            dg = f_tr / (two_g + (2.0 / 3.0) * m->k.j2.H);  /* g linear: exact */
         }
         scale_s = two_g * dg / q_tr;              /* 2G dg n = scale_s * xi */
         scale_a = (2.0 / 3.0) * hkin * dg / q_tr;
@@ -254,7 +252,19 @@ static double j2_wave_speed(const nm_material *m, const double *hist)
     return m->c_dil;
 }
 
+static const nm_param_info j2_params[9] = {
+    { "E", "Young's modulus", NM_PU_STRESS },
+    { "NU", "Poisson's ratio", NM_PU_DIMLESS },
+    { "BETA", "Yield surface hardening parameter", NM_PU_DIMLESS },
+    { "H", "Yield surface hardening parameter", NM_PU_STRESS },
+    { "YIELD", "Yield strength", NM_PU_STRESS },
+    { "CE1", "Yield surface hardening parameter (1: bilinear, else power law)", NM_PU_DIMLESS },
+    { "FTOL", "Tolerance for checking yield function", NM_PU_DIMLESS },
+    { "RHO", "Density", NM_PU_DENSITY },
+    { "DAMP", "Mass proportional damping", NM_PU_RATE } };
+
 const nm_material_class nm_mat_j2 = {
-    "J2 plasticity", NM_MAT_J2, 9, J2_NHIST, J2_EPS, -1, -1,
-    j2_setup, j2_init_history, j2_update, j2_wave_speed
+    "J2 plasticity", NM_MAT_J2, "J2 plasticity, isotropic or kinematic hardening (Table 3)",
+    9, j2_params, J2_NHIST, J2_EPS, -1, -1, 0, NULL,
+    j2_setup, NULL, j2_init_history, j2_update, j2_wave_speed, NULL
 };

@@ -1,4 +1,4 @@
-/* mat_elastic.c - linear elastic material, type 1 (manual Table 1: E, NU, RHO, DAMP).
+/* elastic.c - linear elastic material, type 1 (manual Table 1: E, NU, RHO, DAMP).
  *
  * Hypoelastic update in the Hughes-Winget rotated frame (force.c rotates sigma_n):
  *     sigma_{n+1} = sigma_rot + lambda tr(deps) I + 2 G deps
@@ -55,7 +55,14 @@ static double elastic_wave_speed(const nm_material *m, const double *hist)
     return m->c_dil;
 }
 
+static const nm_param_info elastic_params[4] = {
+    { "E", "Young's modulus", NM_PU_STRESS },
+    { "NU", "Poisson's ratio", NM_PU_DIMLESS },
+    { "RHO", "Density", NM_PU_DENSITY },
+    { "DAMP", "Mass proportional damping", NM_PU_RATE } };
+
 const nm_material_class nm_mat_elastic = {
-    "linear elastic", NM_MAT_ELASTIC, 4, 0, -1, -1, -1,
-    elastic_setup, NULL, elastic_update, elastic_wave_speed
+    "linear elastic", NM_MAT_ELASTIC, "linear elastic (Table 1)",
+    4, elastic_params, 0, -1, -1, -1, 0, NULL,
+    elastic_setup, NULL, NULL, elastic_update, elastic_wave_speed, NULL
 };
