@@ -3,6 +3,7 @@
  *
  *   nmap [options] CASE_DIR          run the case (outputs in CASE_DIR/out or -o DIR)
  *   nmap prepro MESH CONTROL -o DIR  write the model files from a mesh or shape
+ *   nmap material ...                drive one material point (src/materials/driver.c)
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,6 +11,7 @@
 #include "case.h"
 #include "cells.h"
 #include "error.h"
+#include "materials/driver.h"
 #include "parallel.h"
 #include "platform.h"
 #include "prepro.h"
@@ -30,6 +32,7 @@ static void usage(FILE *f)
     fprintf(f,
         "usage: nmap [options] CASE_DIR\n"
         "       nmap prepro MESH NMAP_Input.dat -o CASE_DIR   (see nmap prepro --help)\n"
+        "       nmap material ...   one material point along a path (see nmap material --help)\n"
         "\n"
         "Runs the NMAP case in CASE_DIR: NMAP_Input.dat and the model files of the NMAP v1.0\n"
         "manual (input_coor.dat, input_dila.dat, input_id.dat, input_initial.dat,\n"
@@ -135,6 +138,7 @@ int main(int argc, char **argv)
     int rc, nstep;
 
     if (argc > 1 && strcmp(argv[1], "prepro") == 0) return nm_prepro_main(argc - 1, argv + 1);
+    if (argc > 1 && strcmp(argv[1], "material") == 0) return nm_material_driver_main(argc - 1, argv + 1);
     if ((rc = parse_options(argc, argv, &o)) != 0) return rc;
     nm_par_init(&argc, &argv);
 

@@ -19,10 +19,15 @@
  *   4. flow stress sigma_f = sigma_d(P, D_n) r(theta, psi(P)) R(rate); if q > sigma_f,
  *      s *= sigma_f / q (radial, keeps theta) and d eps_p = (q - sigma_f)/(3G);
  *   5. D += (d eps_p + d mu_p) / eps_f(P) when IDAM = 1 (lagged one step), D <= 1;
- *   6. sigma_eff = s - P I; type 5: kappa = max(kappa, sigma_eff,1 / E), d_t = MIDM(kappa, h),
- *      sigma = (1 - d_t) sigma_eff+ + sigma_eff-; type 4: sigma = sigma_eff;
+ *   6. sigma_eff = s - P I; type 4: sigma = sigma_eff.  Type 5: kappa = max(kappa, largest
+ *      principal total strain), d_t = MIDM(kappa, h), sigma = (1 - d_t) sigma_eff+ + sigma_eff-;
+ *      the tension cut-off then acts on the pressure of this nominal stress
+ *      (midm_cutoff=nominal, default: the MIDM carries the tension softening, PMIN stays
+ *      the largest hydrostatic tension) or on the effective EOS as in type 4
+ *      (midm_cutoff=effective);
  *   7. viscosity q (option, off by default as in the CorTuf run) added to P: sigma -= q I.
- * History per point (AFC_*) below.  Shear damage D -> DISP column 5; tension damage d_t
+ * History per point (AFC_*) below: plastic strain, D, mu_max, mu, d_t, kappa, P, q_visc,
+ * von Mises, mu_p, and for type 5 sigma_eff and the total strain (both rotated with ctx->Q).  Shear damage D -> DISP column 5; tension damage d_t
  * (type 5) -> DISP column 10; von Mises -> SIGEP column 14 (output_nmap.c from sigma).
  * Calls: afc_parts.c, midm.c, nm_elastic_constants, nm_rotate_voigt, libm. */
 #include <math.h>
@@ -35,7 +40,8 @@
 #include "materials/afc.h"
 
 enum { AFC_EPS = 0, AFC_D = 1, AFC_MUMAX = 2, AFC_MU = 3, AFC_DT = 4, AFC_KAPPA = 5,
-       AFC_P = 6, AFC_Q = 7, AFC_VM = 8, AFC_MUP = 9, AFC_SEFF = 10, AFC_NHIST = 16 };
+       AFC_P = 6, AFC_Q = 7, AFC_VM = 8, AFC_MUP = 9, AFC_SEFF = 10, AFC_ETOT = 16,
+       AFC_NHIST = 22 };
 
 enum { P_G, P_C1, P_C2, P_C3, P_C4, P_C5, P_Q1, P_Q2, P_PMIN, P_C6, P_C7, P_C, P_D, P_S,
        P_C9, P_C10, P_D1, P_AN, P_TXE, P_PRECRIT, P_HMIN, P_RHO, P_DAMP, P_FC, P_IDAM,
@@ -70,7 +76,8 @@ static const nm_param_info afc_params[P_N] = {
     { "IFAIL", "Apply damage to failure surface (0 no, 1 yes)", NM_PU_FLAG },
     { "CONVERT", "Unit conversion multiplier", NM_PU_CONVERT } };
 
-enum { O_C3, O_C4, O_C10, O_PRECRIT, O_HMIN, O_VISC, O_PMIND, O_EPSF, O_RATE0, O_GC, O_MIDM, O_N };
+enum { O_C3, O_C4, O_C10, O_PRECRIT, O_HMIN, O_VISC, O_PMIND, O_EPSF, O_RATE0, O_GC, O_MIDM,
+       O_MCUT, O_N };
 
 static const nm_option_info afc_options[O_N] = {
     { "c3_role", "rate|none", "rate", "C3 as the rate coefficient R = 1 + C3 ln(rate/rate0)" },
@@ -83,7 +90,8 @@ static const nm_option_info afc_options[O_N] = {
     { "eps_f_min", NULL, "0.01", "floor of the strain to failure D1 (P + PMIN)" },
     { "rate0", NULL, "1", "reference strain rate of the C3 law, 1/s" },
     { "midm_gc", NULL, "100", "MIDM fracture energy G_c, J/m^2 (not an NMAP input)" },
-    { "midm_law", "exponential|griffith", "exponential", "MIDM damage curve of the cell" } };
+    { "midm_law", "exponential|griffith", "exponential", "MIDM damage curve of the cell" },
+    { "midm_cutoff", "nominal|effective", "nominal", "type 5: PMIN cuts the nominal (degraded) or the effective pressure" } };
 
 static int fail(char *err, int errlen, const char *name, const char *what, double v)
 {
@@ -105,6 +113,7 @@ static void afc_default_options(nm_afc_const *c)
     c->rate0 = 1.0;
     c->gc = 100.0;
     c->midm_law = 0;
+    c->midm_cutoff = 0;
 }
 
 static int afc_setup_common(nm_material *m, int multiscale, char *err, int errlen)
@@ -178,7 +187,7 @@ static int afc_set_option(nm_material *m, const char *name, const char *value, c
         if (strcmp(name, afc_options[k].name) == 0) break;
     if (k == O_N) {
         snprintf(err, (size_t)errlen, "unknown AFC option '%s' (c3_role c4_role c10_role precrit_role hmin_role "
-                 "viscosity pmin_damage eps_f_min rate0 midm_gc midm_law)", name);
+                 "viscosity pmin_damage eps_f_min rate0 midm_gc midm_law midm_cutoff)", name);
         return NM_ERR;
     }
     if (afc_options[k].choices) {
@@ -206,7 +215,8 @@ static int afc_set_option(nm_material *m, const char *name, const char *value, c
     case O_EPSF: c->eps_f_min = x; break;
     case O_RATE0: c->rate0 = x; break;
     case O_GC: c->gc = x; break;
-    default: c->midm_law = v; break;
+    case O_MIDM: c->midm_law = v; break;
+    default: c->midm_cutoff = v; break;
     }
     return NM_OK;
 }
@@ -256,7 +266,8 @@ static int afc_update(const nm_material *m, const nm_matctx *ctx, const double d
     else mu = (1.0 + hist[AFC_MU]) * exp(-tr) - 1.0;
     hist[AFC_MU] = mu;
     /* 2. EOS */
-    P = nm_afc_eos(c, mu, &hist[AFC_MUMAX], D, &dmu_p);
+    if (c->multiscale && c->midm_cutoff == 0) P = nm_afc_eos_uncut(c, mu, &hist[AFC_MUMAX], &dmu_p);
+    else P = nm_afc_eos(c, mu, &hist[AFC_MUMAX], D, &dmu_p);
     hist[AFC_MUP] += dmu_p;
     /* 3. deviatoric trial from the effective stress */
     if (c->multiscale) {
@@ -299,14 +310,24 @@ static int afc_update(const nm_material *m, const nm_matctx *ctx, const double d
     for (i = 0; i < 3; i++) se[i] -= P;
     if (c->multiscale) {
         double L = ctx && ctx->h > 0.0 ? ctx->h : 0.0, s1, dt_n = hist[AFC_DT], dt;
+        double *et = hist + AFC_ETOT, w[3], V[9];
         if (!(L > 0.0)) return NM_ERR;    /* the MIDM needs the cell size */
         for (i = 0; i < 6; i++) hist[AFC_SEFF + i] = se[i];
-        nm_midm_degrade(se, dt_n, sig, &s1);   /* s1: largest principal effective stress */
-        if (s1 / c->E > hist[AFC_KAPPA]) hist[AFC_KAPPA] = s1 / c->E;
+        if (ctx && ctx->Q) nm_rotate_voigt(ctx->Q, et);
+        for (i = 0; i < 6; i++) et[i] += deps[i];
+        nm_sym_eigen(et, w, V);                 /* mode I: the largest principal strain */
+        if (w[2] > hist[AFC_KAPPA]) hist[AFC_KAPPA] = w[2];
         dt = nm_midm_damage(c, hist[AFC_KAPPA], L);
         if (dt < dt_n) dt = dt_n;
         hist[AFC_DT] = dt;
-        if (dt != dt_n) nm_midm_degrade(se, dt, sig, &s1);
+        nm_midm_degrade(se, dt, sig, &s1);
+        if (c->midm_cutoff == 0) {
+            /* PMIN on the nominal pressure */
+            double pn = -(sig[0] + sig[1] + sig[2]) / 3.0, T = nm_afc_tension_cutoff(c, D);
+            if (pn < -T)
+                for (i = 0; i < 3; i++) sig[i] += T + pn;
+            P = -(sig[0] + sig[1] + sig[2]) / 3.0;
+        }
     } else {
         for (i = 0; i < 6; i++) sig[i] = se[i];
     }

@@ -28,6 +28,8 @@ double nm_afc_tension_cutoff(const nm_afc_const *c, double D);
  * cut-off applied; *dmu_p = the plastic volumetric strain increment (>= 0, only on the
  * compaction branch): mu_p(mu_max) = mu_max - P_load(mu_max)/K_u(mu_max). */
 double nm_afc_eos(const nm_afc_const *c, double mu, double *mu_max, double D, double *dmu_p);
+/* The same without the tension cut-off (type 5, midm_cutoff=nominal). */
+double nm_afc_eos_uncut(const nm_afc_const *c, double mu, double *mu_max, double *dmu_p);
 
 /* Intact compressive-meridian strength (1.3.2): C1 - C2 exp(-AN P) (+ C4 max(P, 0)
  * with c4_role=pressure, default), floored at 0. */
@@ -56,7 +58,7 @@ double nm_afc_strain_to_failure(const nm_afc_const *c, double P);
 double nm_afc_viscosity(const nm_afc_const *c, double rho, double h, double csound, double trD);
 
 /* MIDM tension damage d_t(kappa) of a cell of size L (physics.md 2.3-2.4, reconstruction):
- * kappa = history maximum of the largest principal effective stress / E, threshold
+ * kappa = history maximum of the largest principal strain (mode I), threshold
  * kappa0 = Fc / E.  midm_law=exponential (default): energy-bridged,
  *     d = 1 - (kappa0/kappa) exp(-(kappa - kappa0)/kappa_f),  kappa_f = G_c/(L Fc) - kappa0/2,
  * so that the energy dissipated per unit volume to complete failure is G_c / L;

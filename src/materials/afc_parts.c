@@ -60,9 +60,9 @@ static double plastic_mu(const nm_afc_const *c, double mu_max)
 /* physics.md 1.3.1: virgin loading when mu >= mu_max beyond crush (mu_max follows),
  * otherwise the unloading/reloading line of slope K_u(mu_max) through P_load(mu_max);
  * below crush (never compacted) the elastic line.  Barotropic: no energy term (item 5). */
-double nm_afc_eos(const nm_afc_const *c, double mu, double *mu_max, double D, double *dmu_p)
+double nm_afc_eos_uncut(const nm_afc_const *c, double mu, double *mu_max, double *dmu_p)
 {
-    double P, T, mp0 = plastic_mu(c, *mu_max);
+    double P, mp0 = plastic_mu(c, *mu_max);
     if (mu > *mu_max) *mu_max = mu;
     if (*mu_max <= c->C7) {
         P = c->Ke * mu;
@@ -73,9 +73,13 @@ double nm_afc_eos(const nm_afc_const *c, double mu, double *mu_max, double D, do
     }
     *dmu_p = plastic_mu(c, *mu_max) - mp0;
     if (*dmu_p < 0.0) *dmu_p = 0.0;
-    T = nm_afc_tension_cutoff(c, D);
-    if (P < -T) P = -T;
     return P;
+}
+
+double nm_afc_eos(const nm_afc_const *c, double mu, double *mu_max, double D, double *dmu_p)
+{
+    double P = nm_afc_eos_uncut(c, mu, mu_max, dmu_p), T = nm_afc_tension_cutoff(c, D);
+    return P < -T ? -T : P;
 }
 
 /* the C4 term of c4_role=pressure: a linear pressure hardening, compression only */

@@ -45,6 +45,7 @@ typedef struct {
     double rate0;       /* reference strain rate of the C3 law, 1/s */
     double gc;          /* MIDM fracture energy G_c, J/m^2 */
     int midm_law;       /* 0 exponential (energy-bridged), 1 griffith (dilute cell, physics.md 2.3) */
+    int midm_cutoff;    /* type 5: 0 nominal (PMIN on the degraded stress), 1 effective */
 } nm_afc_const;
 
 #endif
