@@ -133,7 +133,7 @@ static int trial(const mp_state *st, const double d[6], double dt, double sigA[6
 
 /* Solve the stress-held components: d[idx[j]] such that sigA[idx[j]] = tgt[j]. */
 static int solve_mixed(const mp_state *st, double d[6], const int *idx, const double *tgt, int nu,
-                       double dt, double scale, double sigA[6], double *hist_out)
+                       double dt, double scale, double escale, double sigA[6], double *hist_out)
 {
     double r[3], rn, J[3][3], u0[3];
     int it, i, j;
@@ -150,7 +150,7 @@ static int solve_mixed(const mp_state *st, double d[6], const int *idx, const do
         if (rn <= tol) return NM_OK;
         /* finite-difference Jacobian */
         for (j = 0; j < nu; j++) {
-            double dd[6], sp[6], hp[NM_MP_MAXHIST], del = 1e-7 * (fabs(d[idx[j]]) > 1e-9 ? fabs(d[idx[j]]) : 1e-9);
+            double dd[6], sp[6], hp[NM_MP_MAXHIST], del = 1e-7 * (fabs(d[idx[j]]) > escale ? fabs(d[idx[j]]) : escale);
             memcpy(dd, d, sizeof dd);
             dd[idx[j]] += del;
             if (trial(st, dd, dt, sp, hp) != NM_OK) return NM_ERR;
@@ -293,6 +293,9 @@ int nm_mp_run(const nm_material *m, const nm_mp_path *pa, nm_mp_row_fn row, void
         int stage = seg < 0 ? 0 : 1, nsteps = stage == 0 ? nconf : pa->steps;
         double de = stage == 0 ? 0.0 : (pa->target[seg] - e) / pa->steps;
         double scale = fabs(pa->confine) + m->G * (fabs(de) > 1e-6 ? fabs(de) : 1e-6);
+        /* strain scale of one increment (finite-difference steps) */
+        double escale = stage == 0 ? fabs(pa->confine) / (3.0 * m->K * (nconf > 0 ? nconf : 1)) : fabs(de);
+        if (!(escale > 1e-12)) escale = 1e-12;
         for (k = 0; k < nsteps; k++) {
             double d[6], tgt[3], sA[6], hnew[NM_MP_MAXHIST], dt, dw = 0.0;
             int idx[3], nu;
@@ -302,7 +305,7 @@ int nm_mp_run(const nm_material *m, const nm_mp_path *pa, nm_mp_row_fn row, void
             dt = stage == 0 ? 1e-3 / pa->rate / (nconf > 0 ? nconf : 1) : fabs(de) / pa->rate;
             if (!(dt > 0.0)) dt = 1e-12;
             if (solve_mixed(&st, d, idx, tgt, nu, dt, scale + 1e-3 * von_mises(st.sig) + 1e-3 * fabs(st.sig[0] + st.sig[1] + st.sig[2]),
-                            sA, hnew) != NM_OK) {
+                            escale, sA, hnew) != NM_OK) {
                 snprintf(err, (size_t)errlen, "%s path, step %d (e = %g): the model failed or the stress "
                          "control did not converge", nm_mp_path_name(pa->type), st.n + 1, e + de);
                 return NM_ERR;
