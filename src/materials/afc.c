@@ -252,6 +252,14 @@ static double afc_wave_speed(const nm_material *m, const double *hist)
     return sqrt((K_t + 4.0 * G_t / 3.0) / (m->rho * (1.0 + mu)));
 }
 
+/* an upper bound of the largest eigenvalue of a symmetric Voigt tensor (Gershgorin) */
+static double gershgorin_max(const double a[6])
+{
+    double r0 = a[0] + fabs(a[3]) + fabs(a[5]), r1 = a[1] + fabs(a[3]) + fabs(a[4]);
+    double r2 = a[2] + fabs(a[4]) + fabs(a[5]);
+    return r0 > r1 ? (r0 > r2 ? r0 : r2) : (r1 > r2 ? r1 : r2);
+}
+
 static int afc_update(const nm_material *m, const nm_matctx *ctx, const double deps[6],
                       double sig[6], double *hist)
 {
@@ -315,12 +323,17 @@ static int afc_update(const nm_material *m, const nm_matctx *ctx, const double d
         for (i = 0; i < 6; i++) hist[AFC_SEFF + i] = se[i];
         if (ctx && ctx->Q) nm_rotate_voigt(ctx->Q, et);
         for (i = 0; i < 6; i++) et[i] += deps[i];
-        nm_sym_eigen(et, w, V);                 /* mode I: the largest principal strain */
-        if (w[2] > hist[AFC_KAPPA]) hist[AFC_KAPPA] = w[2];
+        /* mode I: the largest principal strain; skipped when Gershgorin's bound shows
+         * it cannot exceed kappa (then kappa would not change: the same result) */
+        if (gershgorin_max(et) > hist[AFC_KAPPA]) {
+            nm_sym_eigen(et, w, V);
+            if (w[2] > hist[AFC_KAPPA]) hist[AFC_KAPPA] = w[2];
+        }
         dt = nm_midm_damage(c, hist[AFC_KAPPA], L);
         if (dt < dt_n) dt = dt_n;
         hist[AFC_DT] = dt;
-        nm_midm_degrade(se, dt, sig, &s1);
+        if (dt > 0.0) nm_midm_degrade(se, dt, sig, &s1);
+        else for (i = 0; i < 6; i++) sig[i] = se[i];
         if (c->midm_cutoff == 0) {
             /* PMIN on the nominal pressure */
             double pn = -(sig[0] + sig[1] + sig[2]) / 3.0, T = nm_afc_tension_cutoff(c, D);

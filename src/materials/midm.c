@@ -25,11 +25,13 @@ void nm_sym_eigen(const double s[6], double w[3], double V[9])
     for (sweep = 0; sweep < 50; sweep++) {
         double off = fabs(A[0][1]) + fabs(A[1][2]) + fabs(A[0][2]);
         double diag = fabs(A[0][0]) + fabs(A[1][1]) + fabs(A[2][2]);
-        if (off <= 1e-300 || off <= 1e-17 * diag) break;
+        if (off <= 1e-300 || off <= 1e-14 * diag) break;
         for (i = 0; i < 2; i++)
             for (j = i + 1; j < 3; j++) {
                 double th, t, cs, sn, tau;
-                if (A[i][j] == 0.0) continue;
+                /* an element below round-off of its diagonal pair is dropped (Numerical
+                 * Recipes' rule), so that the sweeps end */
+                if (fabs(A[i][j]) <= 1e-15 * (fabs(A[i][i]) + fabs(A[j][j]))) { A[i][j] = A[j][i] = 0.0; continue; }
                 th = (A[j][j] - A[i][i]) / (2.0 * A[i][j]);
                 t = (th >= 0.0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
                 cs = 1.0 / sqrt(t * t + 1.0);
