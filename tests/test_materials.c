@@ -461,6 +461,16 @@ NM_TEST(afc_meridians_at_three_confinements)
             if (ext) CHECK_REL(qx / qc_same, 0.625, 1e-6);
             else CHECK_REL(qx / qc_same, 1.0, 1e-6);
         }
+    /* c5_role=cap: C5 caps the intact surface (HJC's S_max) */
+    {
+        nm_mp_path pa = path_of(NM_MP_TRIAXIAL_C, -0.04, 400);
+        make(&m, 4, nocut, 27);
+        opt(&m, "c5_role", "cap");
+        pa.confine = 400e6;
+        pa.confine_steps = 50;
+        if (run(&m, &pa, &rs) == NM_OK) CHECK_REL(rs.r[rs.n - 1].q, CORTUF[5] * CORTUF[26], 1e-6);
+        else CHECK(0, "run with c5_role=cap");
+    }
     /* unconfined compression: the UCS of physics.md 1.2 (213 MPa without C4, here with) */
     {
         nm_mp_path pa = path_of(NM_MP_UNCONFINED, -0.006, 300);

@@ -76,12 +76,13 @@ static const nm_param_info afc_params[P_N] = {
     { "IFAIL", "Apply damage to failure surface (0 no, 1 yes)", NM_PU_FLAG },
     { "CONVERT", "Unit conversion multiplier", NM_PU_CONVERT } };
 
-enum { O_C3, O_C4, O_C10, O_PRECRIT, O_HMIN, O_VISC, O_PMIND, O_EPSF, O_RATE0, O_GC, O_MIDM,
+enum { O_C3, O_C4, O_C5, O_C10, O_PRECRIT, O_HMIN, O_VISC, O_PMIND, O_EPSF, O_RATE0, O_GC, O_MIDM,
        O_MCUT, O_N };
 
 static const nm_option_info afc_options[O_N] = {
     { "c3_role", "rate|none", "rate", "C3 as the rate coefficient R = 1 + C3 ln(rate/rate0)" },
     { "c4_role", "pressure|none", "pressure", "C4 as a linear pressure hardening + C4 P of both surfaces" },
+    { "c5_role", "residual|cap", "residual", "C5 as the residual asymptote, or a cap of the intact surface" },
     { "c10_role", "lock-strain|exponent", "lock-strain", "C10 as the full-compaction strain of K_u, or an exponent" },
     { "precrit_role", "linear|none", "linear", "psi rises linearly to 1 at P = PRECRIT, or stays TXETXCR" },
     { "hmin_role", "floor|ignore", "floor", "HMIN as the smallest viscosity length, or not used" },
@@ -104,6 +105,7 @@ static void afc_default_options(nm_afc_const *c)
 {
     c->c3_role = 0;
     c->c4_role = 0;
+    c->c5_role = 0;
     c->c10_role = 0;
     c->precrit_role = 0;
     c->hmin_role = 0;
@@ -186,7 +188,7 @@ static int afc_set_option(nm_material *m, const char *name, const char *value, c
     for (k = 0; k < O_N; k++)
         if (strcmp(name, afc_options[k].name) == 0) break;
     if (k == O_N) {
-        snprintf(err, (size_t)errlen, "unknown AFC option '%s' (c3_role c4_role c10_role precrit_role hmin_role "
+        snprintf(err, (size_t)errlen, "unknown AFC option '%s' (c3_role c4_role c5_role c10_role precrit_role hmin_role "
                  "viscosity pmin_damage eps_f_min rate0 midm_gc midm_law midm_cutoff)", name);
         return NM_ERR;
     }
@@ -207,6 +209,7 @@ static int afc_set_option(nm_material *m, const char *name, const char *value, c
     switch (k) {
     case O_C3: c->c3_role = v; break;
     case O_C4: c->c4_role = v; break;
+    case O_C5: c->c5_role = v; break;
     case O_C10: c->c10_role = v; break;
     case O_PRECRIT: c->precrit_role = v; break;
     case O_HMIN: c->hmin_role = v; break;

@@ -34,7 +34,9 @@ double nm_afc_eos_uncut(const nm_afc_const *c, double mu, double *mu_max, double
 /* Intact compressive-meridian strength (1.3.2): C1 - C2 exp(-AN P) (+ C4 max(P, 0)
  * with c4_role=pressure, default), floored at 0. */
 double nm_afc_strength_intact(const nm_afc_const *c, double P);
-/* Residual strength: C5 (1 - exp(-AN P)) (+ C4 max(P, 0)), floored at 0. */
+/* Residual strength: C5 (1 - exp(-AN P)) (+ C4 max(P, 0)), floored at 0 (c5_role=residual,
+ * default); c5_role=cap: the intact strength is capped at C5 (HJC's S_max) and the residual
+ * is the intact strength less the cohesion C1 - C2 (HJC's A(1 - D) + B P^N). */
 double nm_afc_strength_residual(const nm_afc_const *c, double P);
 /* Damaged strength: sigma_u - D (sigma_u - sigma_r) when IFAIL = 1, sigma_u otherwise. */
 double nm_afc_strength_damaged(const nm_afc_const *c, double P, double D);

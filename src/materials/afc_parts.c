@@ -92,13 +92,19 @@ static double c4_term(const nm_afc_const *c, double P)
 double nm_afc_strength_intact(const nm_afc_const *c, double P)
 {
     double s = c->C1 - c->C2 * exp(-c->AN * P) + c4_term(c, P);
+    if (c->c5_role == 1 && s > c->C5) s = c->C5;      /* C5 as HJC's S_max cap */
     return s > 0.0 ? s : 0.0;
 }
 
-/* physics.md 1.3.2: sigma_r(P) = C5 (1 - exp(-AN P)), 0 at P <= 0. */
+/* physics.md 1.3.2: sigma_r(P) = C5 (1 - exp(-AN P)), 0 at P <= 0 (c5_role=residual);
+ * c5_role=cap: the intact surface less its cohesion. */
 double nm_afc_strength_residual(const nm_afc_const *c, double P)
 {
-    double s = c->C5 * (1.0 - exp(-c->AN * P)) + c4_term(c, P);
+    double s;
+    if (c->c5_role == 1)      /* cap: damage removes the cohesion C1 - C2 (HJC's A(1 - D)) */
+        s = nm_afc_strength_intact(c, P) - (c->C1 - c->C2);
+    else
+        s = c->C5 * (1.0 - exp(-c->AN * P)) + c4_term(c, P);
     return s > 0.0 ? s : 0.0;
 }
 

@@ -36,6 +36,7 @@ typedef struct {
     /* options (names in afc.c; defaults in README and docs/notes/materials.md) */
     int c3_role;        /* 0 rate (R = 1 + C3 ln(rate)), 1 none */
     int c4_role;        /* 0 pressure (+ C4 P on the surfaces), 1 none */
+    int c5_role;        /* 0 residual (C5 the residual asymptote), 1 cap (C5 caps the intact surface) */
     int c10_role;       /* 0 lock-strain (K_u linear in mu_max up to C10), 1 exponent */
     int precrit_role;   /* 0 linear (psi rises to 1 at P = PRECRIT), 1 none */
     int hmin_role;      /* 0 floor (h = max(h, HMIN)), 1 ignore */
