@@ -503,20 +503,19 @@ NM_TEST(afc_lode_factor_check_values)
     CHECK(fabs(nm_afc_lode_xi(shear)) < 1e-15, "pure shear xi %g", nm_afc_lode_xi(shear));
 }
 
-/* MIDM: threshold at Fc, softening, energy to failure G_c / L */
+/* MIDM: threshold at Fc, softening, energy to failure G_c / L (default G_c = 100 J/m^2) */
 NM_TEST(midm_tension_softening_threshold_and_energy)
 {
-    static const double L[2] = { 0.01, 0.02 };
+    static const double L[3] = { 0.005, 0.01, 0.02 };
     nm_material m;
     rows rs = { 0, NULL };
-    double gc = 23.7, W[2], Fc = CORTUF[23] * CORTUF[26];
+    double gc = 100.0, W[3], Fc = CORTUF[23] * CORTUF[26];
     int k, i;
-    for (k = 0; k < 2; k++) {
-        nm_mp_path pa = path_of(NM_MP_TENSION, 0.01, 4000);
-        double smax = 0.0, de = 0.01 / 4000, E, prevd = 0.0;
+    for (k = 0; k < 3; k++) {
+        nm_mp_path pa = path_of(NM_MP_TENSION, 0.04, 8000);
+        double smax = 0.0, de = 0.04 / 8000, E, prevd = 0.0;
         int ipk = 0;
         if (make(&m, 5, CORTUF, 27) != NM_OK) { CHECK(0, "setup"); return; }
-        opt(&m, "midm_gc", "23.7");
         E = m.k.afc.E;
         pa.h = L[k];
         if (run(&m, &pa, &rs) != NM_OK) { CHECK(0, "run"); break; }
@@ -536,6 +535,7 @@ NM_TEST(midm_tension_softening_threshold_and_energy)
         CHECK_REL(W[k] * L[k], gc, 2e-3);
     }
     CHECK_REL(W[0] / W[1], L[1] / L[0], 2e-3);
+    CHECK_REL(W[1] / W[2], L[2] / L[1], 2e-3);
     /* the law itself, both curves: 0 below kappa0, monotone, in [0, 1] */
     for (k = 0; k < 2; k++) {
         double k0 = Fc / m.k.afc.E, prev = 0.0, x;

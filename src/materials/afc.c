@@ -17,7 +17,9 @@
  *   2. EOS with compaction and unloading, tension cut-off -> P, plastic d mu_p;
  *   3. deviatoric trial s = dev(sigma_eff,n) + 2 G dev(deps), q = sqrt(3/2 s:s);
  *   4. flow stress sigma_f = sigma_d(P, D_n) r(theta, psi(P)) R(rate); if q > sigma_f,
- *      s *= sigma_f / q (radial, keeps theta) and d eps_p = (q - sigma_f)/(3G);
+ *      s *= sigma_f / q (radial, keeps theta) and d eps_p = (q - sigma_f)/(3G); type 5 with
+ *      d_t > 0 (midm_surface=nominal): s *= alpha with the degraded stress on the surface
+ *      (d_t from the strain is computed first);
  *   5. D += (d eps_p + d mu_p) / eps_f(P) when IDAM = 1 (lagged one step), D <= 1;
  *   6. sigma_eff = s - P I; type 4: sigma = sigma_eff.  Type 5: kappa = max(kappa, largest
  *      principal total strain), d_t = MIDM(kappa, h), sigma = (1 - d_t) sigma_eff+ + sigma_eff-;
@@ -77,7 +79,7 @@ static const nm_param_info afc_params[P_N] = {
     { "CONVERT", "Unit conversion multiplier", NM_PU_CONVERT } };
 
 enum { O_C3, O_C4, O_C5, O_C10, O_PRECRIT, O_HMIN, O_VISC, O_PMIND, O_EPSF, O_RATE0, O_GC, O_MIDM,
-       O_MCUT, O_N };
+       O_MCUT, O_MSURF, O_N };
 
 static const nm_option_info afc_options[O_N] = {
     { "c3_role", "rate|none", "rate", "C3 as the rate coefficient R = 1 + C3 ln(rate/rate0)" },
@@ -92,7 +94,8 @@ static const nm_option_info afc_options[O_N] = {
     { "rate0", NULL, "1", "reference strain rate of the C3 law, 1/s" },
     { "midm_gc", NULL, "100", "MIDM fracture energy G_c, J/m^2 (not an NMAP input)" },
     { "midm_law", "exponential|griffith", "exponential", "MIDM damage curve of the cell" },
-    { "midm_cutoff", "nominal|effective", "nominal", "type 5: PMIN cuts the nominal (degraded) or the effective pressure" } };
+    { "midm_cutoff", "nominal|effective", "nominal", "type 5: PMIN cuts the nominal (degraded) or the effective pressure" },
+    { "midm_surface", "nominal|effective", "nominal", "type 5: the strength surface bounds the nominal (degraded) or the effective stress" } };
 
 static int fail(char *err, int errlen, const char *name, const char *what, double v)
 {
@@ -116,6 +119,7 @@ static void afc_default_options(nm_afc_const *c)
     c->gc = 100.0;
     c->midm_law = 0;
     c->midm_cutoff = 0;
+    c->midm_surface = 0;
 }
 
 static int afc_setup_common(nm_material *m, int multiscale, char *err, int errlen)
@@ -189,7 +193,7 @@ static int afc_set_option(nm_material *m, const char *name, const char *value, c
         if (strcmp(name, afc_options[k].name) == 0) break;
     if (k == O_N) {
         snprintf(err, (size_t)errlen, "unknown AFC option '%s' (c3_role c4_role c5_role c10_role precrit_role hmin_role "
-                 "viscosity pmin_damage eps_f_min rate0 midm_gc midm_law midm_cutoff)", name);
+                 "viscosity pmin_damage eps_f_min rate0 midm_gc midm_law midm_cutoff midm_surface)", name);
         return NM_ERR;
     }
     if (afc_options[k].choices) {
@@ -219,7 +223,8 @@ static int afc_set_option(nm_material *m, const char *name, const char *value, c
     case O_RATE0: c->rate0 = x; break;
     case O_GC: c->gc = x; break;
     case O_MIDM: c->midm_law = v; break;
-    default: c->midm_cutoff = v; break;
+    case O_MCUT: c->midm_cutoff = v; break;
+    default: c->midm_surface = v; break;
     }
     return NM_OK;
 }
@@ -263,12 +268,37 @@ static double gershgorin_max(const double a[6])
     return r0 > r1 ? (r0 > r2 ? r0 : r2) : (r1 > r2 ? r1 : r2);
 }
 
+static double von_mises_of(const double a[6])
+{
+    double x = a[0] - a[1], y = a[1] - a[2], z = a[2] - a[0];
+    return sqrt(0.5 * (x * x + y * y + z * z) + 3.0 * (a[3] * a[3] + a[4] * a[4] + a[5] * a[5]));
+}
+
+/* q_nom - sigma_f(P_nom) of the nominal stress degrade(alpha s - P I, d_t) (type 5,
+ * midm_surface=nominal); the nominal stress into nom. */
+static double nominal_excess(const nm_afc_const *c, const double s[6], double P, double dt,
+                             double D, double R, double alpha, double nom[6])
+{
+    double se[6], dev[6], pn, s1, sf;
+    int i;
+    for (i = 0; i < 6; i++) se[i] = alpha * s[i];
+    for (i = 0; i < 3; i++) se[i] -= P;
+    nm_midm_degrade(se, dt, nom, &s1);
+    pn = -(nom[0] + nom[1] + nom[2]) / 3.0;
+    for (i = 0; i < 6; i++) dev[i] = nom[i];
+    for (i = 0; i < 3; i++) dev[i] += pn;
+    sf = nm_afc_strength_damaged(c, pn, D)
+         * nm_afc_lode_factor(acos(nm_afc_lode_xi(dev)) / 3.0, nm_afc_extension_ratio(c, pn)) * R;
+    if (sf < 0.0) sf = 0.0;
+    return von_mises_of(nom) - sf;
+}
+
 static int afc_update(const nm_material *m, const nm_matctx *ctx, const double deps[6],
                       double sig[6], double *hist)
 {
     const nm_afc_const *c = &m->k.afc;
     double tr = deps[0] + deps[1] + deps[2], mu, P, dmu_p, s[6], se[6], p3, q, xi, theta;
-    double rate = 0.0, sf, dep = 0.0, D = hist[AFC_D], de2;
+    double rate = 0.0, sf, dep = 0.0, D = hist[AFC_D], de2, R, dt = 0.0;
     int i;
     for (i = 0; i < 6; i++)
         if (!isfinite(deps[i]) || !isfinite(sig[i])) return NM_ERR;
@@ -292,38 +322,11 @@ static int afc_update(const nm_material *m, const nm_matctx *ctx, const double d
     for (i = 0; i < 3; i++) s[i] -= p3 + 2.0 * c->G * tr / 3.0;
     q = sqrt(1.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
              + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]));
-    /* 4. flow stress and radial return */
-    xi = nm_afc_lode_xi(s);
-    theta = acos(xi) / 3.0;
-    de2 = 0.0;
-    for (i = 0; i < 3; i++) de2 += (deps[i] - tr / 3.0) * (deps[i] - tr / 3.0);
-    for (i = 3; i < 6; i++) de2 += 2.0 * deps[i] * deps[i];
-    if (ctx && ctx->dt > 0.0) rate = sqrt(2.0 / 3.0 * de2) / ctx->dt;
-    sf = nm_afc_strength_damaged(c, P, D) * nm_afc_lode_factor(theta, nm_afc_extension_ratio(c, P))
-         * nm_afc_rate_factor(c, rate);
-    if (sf < 0.0) sf = 0.0;
-    if (q > sf) {
-        double scale = sf / q;
-        for (i = 0; i < 6; i++) s[i] *= scale;
-        dep = (q - sf) / (3.0 * c->G);
-        q = sf;
-    }
-    hist[AFC_EPS] += dep;
-    hist[AFC_VM] = q;
-    /* 5. shear damage (lagged) */
-    if (c->idam) {
-        D += (dep + dmu_p) / nm_afc_strain_to_failure(c, P);
-        if (D > 1.0) D = 1.0;
-        hist[AFC_D] = D;
-    }
-    /* 6. effective stress, MIDM tension damage */
-    for (i = 0; i < 6; i++) se[i] = s[i];
-    for (i = 0; i < 3; i++) se[i] -= P;
+    /* MIDM tension damage (type 5) first: it depends on the strain only */
     if (c->multiscale) {
-        double L = ctx && ctx->h > 0.0 ? ctx->h : 0.0, s1, dt_n = hist[AFC_DT], dt;
-        double *et = hist + AFC_ETOT, w[3], V[9];
+        double L = ctx && ctx->h > 0.0 ? ctx->h : 0.0, w[3], V[9];
+        double *et = hist + AFC_ETOT;
         if (!(L > 0.0)) return NM_ERR;    /* the MIDM needs the cell size */
-        for (i = 0; i < 6; i++) hist[AFC_SEFF + i] = se[i];
         if (ctx && ctx->Q) nm_rotate_voigt(ctx->Q, et);
         for (i = 0; i < 6; i++) et[i] += deps[i];
         /* mode I: the largest principal strain; skipped when Gershgorin's bound shows
@@ -333,8 +336,58 @@ static int afc_update(const nm_material *m, const nm_matctx *ctx, const double d
             if (w[2] > hist[AFC_KAPPA]) hist[AFC_KAPPA] = w[2];
         }
         dt = nm_midm_damage(c, hist[AFC_KAPPA], L);
-        if (dt < dt_n) dt = dt_n;
+        if (dt < hist[AFC_DT]) dt = hist[AFC_DT];
         hist[AFC_DT] = dt;
+    }
+    /* 4. flow stress and radial return */
+    de2 = 0.0;
+    for (i = 0; i < 3; i++) de2 += (deps[i] - tr / 3.0) * (deps[i] - tr / 3.0);
+    for (i = 3; i < 6; i++) de2 += 2.0 * deps[i] * deps[i];
+    if (ctx && ctx->dt > 0.0) rate = sqrt(2.0 / 3.0 * de2) / ctx->dt;
+    R = nm_afc_rate_factor(c, rate);
+    if (c->multiscale && c->midm_surface == 0 && dt > 0.0) {
+        /* the surface bounds the carried (degraded) stress: scale the effective deviator
+         * by alpha in [0, 1] with q_nom(alpha) = sigma_f(P_nom(alpha)) (Illinois) */
+        double ga, gb, a = 0.0, b = 1.0, x = 1.0, gx;
+        gb = nominal_excess(c, s, P, dt, D, R, 1.0, sig);
+        if (gb > 0.0) {
+            int it;
+            ga = nominal_excess(c, s, P, dt, D, R, 0.0, sig);
+            x = 0.0;
+            gx = ga;
+            for (it = 0; it < 60 && ga < 0.0; it++) {
+                x = b - gb * (b - a) / (gb - ga);
+                gx = nominal_excess(c, s, P, dt, D, R, x, sig);
+                if (fabs(gx) <= 1e-12 * (q + c->C1) || fabs(b - a) <= 1e-15) break;
+                if ((gx > 0.0) == (gb > 0.0)) { ga *= 0.5; } else { a = b; ga = gb; }
+                b = x;
+                gb = gx;
+            }
+            if (x < 0.0) x = 0.0;
+            if (x > 1.0) x = 1.0;
+            for (i = 0; i < 6; i++) s[i] *= x;
+            dep = (1.0 - x) * q / (3.0 * c->G);
+            q *= x;
+        }
+    } else {
+        xi = nm_afc_lode_xi(s);
+        theta = acos(xi) / 3.0;
+        sf = nm_afc_strength_damaged(c, P, D) * nm_afc_lode_factor(theta, nm_afc_extension_ratio(c, P)) * R;
+        if (sf < 0.0) sf = 0.0;
+        if (q > sf) {
+            double scale = sf / q;
+            for (i = 0; i < 6; i++) s[i] *= scale;
+            dep = (q - sf) / (3.0 * c->G);
+            q = sf;
+        }
+    }
+    hist[AFC_EPS] += dep;
+    /* 6. effective and nominal stress */
+    for (i = 0; i < 6; i++) se[i] = s[i];
+    for (i = 0; i < 3; i++) se[i] -= P;
+    if (c->multiscale) {
+        double s1;
+        for (i = 0; i < 6; i++) hist[AFC_SEFF + i] = se[i];
         if (dt > 0.0) nm_midm_degrade(se, dt, sig, &s1);
         else for (i = 0; i < 6; i++) sig[i] = se[i];
         if (c->midm_cutoff == 0) {
@@ -344,8 +397,16 @@ static int afc_update(const nm_material *m, const nm_matctx *ctx, const double d
                 for (i = 0; i < 3; i++) sig[i] += T + pn;
             P = -(sig[0] + sig[1] + sig[2]) / 3.0;
         }
+        q = von_mises_of(sig);
     } else {
         for (i = 0; i < 6; i++) sig[i] = se[i];
+    }
+    hist[AFC_VM] = q;
+    /* 5. shear damage (lagged), from the carried pressure */
+    if (c->idam) {
+        D += (dep + dmu_p) / nm_afc_strain_to_failure(c, P);
+        if (D > 1.0) D = 1.0;
+        hist[AFC_D] = D;
     }
     hist[AFC_P] = P;
     /* 7. artificial bulk viscosity */

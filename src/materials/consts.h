@@ -47,6 +47,7 @@ typedef struct {
     double gc;          /* MIDM fracture energy G_c, J/m^2 */
     int midm_law;       /* 0 exponential (energy-bridged), 1 griffith (dilute cell, physics.md 2.3) */
     int midm_cutoff;    /* type 5: 0 nominal (PMIN on the degraded stress), 1 effective */
+    int midm_surface;   /* type 5: 0 nominal (the surface bounds the degraded stress), 1 effective */
 } nm_afc_const;
 
 #endif

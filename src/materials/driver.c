@@ -131,6 +131,31 @@ static int trial(const mp_state *st, const double d[6], double dt, double sigA[6
     return NM_OK;
 }
 
+/* Gaussian elimination with partial pivoting of the n x (n+1) system A (n <= 3);
+ * returns 1 when a pivot is below tiny. */
+static int solve_small(int n, double A[3][4], double tiny, double x[3])
+{
+    int c, r, j;
+    for (c = 0; c < n; c++) {
+        int piv = c;
+        for (r = c + 1; r < n; r++)
+            if (fabs(A[r][c]) > fabs(A[piv][c])) piv = r;
+        if (!(fabs(A[piv][c]) > tiny)) return 1;
+        if (piv != c)
+            for (j = 0; j <= n; j++) { double t = A[c][j]; A[c][j] = A[piv][j]; A[piv][j] = t; }
+        for (r = c + 1; r < n; r++) {
+            double f = A[r][c] / A[c][c];
+            for (j = c; j <= n; j++) A[r][j] -= f * A[c][j];
+        }
+    }
+    for (r = n - 1; r >= 0; r--) {
+        double t = A[r][n];
+        for (j = r + 1; j < n; j++) t -= A[r][j] * x[j];
+        x[r] = t / A[r][r];
+    }
+    return 0;
+}
+
 /* Solve the stress-held components: d[idx[j]] such that sigA[idx[j]] = tgt[j]. */
 static int solve_mixed(const mp_state *st, double d[6], const int *idx, const double *tgt, int nu,
                        double dt, double scale, double escale, double sigA[6], double *hist_out)
@@ -156,31 +181,29 @@ static int solve_mixed(const mp_state *st, double d[6], const int *idx, const do
             if (trial(st, dd, dt, sp, hp) != NM_OK) return NM_ERR;
             for (i = 0; i < nu; i++) J[i][j] = (sp[idx[i]] - sigA[idx[i]]) / del;
         }
-        /* Gaussian elimination with partial pivoting, nu <= 3 */
+        /* Newton step over the unknowns that move the stress (a column of zeros: a failed
+         * direction that carries nothing at this state; its value is kept and its
+         * residual checked at the end).  A singular system (directions that move the
+         * stress only together, at failure) gets a small diagonal shift. */
         {
-            double A[3][4];
-            int c, rr;
-            for (i = 0; i < nu; i++) {
-                for (j = 0; j < nu; j++) A[i][j] = J[i][j];
-                A[i][nu] = -r[i];
+            double A[3][4], x[3], Mref = st->m->K + 4.0 * st->m->G / 3.0;
+            int act[3], na = 0, reg;
+            for (j = 0; j < nu; j++) {
+                double cm = 0.0;
+                for (i = 0; i < nu; i++) if (fabs(J[i][j]) > cm) cm = fabs(J[i][j]);
+                du[j] = 0.0;
+                if (cm > 1e-10 * Mref) act[na++] = j;
             }
-            for (c = 0; c < nu; c++) {
-                int piv = c;
-                for (rr = c + 1; rr < nu; rr++)
-                    if (fabs(A[rr][c]) > fabs(A[piv][c])) piv = rr;
-                if (!(fabs(A[piv][c]) > 0.0)) return NM_ERR;
-                if (piv != c)
-                    for (j = 0; j <= nu; j++) { double t = A[c][j]; A[c][j] = A[piv][j]; A[piv][j] = t; }
-                for (rr = c + 1; rr < nu; rr++) {
-                    double f = A[rr][c] / A[c][c];
-                    for (j = c; j <= nu; j++) A[rr][j] -= f * A[c][j];
+            if (na == 0) break;
+            for (reg = 0; reg < 2; reg++) {
+                for (i = 0; i < na; i++) {
+                    for (j = 0; j < na; j++) A[i][j] = J[act[i]][act[j]] + (reg && i == j ? 1e-6 * Mref : 0.0);
+                    A[i][na] = -r[act[i]];
                 }
+                if (solve_small(na, A, 1e-14 * Mref, x) == 0) break;
             }
-            for (i = nu - 1; i >= 0; i--) {
-                double t = A[i][nu];
-                for (j = i + 1; j < nu; j++) t -= A[i][j] * du[j];
-                du[i] = t / A[i][i];
-            }
+            if (reg == 2) return NM_ERR;
+            for (i = 0; i < na; i++) du[act[i]] = x[i];
         }
         /* backtracking on the largest residual */
         for (j = 0; j < nu; j++) u0[j] = d[idx[j]];
