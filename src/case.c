@@ -102,7 +102,7 @@ static int discretize_semilag(nm_case *cs, const nm_case_options *opt)
     nm_free(x0);
     if (rc != NM_OK) return NM_ERR;
     cs->have_smooth = 1;
-    return nm_stable_timestep(&cs->sm, m, cs->mats, &cs->dt);
+    return nm_stable_timestep(&cs->sm, m, cs->mats, NULL, NULL, &cs->dt);
 }
 
 int nm_case_discretize(nm_case *cs, const nm_case_options *opt)
@@ -124,7 +124,7 @@ int nm_case_discretize(nm_case *cs, const nm_case_options *opt)
     }
     nm_timer_stop(NM_T_SHAPE);
     cs->have_smooth = 1;
-    if (nm_stable_timestep(&cs->sm, m, cs->mats, &cs->dt) != NM_OK) return NM_ERR;
+    if (nm_stable_timestep(&cs->sm, m, cs->mats, NULL, NULL, &cs->dt) != NM_OK) return NM_ERR;
     return NM_OK;
 }
 

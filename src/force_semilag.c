@@ -850,7 +850,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         nm_timer_stop(NM_T_FORCE);
     }
     if (rc == NM_OK && sl->vci) vci_correct(sl, n, fint);
-    if (rc == NM_OK && sl->estimate_due) rc = nm_semilag_capture_estimate(sl, m);
+    if (rc == NM_OK && sl->estimate_due) rc = nm_semilag_capture_estimate(sl, m, s->hist, s->hist_off);
     sl->rows_last = rows_now;
     if (rc != NM_OK) return NM_ERR;
     sl->stat_cands += (double)sl->cand.rows.off[n];

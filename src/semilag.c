@@ -253,13 +253,13 @@ void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const
     sl->est.nb.off[L + 1] = (int)need;
 }
 
-int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m)
+int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m, const double *hist, const int *hist_off)
 {
     nm_dtinfo info;
     int rc;
     sl->estimate_due = 0;
     nm_timer_start(NM_T_TIMESTEP);
-    rc = nm_stable_timestep_quick(&sl->est, m, sl->mats, &info);
+    rc = nm_stable_timestep_quick(&sl->est, m, sl->mats, hist, hist_off, &info);
     nm_timer_stop(NM_T_TIMESTEP);
     if (rc != NM_OK) return NM_ERR;
     if (sl->hc_min > 0.0 && sl->hc_min < HUGE_VAL) sl->alpha = info.dt_crit / sl->hc_min;

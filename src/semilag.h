@@ -189,7 +189,7 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
 void nm_semilag_capture_begin(nm_semilag *sl);
 void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, const double *hess,
                             double V);
-int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m);
+int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m, const double *hist, const int *hist_off);
 
 /* Safety * alpha * min h/c, the adaptive step (0 when not adaptive). */
 double nm_semilag_stable_dt(const nm_semilag *sl);

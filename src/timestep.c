@@ -29,7 +29,7 @@
  * tangent: the upper bound of the current one): per direction k the strain gradient
  * e_k = sym(sum_I w_I (x) d_k grad Psi_I), S_k = C e_k, (K w)_I += W_L sum_k S_k d_k grad Psi_I
  * with W_L = c V h^2 / 12.  h[6] is stored (00, 11, 22, 01, 12, 02). */
-static void apply_gradient_stabilization(const nm_smooth *sm, const nm_material *mat, int L, const double *w,
+static void apply_gradient_stabilization(const nm_smooth *sm, double lam, double mu, int L, const double *w,
                                          double *kw)
 {
     static const int sym[3][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}};
@@ -46,9 +46,9 @@ static void apply_gradient_stabilization(const nm_smooth *sm, const nm_material 
         double e[6], S[6], tr;
         e[0] = D[dir][0]; e[1] = D[dir][4]; e[2] = D[dir][8];
         e[3] = 0.5 * (D[dir][1] + D[dir][3]); e[4] = 0.5 * (D[dir][5] + D[dir][7]); e[5] = 0.5 * (D[dir][2] + D[dir][6]);
-        tr = mat->lambda * (e[0] + e[1] + e[2]);
-        for (i = 0; i < 3; i++) S[i] = tr + 2.0 * mat->G * e[i];
-        for (i = 3; i < 6; i++) S[i] = 2.0 * mat->G * e[i];
+        tr = lam * (e[0] + e[1] + e[2]);
+        for (i = 0; i < 3; i++) S[i] = tr + 2.0 * mu * e[i];
+        for (i = 3; i < 6; i++) S[i] = 2.0 * mu * e[i];
         for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
             const double *h = sm->hess + 6 * k;
             double *f = kw + 3 * sm->nb.idx[k], W = sm->stab_w[L];
@@ -60,14 +60,38 @@ static void apply_gradient_stabilization(const nm_smooth *sm, const nm_material 
     }
 }
 
-static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                            const double *w, double *kw)
+/* lambda and G of point L's current tangent: the model's tangent hook where it has one
+ * (a compacting equation of state stiffens), else the elastic constants (the models that
+ * only soften; their results stay bit-identical). */
+static void point_tangent(const nm_material *mat, const double *hist, const int *hist_off, int L,
+                          double *lambda, double *G)
+{
+    if (mat->cls->tangent) {
+        double K_t, G_t;
+        nm_material_tangent(mat, hist ? hist + hist_off[L] : NULL, &K_t, &G_t);
+        *lambda = K_t - 2.0 * G_t / 3.0;
+        *G = G_t;
+    } else {
+        *lambda = mat->lambda;
+        *G = mat->G;
+    }
+}
+
+/* The materials and the points' histories the stiffness is taken at. */
+typedef struct {
+    const nm_material *mats;
+    const double *hist;      /* may be NULL: the initial state */
+    const int *hist_off;
+} material_state;
+
+static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const material_state *ms, const double *w,
+                            double *kw)
 {
     int L, k, n = m->n;
     memset(kw, 0, 3 * (size_t)n * sizeof(double));
     for (L = 0; L < n; L++) {
-        const nm_material *mat = &mats[m->mat[L]];
-        double G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, e[6], s[6], tr;
+        const nm_material *mat = &ms->mats[m->mat[L]];
+        double G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, e[6], s[6], tr, lam, mu;
         for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
             const double *wi = w + 3 * sm->nb.idx[k], *g = sm->grad + 3 * k;
             int i;
@@ -77,11 +101,12 @@ static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const nm_mat
                 G[3 * i + 2] += wi[i] * g[2];
             }
         }
+        point_tangent(mat, ms->hist, ms->hist_off, L, &lam, &mu);
         e[0] = G[0]; e[1] = G[4]; e[2] = G[8];
         e[3] = 0.5 * (G[1] + G[3]); e[4] = 0.5 * (G[5] + G[7]); e[5] = 0.5 * (G[2] + G[6]);
-        tr = mat->lambda * (e[0] + e[1] + e[2]);
-        for (k = 0; k < 3; k++) s[k] = tr + 2.0 * mat->G * e[k];
-        for (k = 3; k < 6; k++) s[k] = 2.0 * mat->G * e[k];
+        tr = lam * (e[0] + e[1] + e[2]);
+        for (k = 0; k < 3; k++) s[k] = tr + 2.0 * mu * e[k];
+        for (k = 3; k < 6; k++) s[k] = 2.0 * mu * e[k];
         for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
             const double *g = sm->grad + 3 * k;
             double *f = kw + 3 * sm->nb.idx[k], V = sm->vol[L];
@@ -89,23 +114,31 @@ static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const nm_mat
             f[1] += V * (s[3] * g[0] + s[1] * g[1] + s[4] * g[2]);
             f[2] += V * (s[5] * g[0] + s[4] * g[1] + s[2] * g[2]);
         }
-        if (sm->hess) apply_gradient_stabilization(sm, mat, L, w, kw);
+        if (sm->hess) apply_gradient_stabilization(sm, lam, mu, L, w, kw);
     }
 }
 
-static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                            double tol, int want_node, nm_dtinfo *info);
+static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const material_state *ms, double tol,
+                            int want_node, nm_dtinfo *info);
 
 int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                       nm_dtinfo *info)
+                       const double *hist, const int *hist_off, nm_dtinfo *info)
 {
-    return lanczos_estimate(sm, m, mats, 1e-4, 1, info);
+    material_state ms;
+    ms.mats = mats;
+    ms.hist = hist;
+    ms.hist_off = hist_off;
+    return lanczos_estimate(sm, m, &ms, 1e-4, 1, info);
 }
 
 int nm_stable_timestep_quick(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                             nm_dtinfo *info)
+                             const double *hist, const int *hist_off, nm_dtinfo *info)
 {
-    return lanczos_estimate(sm, m, mats, 1e-3, 0, info);
+    material_state ms;
+    ms.mats = mats;
+    ms.hist = hist;
+    ms.hist_off = hist_off;
+    return lanczos_estimate(sm, m, &ms, 1e-3, 0, info);
 }
 
 /* Number of eigenvalues of the symmetric tridiagonal (a[0..j-1], b[0..j-2]) below x
@@ -169,12 +202,12 @@ static void tridiag_top_vector(const double *a, const double *b, int j, double t
 }
 
 /* y = A x, A = M^-1/2 K M^-1/2 on the free dofs (constrained entries of x ignored, of y zero). */
-static void apply_scaled(const nm_smooth *sm, const nm_model *m, const nm_material *mats, const double *x,
+static void apply_scaled(const nm_smooth *sm, const nm_model *m, const material_state *ms, const double *x,
                          double *tmp, double *y)
 {
     int k;
     for (k = 0; k < 3 * m->n; k++) tmp[k] = m->dof[k] == NM_DOF_FREE ? x[k] / sqrt(m->mass[k / 3]) : 0.0;
-    apply_stiffness(sm, m, mats, tmp, y);
+    apply_stiffness(sm, m, ms, tmp, y);
     for (k = 0; k < 3 * m->n; k++) y[k] = m->dof[k] == NM_DOF_FREE ? y[k] / sqrt(m->mass[k / 3]) : 0.0;
 }
 
@@ -208,12 +241,12 @@ static int lanczos_start(const nm_model *m, double *q)
 
 /* One Lanczos step: w = A q - beta_prev q_prev, alpha = w.q, w -= alpha q; returns alpha,
  * |w| in *beta.  (q_prev, q, w) are rotated by the caller. */
-static double lanczos_step(const nm_smooth *sm, const nm_model *m, const nm_material *mats, const double *qprev,
+static double lanczos_step(const nm_smooth *sm, const nm_model *m, const material_state *ms, const double *qprev,
                            const double *q, double beta_prev, double *tmp, double *w, double *beta)
 {
     int n3 = 3 * m->n, k;
     double alpha;
-    apply_scaled(sm, m, mats, q, tmp, w);
+    apply_scaled(sm, m, ms, q, tmp, w);
     if (qprev)
         for (k = 0; k < n3; k++) w[k] -= beta_prev * qprev[k];
     alpha = dot(n3, w, q);
@@ -222,8 +255,8 @@ static double lanczos_step(const nm_smooth *sm, const nm_model *m, const nm_mate
     return alpha;
 }
 
-static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                            double tol, int want_node, nm_dtinfo *info)
+static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const material_state *ms, double tol,
+                            int want_node, nm_dtinfo *info)
 {
     int n = m->n, n3 = 3 * n, j, k, J = 0, best = -1, pass;
     double *buf = nm_alloc(7 * (size_t)n3, sizeof(double), "time-step Lanczos vectors");
@@ -248,7 +281,7 @@ static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const nm_mat
         memset(y, 0, (size_t)n3 * sizeof(double));
         for (j = 0; j < steps; j++) {
             double *qc = V[j % 3], *qp = j > 0 ? V[(j + 2) % 3] : NULL, *qn = V[(j + 1) % 3], bj;
-            double aj = lanczos_step(sm, m, mats, qp, qc, j > 0 ? b[j - 1] : 0.0, tmp, w, &bj);
+            double aj = lanczos_step(sm, m, ms, qp, qc, j > 0 ? b[j - 1] : 0.0, tmp, w, &bj);
             if (pass == 1) {
                 for (k = 0; k < n3; k++) y[k] += s[j] * qc[k];
                 if (j == J - 1) break;

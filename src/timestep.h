@@ -19,13 +19,16 @@ typedef struct {
     int iterations;     /* Lanczos steps (each applies K twice: two passes) */
 } nm_dtinfo;
 
+/* hist, hist_off: the points' material histories (the solver's), or NULL for the
+ * initial state; a model with a tangent hook (material.h) gives its current stiffness
+ * from them, the others their elastic constants. */
 int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                       nm_dtinfo *info);
+                       const double *hist, const int *hist_off, nm_dtinfo *info);
 
 /* The same to a looser tolerance, for frequent re-estimates: the Lanczos process stops
  * once the residual bound is below 1e-3 of the Ritz value (the estimate is still the
  * upper end, Ritz value plus bound), in one pass; info->node is -1. */
 int nm_stable_timestep_quick(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                             nm_dtinfo *info);
+                             const double *hist, const int *hist_off, nm_dtinfo *info);
 
 #endif
