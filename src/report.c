@@ -111,7 +111,7 @@ void nm_report_modules(FILE *f, const nm_case *cs)
     for (i = 0; i < c->nmat; i++) any_hist |= cs->mats[i].cls->nhist > 0;
     if (c->lsemi == 1) {
         fprintf(f, "modules used: semi-Lagrangian RK shape functions (rebuilt every step on the current configuration), "
-                   "SNNI cubic cells, enlarged-box neighbour candidates (IBOXSW = %d%s), explicit Newmark with a "
+                   "nodal integration on the particles' cube cells (the integration line says which), enlarged-box neighbour candidates (IBOXSW = %d%s), explicit Newmark with a "
                    "variable step", c->iboxsw, c->lsupadj == 1 ? ", LSUPADJ support re-levelling" : "");
         if (c->icontact && c->nbody > 1) fprintf(f, ", kernel contact ICONTACT = %d", c->icontact);
         for (i = 0; i < c->nmat; i++) fprintf(f, ", %s", cs->mats[i].cls->name);
