@@ -68,13 +68,6 @@ struct nm_contact {
     nm_contact_stats st;
 };
 
-static const nm_contact *current_contact = NULL;   /* see nm_contact_current */
-
-const nm_contact *nm_contact_current(void)
-{
-    return current_contact;
-}
-
 int nm_contact_create(const nm_control *c, const nm_model *m, nm_contact **out)
 {
     nm_contact *ct;
@@ -112,14 +105,12 @@ int nm_contact_create(const nm_control *c, const nm_model *m, nm_contact **out)
     for (i = 0; i < nb; i++)
         if (ct->tol[i] < 0.0) ct->tol[i] = 0.0;   /* no size known: exact coincidence only */
     *out = ct;
-    current_contact = ct;
     return NM_OK;
 }
 
 void nm_contact_destroy(nm_contact *ct)
 {
     if (!ct) return;
-    if (current_contact == ct) current_contact = NULL;
     nm_free(ct->body);
     nm_free(ct->mu);
     nm_free(ct->tol);

@@ -92,9 +92,6 @@ void nm_contact_get_stats(const nm_contact *ct, nm_contact_stats *st);
  * other.  Returns 1 when defined (0 also when the list holds no other-body node). */
 int nm_contact_normal(const nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
                       const double *grad, double n[3]);
-/* The contact object created last and not yet destroyed (NULL if none): lets tests and
- * the log read the statistics of a run without knowing where the solver keeps it. */
-const nm_contact *nm_contact_current(void);
 /* mu of the pair of body sets (0-based), the mean of their FRIC_COEFF. */
 double nm_contact_mu(const nm_contact *ct, int body_a, int body_b);
 /* ICONTACT of the contact object (1, 2 or 3). */

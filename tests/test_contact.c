@@ -702,7 +702,7 @@ static void two_bars(int icontact)
         nm_case_free(&cs);
         return;
     }
-    CHECK(nm_contact_current() != NULL, "the solver created no contact object");
+    CHECK(s.sl && s.sl->ct != NULL, "the solver created no contact object");
     for (step = 0; step < n; step++) {
         Mtot += cs.mdl.mass[step];
         if (step < n1) M1 += cs.mdl.mass[step];
@@ -724,7 +724,7 @@ static void two_bars(int icontact)
         if (fabs(force[step]) > fpeak) fpeak = fabs(force[step]);
         e = closest_approach(&s, n1 - 25 * 3, n1, n1, n1 + 25 * 3);   /* the three facing layers */
         if (e < dmin) dmin = e;
-        if (getenv("NM_CONTACT_TRACE") && step % 10 == 0) { nm_contact_stats st; nm_contact_get_stats(nm_contact_current(), &st); printf("    step %d force %.4g  P1/M1 %.4f  dist %.3f h  fn %.4g pts %d tension %d\n", step, force[step], P1[0]/M1, e/h, st.fn_sum, st.points, st.tension); }
+        if (getenv("NM_CONTACT_TRACE") && step % 10 == 0) { nm_contact_stats st; nm_contact_get_stats(s.sl->ct, &st); printf("    step %d force %.4g  P1/M1 %.4f  dist %.3f h  fn %.4g pts %d tension %d\n", step, force[step], P1[0]/M1, e/h, st.fn_sum, st.points, st.tension); }
     }
     CHECK(rc == NM_OK, "step %d: %s", step, nm_errmsg());
     nm_clear_error();
@@ -822,13 +822,13 @@ static void sliding_block(int icontact, int integration)
         nm_case_free(&cs);
         return;
     }
-    CHECK(nm_contact_current() != NULL, "the solver created no contact object");
+    CHECK(s.sl && s.sl->ct != NULL, "the solver created no contact object");
     momentum(&s, 0, nb, P0);
     for (step = 1; step <= s.nstep && rc == NM_OK; step++) {
         nm_contact_stats st;
         rc = nm_solver_step(&s);
         if (rc != NM_OK) break;
-        nm_contact_get_stats(nm_contact_current(), &st);
+        nm_contact_get_stats(s.sl->ct, &st);
         if (st.fn_sum > 0.0) contact_steps++;
         if (st.fn_sum > fnmax) fnmax = st.fn_sum;
         slips += st.slip;
