@@ -3,6 +3,10 @@
  *
  *   nmap [options] CASE_DIR          run the case (outputs in CASE_DIR/out or -o DIR)
  *   nmap prepro MESH CONTROL -o DIR  write the model files from a mesh or shape
+ *   nmap verify [--quick|--full]     run the reference cases against their tolerances
+ *   nmap compare RUN_A RUN_B         compare two output directories
+ *   nmap plot ...                    work-precision diagram (SVG) from verify results
+ * Exit statuses: NM_EXIT_* of error.h (0 ok, 1 mismatch, 2 bad input, 3 run failure, 4 I/O).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,7 +20,10 @@
 #include "report.h"
 #include "run.h"
 #include "solver.h"
+#include "verify.h"
 #include "verify_bar.h"
+#include "compare.h"
+#include "svgplot.h"
 
 typedef struct {
     const char *case_dir;
@@ -30,6 +37,9 @@ static void usage(FILE *f)
     fprintf(f,
         "usage: nmap [options] CASE_DIR\n"
         "       nmap prepro MESH NMAP_Input.dat -o CASE_DIR   (see nmap prepro --help)\n"
+        "       nmap verify [--quick|--full] [-o DIR]        (see nmap verify --help)\n"
+        "       nmap compare RUN_A RUN_B [--rtol R --atol A] (see nmap compare --help)\n"
+        "       nmap plot RESULTS.csv -o FIG.svg ...         (see nmap plot --help)\n"
         "\n"
         "Runs the NMAP case in CASE_DIR: NMAP_Input.dat and the model files of the NMAP v1.0\n"
         "manual (input_coor.dat, input_dila.dat, input_id.dat, input_initial.dat,\n"
@@ -52,7 +62,12 @@ static void usage(FILE *f)
         "  --stab-coef C     coefficient of --stabilize=subcell (default 1)\n"
         "  --no-vtk          do not write .vtu/.pvd files\n"
         "  --quiet           no progress line\n"
-        "  --help, --version\n");
+        "  --help, --version\n"
+        "\n"
+        "exit status: 0 success, 1 verification or comparison mismatch, 2 bad input (unreadable,\n"
+        "invalid or refused case, file or option), 3 physical or numerical failure during the run\n"
+        "(blow-up, inverted cell, non-finite value: the message names step, node and value),\n"
+        "4 I/O failure (an output could not be written)\n");
 }
 
 static int parse_options(int argc, char **argv, nm_options *o)
@@ -91,7 +106,10 @@ static int parse_options(int argc, char **argv, nm_options *o)
         } else if (strcmp(a, "--dt-safety") == 0 && i + 1 < argc) {
             char *end;
             double v = strtod(argv[++i], &end);
-            if (*end || !(v > 0.0 && v <= 1.0)) { fprintf(stderr, "error: --dt-safety: expected a number in (0, 1], found '%s'\n", argv[i]); return 2; }
+            if (*end || !(v > 0.0 && v <= 10.0)) { fprintf(stderr, "error: --dt-safety: expected a number in (0, 10], found '%s'\n", argv[i]); return 2; }
+            if (v > 1.0)
+                fprintf(stderr, "warning: --dt-safety %g is above the stable limit 1: the run is expected to go "
+                                "unstable and stop in the failing step\n", v);
             o->dt_safety = v;
         } else if (a[0] == '-') {
             fprintf(stderr, "error: unknown option '%s' (see nmap --help)\n", a);
@@ -104,10 +122,11 @@ static int parse_options(int argc, char **argv, nm_options *o)
     return 0;
 }
 
-static int fail(const char *what)
+/* Print the recorded error and return the exit status (NM_EXIT_*, error.h). */
+static int fail(const char *what, int status)
 {
     fprintf(stderr, "error: %s%s%s\n", what ? what : "", what ? ": " : "", nm_errmsg());
-    return 1;
+    return status;
 }
 
 static int write_cells_if_asked(const nm_options *o, nm_case *cs)
@@ -135,15 +154,18 @@ int main(int argc, char **argv)
     int rc, nstep;
 
     if (argc > 1 && strcmp(argv[1], "prepro") == 0) return nm_prepro_main(argc - 1, argv + 1);
+    if (argc > 1 && strcmp(argv[1], "verify") == 0) return nm_verify_main(argc - 1, argv + 1, argv[0]);
+    if (argc > 1 && strcmp(argv[1], "compare") == 0) return nm_compare_main(argc - 1, argv + 1);
+    if (argc > 1 && strcmp(argv[1], "plot") == 0) return nm_svgplot_main(argc - 1, argv + 1);
     if ((rc = parse_options(argc, argv, &o)) != 0) return rc;
     nm_par_init(&argc, &argv);
 
     /* prolog: read, check, discretize */
-    if (nm_case_load(o.case_dir, &cs) != NM_OK) return fail(NULL);
+    if (nm_case_load(o.case_dir, &cs) != NM_OK) return fail(NULL, NM_EXIT_INPUT);
     copt.want_rcond = o.check;
     copt.force_voronoi = o.force_voronoi;
-    if (nm_case_discretize(&cs, &copt) != NM_OK) return fail(NULL);
-    if (write_cells_if_asked(&o, &cs) != NM_OK) return fail(NULL);
+    if (nm_case_discretize(&cs, &copt) != NM_OK) return fail(NULL, NM_EXIT_INPUT);
+    if (write_cells_if_asked(&o, &cs) != NM_OK) return fail(NULL, NM_EXIT_IO);
     if (!(o.dt_safety > 0.0)) o.dt_safety = nm_default_dt_safety(&cs.ctl);
     dt = nm_choose_timestep(stdout, &cs, o.dt_safety, &nstep);
     if (o.check) {
@@ -167,9 +189,10 @@ int main(int argc, char **argv)
     ropt.dt_safety = o.dt_safety;
     if (o.verify_bar) {
         char csv[1200];
-        if (nm_make_dir(o.outdir) != NM_OK) return fail(NULL);
+        if (nm_make_dir(o.outdir) != NM_OK) return fail(NULL, NM_EXIT_IO);
         snprintf(csv, sizeof csv, "%s/wavebar_history.csv", o.outdir);
-        if (nm_barcheck_init(&bar, &cs, csv) != NM_OK) return fail(NULL);
+        if (nm_barcheck_init(&bar, &cs, csv) != NM_OK)
+            return fail(NULL, nm_error_is_io() ? NM_EXIT_IO : NM_EXIT_INPUT);
         ropt.bar = &bar;
     }
     rc = nm_run(&cs, &ropt, &rep);
@@ -177,18 +200,11 @@ int main(int argc, char **argv)
     /* epilog: check and report */
     nm_report_summary(stdout, &cs, &rep, nm_wall_seconds() - t_start);
     if (o.verify_bar) {
-        double eu[2], ev[2];
-        nm_barcheck_errors(&bar, eu, ev);
-        printf("wave bar vs exact d'Alembert solution (relative L2 over the history, %d samples):\n", bar.nsample);
-        printf("  free end:  displacement %.4e  velocity %.4e\n", eu[0], ev[0]);
-        printf("  mid point: displacement %.4e  velocity %.4e\n", eu[1], ev[1]);
-        printf("  fixed end: largest |u^h| at a fixed node %.3e of the free-end amplitude (the condition is\n"
-               "             imposed on the RK coefficients, which do not interpolate)\n", nm_barcheck_fixed_slip(&bar));
-        printf("  wall time %.3f s\n", rep.wall);
+        nm_barcheck_report(stdout, &bar, rep.wall);
         nm_barcheck_free(&bar);
     }
     nm_case_free(&cs);
     nm_par_finalize();
-    if (rc != NM_OK) return fail("run stopped");
-    return 0;
+    if (rc != NM_OK) return fail("run stopped", nm_error_is_io() ? NM_EXIT_IO : NM_EXIT_RUN);
+    return NM_EXIT_OK;
 }

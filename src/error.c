@@ -50,6 +50,11 @@ int nm_fail(const char *file, int line, const char *fmt, ...)
 const char *nm_errmsg(void) { return err_buf; }
 void nm_clear_error(void) { err_buf[0] = '\0'; }
 
+int nm_error_is_io(void)
+{
+    return strstr(err_buf, "cannot write") != NULL || strstr(err_buf, "cannot create") != NULL;
+}
+
 void nm_warn(const char *file, int line, const char *fmt, ...)
 {
     va_list ap;

@@ -13,11 +13,21 @@
 #define NM_OK  0
 #define NM_ERR 1
 
+/* Exit statuses of the nmap program (README "Exit status"): one per kind of failure. */
+#define NM_EXIT_OK        0   /* success; compare/verify: within tolerance */
+#define NM_EXIT_MISMATCH  1   /* verify: a case FAILED; compare: a difference past tolerance */
+#define NM_EXIT_INPUT     2   /* bad input: unreadable, invalid or refused case/option/file */
+#define NM_EXIT_RUN       3   /* physical or numerical failure during the run (blow-up, ...) */
+#define NM_EXIT_IO        4   /* I/O failure: an output could not be written */
+
 /* Record an error; returns NM_ERR so callers can write `return nm_fail(...)`.
  * file may be NULL and line 0 when they do not apply.  A second nm_fail before
  * nm_clear_error keeps the first message and appends the new one as context. */
 int nm_fail(const char *file, int line, const char *fmt, ...);
 const char *nm_errmsg(void);      /* "" when no error is recorded */
+/* 1 when the recorded error is an output failure: every writer says "cannot write" or
+ * "cannot create" (output_nmap.c, output_vtk.c, platform.c, run.c). */
+int nm_error_is_io(void);
 void nm_clear_error(void);
 
 /* Print "warning: FILE:LINE: ..." to stderr (unless quiet) and count it. */

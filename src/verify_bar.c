@@ -176,3 +176,15 @@ void nm_barcheck_free(nm_barcheck *b)
     if (b->csv) fclose(b->csv);
     memset(b, 0, sizeof *b);
 }
+
+void nm_barcheck_report(FILE *f, const nm_barcheck *b, double wall)
+{
+    double eu[2], ev[2];
+    nm_barcheck_errors(b, eu, ev);
+    fprintf(f, "wave bar vs exact d'Alembert solution (relative L2 over the history, %d samples):\n", b->nsample);
+    fprintf(f, "  free end:  displacement %.4e  velocity %.4e\n", eu[0], ev[0]);
+    fprintf(f, "  mid point: displacement %.4e  velocity %.4e\n", eu[1], ev[1]);
+    fprintf(f, "  fixed end: largest |u^h| at a fixed node %.3e of the free-end amplitude (the condition is\n"
+               "             imposed on the RK coefficients, which do not interpolate)\n", nm_barcheck_fixed_slip(b));
+    fprintf(f, "  wall time %.3f s\n", wall);
+}

@@ -43,6 +43,8 @@ void nm_barcheck_errors(const nm_barcheck *b, double err_u[2], double err_v[2]);
 /* Largest |u^h(X_B)| over the fixed nodes and the history, relative to the exact
  * free-end amplitude W0 L / c: what imposing the condition on the coefficients costs. */
 double nm_barcheck_fixed_slip(const nm_barcheck *b);
+/* The comparison as nmap --verify=wavebar prints it (errors, fixed-end slip, wall time). */
+void nm_barcheck_report(FILE *f, const nm_barcheck *b, double wall);
 void nm_barcheck_free(nm_barcheck *b);
 
 #endif

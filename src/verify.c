@@ -1,0 +1,138 @@
+/* verify.c - the `nmap verify` command line (verify.h): runs the cases of the table
+ * (verify_table.c) that the level selects, prints for each its measured error, the
+ * tolerance, the wall time and PASSED or FAILED, writes DIR/results.csv (the input of
+ * `nmap plot`) and returns NM_EXIT_MISMATCH when any case failed.
+ * May call: verify_cases, platform, error. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "error.h"
+#include "platform.h"
+#include "verify.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+        "usage: nmap verify [--quick|--full] [-o DIR] [--only SUBSTRING] [--table] [--list]\n"
+        "\n"
+        "Runs the reference cases (wave bar against d'Alembert, SCNI and SNNI patch tests, J2\n"
+        "block against the closed form, Taylor bar against the experiment in both schemes,\n"
+        "contact; --full adds the finer resolutions and the stiff and extreme catalogue) and\n"
+        "prints for each: measured error, tolerance, wall time, PASSED or FAILED.  Run from\n"
+        "the repository root (it reads examples/).\n"
+        "\n"
+        "  --quick         the CI set, about a minute (default)\n"
+        "  --full          every case: the numbers of VALIDATION.md (about an hour)\n"
+        "  -o DIR          working directory (default build/verify); DIR/results.csv\n"
+        "  --only S        only the cases whose name contains S\n"
+        "  --table         print the tolerance table (Markdown, as in VALIDATION.md) and exit\n"
+        "  --list          print the case names of the level and exit\n"
+        "\n"
+        "exit status: 0 every case PASSED, 1 a case FAILED, 2 bad option, 4 cannot write DIR\n");
+}
+
+void nm_verify_print_table(FILE *f)
+{
+    int i;
+    fprintf(f, "| case | set | measured | tolerance |\n|---|---|---|---|\n");
+    for (i = 0; i < nm_verify_ncases; i++) {
+        const nm_verify_case *c = &nm_verify_cases[i];
+        fprintf(f, "| `%s` | %s | %s | %s %.3g |\n", c->name, c->full_only ? "full" : "quick, full", c->measure,
+                c->outcome == NM_VO_STOPS ? "stops before step" : "<=", c->tol);
+    }
+}
+
+/* Two table rows measure the same run when kind and parameters agree. */
+static int same_run(const nm_verify_case *a, const nm_verify_case *b)
+{
+    return a->kind == b->kind && memcmp(a->p, b->p, sizeof a->p) == 0;
+}
+
+static int judge(const nm_verify_case *c, const nm_verify_result *r, double *err)
+{
+    *err = r->value[c->which];
+    if (r->status != NM_OK) return 0;
+    if (c->outcome == NM_VO_STOPS) return r->stopped && *err < c->tol;
+    return !r->stopped && *err <= c->tol;
+}
+
+int nm_verify_main(int argc, char **argv, const char *argv0)
+{
+    nm_verify_ctx ctx;
+    nm_verify_result r;
+    const char *only = NULL;
+    char csv[1200];
+    FILE *out;
+    int i, full = 0, list = 0, nrun = 0, nfail = 0, last = -1;
+    double t0 = nm_wall_seconds();
+    memset(&ctx, 0, sizeof ctx);
+    snprintf(ctx.dir, sizeof ctx.dir, "build/verify");
+    snprintf(ctx.nmap, sizeof ctx.nmap, "%s", argv0 ? argv0 : "./nmap");
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) { usage(stdout); return NM_EXIT_OK; }
+        else if (strcmp(a, "--quick") == 0) full = 0;
+        else if (strcmp(a, "--full") == 0) full = 1;
+        else if (strcmp(a, "-o") == 0 && i + 1 < argc) snprintf(ctx.dir, sizeof ctx.dir, "%s", argv[++i]);
+        else if (strcmp(a, "--only") == 0 && i + 1 < argc) only = argv[++i];
+        else if (strcmp(a, "--table") == 0) { nm_verify_print_table(stdout); return NM_EXIT_OK; }
+        else if (strcmp(a, "--list") == 0) list = 1;
+        else {
+            fprintf(stderr, "error: verify: unknown option '%s' (see nmap verify --help)\n", a);
+            return NM_EXIT_INPUT;
+        }
+    }
+    if (list) {
+        for (i = 0; i < nm_verify_ncases; i++)
+            if (full || !nm_verify_cases[i].full_only) printf("%s\n", nm_verify_cases[i].name);
+        return NM_EXIT_OK;
+    }
+    if (nm_make_dir(ctx.dir) != NM_OK) {
+        fprintf(stderr, "error: verify: %s\n", nm_errmsg());
+        return NM_EXIT_IO;
+    }
+    snprintf(csv, sizeof csv, "%s/results.csv", ctx.dir);
+    out = fopen(csv, "w");
+    if (!out) {
+        fprintf(stderr, "error: verify: %s: cannot write\n", csv);
+        return NM_EXIT_IO;
+    }
+    fprintf(out, "case,plot,series,measured,tolerance,wall_s,status,detail\n");
+    printf("nmap verify --%s (cases in %s)\n", full ? "full" : "quick", ctx.dir);
+    printf("%-30s %12s %12s %9s  %s\n", "case", "measured", "tolerance", "wall [s]", "result");
+    memset(&r, 0, sizeof r);
+    for (i = 0; i < nm_verify_ncases; i++) {
+        const nm_verify_case *c = &nm_verify_cases[i];
+        double err;
+        int ok;
+        if (c->full_only && !full) continue;
+        if (only && !strstr(c->name, only)) continue;
+        if (last < 0 || !same_run(&nm_verify_cases[last], c)) {
+            nm_verify_run_case(&ctx, c, &r);
+            last = i;
+        }
+        ok = judge(c, &r, &err);
+        nrun++;
+        if (!ok) nfail++;
+        printf("%-30s %12.4e %s%11.4g %9.2f  %s\n", c->name, err, c->outcome == NM_VO_STOPS ? "<" : " ", c->tol,
+               r.wall, ok ? "PASSED" : "FAILED");
+        printf("    %s\n", r.detail);
+        fflush(stdout);
+        {
+            char *p, d[sizeof r.detail];
+            snprintf(d, sizeof d, "%s", r.detail);
+            for (p = d; *p; p++)
+                if (*p == ',' || *p == '"') *p = ';';
+            fprintf(out, "%s,%s,%s,%.6e,%.6e,%.3f,%s,%s\n", c->name, c->plot ? c->plot : "",
+                    c->series ? c->series : "", err, c->tol, r.wall, ok ? "PASSED" : "FAILED", d);
+            fflush(out);
+        }
+    }
+    if (fclose(out) != 0) {
+        fprintf(stderr, "error: verify: %s: cannot write (write error)\n", csv);
+        return NM_EXIT_IO;
+    }
+    printf("%d cases, %d PASSED, %d FAILED, %.1f s (results in %s)\n", nrun, nrun - nfail, nfail,
+           nm_wall_seconds() - t0, csv);
+    return nfail ? NM_EXIT_MISMATCH : NM_EXIT_OK;
+}

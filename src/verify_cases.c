@@ -1,0 +1,665 @@
+/* verify_cases.c - the reference cases of `nmap verify` (verify.h): each writes a shape
+ * and a control file (the manual's NMAP_Input.dat format) into its own directory, builds
+ * the model with `nmap prepro` (a child process, as a user would), loads and runs it
+ * in-process through case.h / run.h / solver.h, and measures its error against an
+ * exact, closed-form or experimental answer.  The tolerances are in verify_table.c.
+ *
+ * Cases (the references are in VALIDATION.md):
+ *   wave bar      d'Alembert solution (verify_bar.c), relative L2 of the free-end u(t);
+ *   patch         linear field d = A X: smoothed gradient (SCNI eq. 20 / SNNI) = A;
+ *   J2 block      uniaxial compression: |sigma_zz| = Y + Et (|ln 0.97| - Y/E);
+ *   Taylor bar    Wilkins and Guinan (1973): final height 1.651 cm, face radius 0.835 cm;
+ *   contact       block sliding on a frictional plate: friction impulse = mu x normal;
+ *   catalogue     the stiff and extreme cases (VALIDATION.md section 6).
+ * May call: case, run, solver, verify_bar, contact (statistics), platform, error, mem.
+ * Uses system() for `nmap prepro` and for examples/taylor_bar/make_case.sh (run from the
+ * repository root).
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "case.h"
+#include "contact.h"
+#include "error.h"
+#include "mem.h"
+#include "platform.h"
+#include "report.h"
+#include "run.h"
+#include "semilag.h"
+#include "solver.h"
+#include "verify.h"
+#include "verify_bar.h"
+
+#define PATHMAX 1100   /* a case directory; files in it get PATHMAX + 100, ... */
+
+static int write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) return nm_fail(path, 0, "cannot write");
+    fputs(text, f);
+    if (fclose(f) != 0) return nm_fail(path, 0, "cannot write (write error)");
+    return NM_OK;
+}
+
+static int shell(const char *fmt, ...)
+{
+    char cmd[4 * PATHMAX];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(cmd, sizeof cmd, fmt, ap);
+    va_end(ap);
+    fflush(stdout);
+    return system(cmd);
+}
+
+/* DIR/name: shape and control written, `nmap prepro` run into DIR/name/case. */
+static int make_case(const nm_verify_ctx *ctx, const char *name, const char *shape, const char *control,
+                     char *casedir, size_t cap)
+{
+    char d[PATHMAX], sh[PATHMAX + 100], ctl[PATHMAX + 100];
+    snprintf(d, sizeof d, "%s/%s", ctx->dir, name);
+    if (nm_make_dir(d) != NM_OK) return NM_ERR;
+    snprintf(sh, sizeof sh, "%s/model.shape", d);
+    snprintf(ctl, sizeof ctl, "%s/NMAP_Input.dat", d);
+    if (write_text(sh, shape) != NM_OK || write_text(ctl, control) != NM_OK) return NM_ERR;
+    snprintf(casedir, cap, "%s/case", d);
+    if (shell("rm -rf '%s' && '%s' prepro '%s' '%s' -o '%s' > '%s/prepro.log' 2>&1", casedir, ctx->nmap, sh, ctl,
+              casedir, d) != 0)
+        return nm_fail(sh, 0, "nmap prepro failed (see %s/prepro.log)", d);
+    return NM_OK;
+}
+
+static int load_case(const char *dir, nm_case *cs)
+{
+    nm_case_options opt = {0, 0};
+    memset(cs, 0, sizeof *cs);
+    if (nm_case_load(dir, cs) != NM_OK) return NM_ERR;
+    if (nm_case_discretize(cs, &opt) != NM_OK) {
+        nm_case_free(cs);
+        return NM_ERR;
+    }
+    return NM_OK;
+}
+
+/* Run the loaded case as `nmap --quiet --no-vtk [--dt-safety F] [--stabilize=...]` would. */
+static int run_loaded(nm_case *cs, const char *outdir, double dt_safety, int stabilize, nm_barcheck *bar,
+                      nm_run_report *rep)
+{
+    nm_run_options ro;
+    FILE *log;
+    char lp[PATHMAX + 300];
+    int nstep;
+    memset(&ro, 0, sizeof ro);
+    snprintf(ro.outdir, sizeof ro.outdir, "%s", outdir);
+    if (nm_make_dir(outdir) != NM_OK) return NM_ERR;
+    snprintf(lp, sizeof lp, "%s/timestep.log", outdir);
+    log = fopen(lp, "w");
+    if (!(dt_safety > 0.0)) dt_safety = nm_default_dt_safety(&cs->ctl);
+    ro.dt = nm_choose_timestep(log, cs, dt_safety, &nstep);
+    if (log) fclose(log);
+    ro.bc_mode = NM_BC_COEFFICIENT;
+    ro.blowup_error = 0.5;
+    ro.stabilize = stabilize;
+    ro.dt_safety = dt_safety;
+    ro.bar = bar;
+    memset(rep, 0, sizeof *rep);
+    return nm_run(cs, &ro, rep);
+}
+
+static void set_detail(nm_verify_result *r, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(r->detail, sizeof r->detail, fmt, ap);
+    va_end(ap);
+}
+
+/* The error message on one line (for the results table). */
+static void detail_from_error(nm_verify_result *r, const char *what)
+{
+    char *p;
+    set_detail(r, "%s: %s", what, nm_errmsg());
+    for (p = r->detail; *p; p++)
+        if (*p == '\n') *p = ' ';
+}
+
+/* ------------------------------------------------------------------ wave bar */
+
+/* The manual's bar [0,5] x [0,h] x [0,h] at spacing h (0.02: 251 x 2 x 2 nodes, 0.01:
+ * 501 x 3 x 3, 0.005: 1001 x 5 x 5), fixed at x = 5, V0 = 1000 toward it; steel in
+ * in-lbf-s; NORDER 1, quartic B-spline, IDILA 1; body scale 1.01 (Lagrangian, the
+ * manual's) or 1.5 with LSEMI 1 (IBOXSW 20, the semi-Lagrangian test's); TIMS(3) = h x 1e-6
+ * (the examples' steps 2e-8, 1e-8, 5e-9). */
+static void wavebar_files(int lsemi, double h, double tend, double dt, double scale, char *shape, size_t scap,
+                          char *ctl, size_t ccap, int *nnode)
+{
+    int nx = (int)(5.0 / h + 0.5) + 1, nyz = (int)(0.02 / h + 0.5) + 1;
+    *nnode = nx * nyz * nyz;
+    snprintf(shape, scap, "box 0 0 0 5 0.02 0.02 %d %d %d\nfix x=5 xyz\n", nx, nyz, nyz);
+    snprintf(ctl, ccap,
+             "* RKPM Parameter\n1 4 1 H\n0.05 0.05 0.05\n"
+             "* Logical Parameters\n%d 0 0 0 1 0 0\n20\n"
+             "* Output Control\n100000000 1 1 0 0 0 0 0\n"
+             "* Node Group Definition\n1\n1 1 1 %d 1\n"
+             "* Body Set\n1\n1 1 %.17g 0.0\n"
+             "* Material Set\n1\n1 1 1\n1 29.0E+6 0.0 0.73395E-03 0.0\n"
+             "* Time Integration\n0.0 %.17g %.17g\n0.5\n0 0\n0 0\n0 0 0\n"
+             "* Initial Displacement\n0\n* Initial Velocity\n1\n1 1 1000 0 0\n* End\n",
+             lsemi, *nnode, scale, tend, dt);
+}
+
+static int case_wavebar(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    char shape[256], ctl[2048], dir[PATHMAX + 100], out[PATHMAX + 200];
+    nm_case cs;
+    nm_barcheck bar;
+    nm_run_report rep;
+    int lsemi = (int)vc->p[0], nnode, rc;
+    double h = vc->p[1], scale = vc->kind == NM_VC_SUPPORT ? vc->p[0] : (lsemi ? 1.5 : 1.01), eu[2], ev[2];
+    if (vc->kind == NM_VC_SUPPORT) {
+        lsemi = 0;
+        h = 0.02;
+    }
+    wavebar_files(lsemi, h, vc->kind == NM_VC_SUPPORT ? vc->p[1] : vc->p[2], h * 1e-6, scale, shape, sizeof shape,
+                  ctl, sizeof ctl, &nnode);
+    if (make_case(ctx, vc->name, shape, ctl, dir, sizeof dir) != NM_OK) return NM_ERR;
+    if (load_case(dir, &cs) != NM_OK) {
+        if (vc->outcome == NM_VO_STOPS) {   /* refused while building: the named stop */
+            r->stopped = 1;
+            r->value[0] = 0.0;
+            detail_from_error(r, "refused");
+            return NM_OK;
+        }
+        return NM_ERR;
+    }
+    if (cs.mdl.n != nnode) {
+        nm_case_free(&cs);
+        return nm_fail(dir, 0, "wave bar: expected %d nodes, found %d", nnode, cs.mdl.n);
+    }
+    if (nm_barcheck_init(&bar, &cs, NULL) != NM_OK) {
+        nm_case_free(&cs);
+        return NM_ERR;
+    }
+    snprintf(out, sizeof out, "%s/out", dir);
+    rc = run_loaded(&cs, out, 0.0, (int)vc->p[3], &bar, &rep);
+    nm_barcheck_errors(&bar, eu, ev);
+    nm_barcheck_free(&bar);
+    nm_case_free(&cs);
+    if (rc != NM_OK) {
+        if (vc->outcome == NM_VO_STOPS) {
+            r->stopped = 1;
+            r->value[0] = rep.steps;
+            detail_from_error(r, "stopped");
+            return NM_OK;
+        }
+        return NM_ERR;
+    }
+    r->value[0] = eu[0];
+    r->value[1] = ev[0];
+    r->value[2] = rep.max_energy_error;
+    set_detail(r, "%d nodes, %d steps, free-end v error %.3e, energy balance %.2e", nnode, rep.steps, ev[0],
+               rep.max_energy_error);
+    return NM_OK;
+}
+
+/* ------------------------------------------------------------------ patch test */
+
+/* A jittered 8 x 7 x 7 block: d_I = A X_I must give the smoothed gradient A at every
+ * point (linear consistency of the RK functions with the SCNI cells or the SNNI cells). */
+static int case_patch(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    const double A[9] = {0.01, 0.002, -0.003, 0.004, -0.02, 0.001, 0.0025, -0.0015, 0.015};
+    char shape[256], ctl[2048], dir[PATHMAX + 100];
+    nm_case cs;
+    double worst = 0.0;
+    int L, k, i, j, lsemi = (int)vc->p[0];
+    snprintf(shape, sizeof shape, "box 0 0 0 1 0.8 0.6 8 7 7\njitter %.17g 11\n", vc->p[1]);
+    snprintf(ctl, sizeof ctl,
+             "* RKPM Parameter\n1 4 1 H\n0.5 0.5 0.5\n* Logical Parameters\n%d 0 0 0 1 0 0\n200\n"
+             "* Output Control\n5 1 1 0 0 0 0 0\n* Node Group Definition\n1\n1 1 1 392 1\n"
+             "* Body Set\n1\n1 1 %s 0.0\n* Material Set\n1\n1 1 1\n1 1.0e9 0.25 1000.0 0.0\n"
+             "* Time Integration\n0.0 1.0e-5 1.0e-6\n0.5\n0 0\n0 0\n0 0 0\n"
+             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", lsemi, lsemi ? "1.5" : "1.01");
+    if (make_case(ctx, vc->name, shape, ctl, dir, sizeof dir) != NM_OK || load_case(dir, &cs) != NM_OK)
+        return NM_ERR;
+    for (L = 0; L < cs.mdl.n; L++) {
+        double G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+        for (k = cs.sm.nb.off[L]; k < cs.sm.nb.off[L + 1]; k++) {
+            const double *X = cs.mdl.X + 3 * cs.sm.nb.idx[k], *g = cs.sm.grad + 3 * k;
+            for (i = 0; i < 3; i++) {
+                double di = A[3 * i] * X[0] + A[3 * i + 1] * X[1] + A[3 * i + 2] * X[2];
+                for (j = 0; j < 3; j++) G[3 * i + j] += di * g[j];
+            }
+        }
+        for (i = 0; i < 9; i++)
+            if (fabs(G[i] - A[i]) / 0.02 > worst) worst = fabs(G[i] - A[i]) / 0.02;
+    }
+    r->value[0] = worst;
+    set_detail(r, "%d points, largest gradient error relative to |A|max 0.02", cs.mdl.n);
+    nm_case_free(&cs);
+    return NM_OK;
+}
+
+/* ------------------------------------------------------------------ J2 block */
+
+/* tests/test_j2_block.c's case: 4 x 4 x 7 lattice on a frictionless base, top pushed
+ * down 3 % over T = 4 (DAMP 10), E 1e6, nu 0.3, Y 1e3, H 1e5, rho 1000.  With nu_p > 0 the
+ * function serves the catalogue's confined elastic compression too (NM_VC_INCOMPRESSIBLE):
+ * lateral faces held normal to themselves, elastic, nu = p0: sigma_zz = (lambda + 2 mu) eps. */
+static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    char shape[512], ctl[4096], dir[PATHMAX + 100];
+    nm_case cs;
+    nm_solver s;
+    nm_semilag_options so;
+    const double E = 1.0e6, H = 1.0e5, Y = 1.0e3;
+    int confined = vc->kind == NM_VC_INCOMPRESSIBLE, lsemi = confined ? 0 : (int)vc->p[0], i, k, rc = NM_OK;
+    double nu = confined ? vc->p[0] : 0.3, e = fabs(log(0.97)), Et = E * H / (E + H), s_exact, ep_exact = 0.0;
+    double szz = 0.0, ep = 0.0, pmin = HUGE_VAL, pmax = -HUGE_VAL, pmean = 0.0, dt, t0 = nm_wall_seconds();
+    if (confined) {
+        double lam = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), mu = 0.5 * E / (1.0 + nu);
+        e = 0.003;           /* small strain: the linear answer */
+        s_exact = (lam + 2.0 * mu) * e;
+    } else {
+        s_exact = Y + Et * (e - Y / E);
+        ep_exact = e - s_exact / E;
+    }
+    snprintf(ctl, sizeof ctl,
+             "* RKPM Parameter\n1 4 1 H\n0.1 0.1 0.1\n"
+             "* Logical Parameters\n%d 0 0 0 1 0 0\n10\n"
+             "* Output Control\n1000000 0 0 0 0 0 0 0\n"
+             "* Node Group Definition\n1\n1 1 1 112 1\n"
+             "* Body Set\n1\n1 1 1.5 0.0\n"
+             "* Material Set\n1\n%s\n"
+             "* Time Integration\n0.0 4.0 2.0e-3\n0.5\n0 0\n0 1\n0 0 0\n"
+             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", lsemi,
+             confined ? "1 1 1\n1 1.0e6 NU 1000.0 10.0" : "1 3 1\n1 1.0e6 0.3 1.0 1.0e5 1.0e3 1.0 0.001 1000.0 10.0");
+    if (confined) {   /* the material line with nu */
+        char *p = strstr(ctl, "NU"), tail[2048], num[32];
+        snprintf(num, sizeof num, "%.17g", nu);
+        snprintf(tail, sizeof tail, "%s", p + 2);
+        snprintf(p, sizeof ctl - (size_t)(p - ctl), "%s%s", num, tail);
+        snprintf(shape, sizeof shape, "box 0 0 0 0.3 0.3 0.6 4 4 7\nfix z=0 z\nfix x=0 x\nfix x=0.3 x\n"
+                 "fix y=0 y\nfix y=0.3 y\ndisp z=0.6 z -0.0018\n");
+    } else
+        snprintf(shape, sizeof shape, "box 0 0 0 0.3 0.3 0.6 4 4 7\nfix z=0 z\ndisp z=0.6 z -0.018\n");
+    if (make_case(ctx, vc->name, shape, ctl, dir, sizeof dir) != NM_OK || load_case(dir, &cs) != NM_OK)
+        return NM_ERR;
+    memset(&so, 0, sizeof so);
+    so.dt_safety = lsemi ? 0.5 : 0.9;
+    so.dt_crit0 = cs.dt.dt_crit;
+    dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
+    if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT, &so) != NM_OK) {
+        nm_case_free(&cs);
+        return NM_ERR;
+    }
+    for (k = 0; !nm_solver_done(&s) && k < 5000000 && rc == NM_OK; k++) rc = nm_solver_step(&s);
+    if (rc == NM_OK)
+        for (i = 0; i < s.n; i++) {
+            const double *sg = s.sig + 6 * i;
+            double p = -(sg[0] + sg[1] + sg[2]) / 3.0;
+            szz += sg[2] / s.n;
+            if (!confined) ep += s.hist[s.hist_off[i]] / s.n;
+            pmean += p / s.n;
+            if (p < pmin) pmin = p;
+            if (p > pmax) pmax = p;
+        }
+    nm_solver_free(&s);
+    nm_case_free(&cs);
+    if (rc != NM_OK) return NM_ERR;
+    r->value[0] = fabs(-szz / s_exact - 1.0);
+    r->value[1] = confined ? (pmax - pmin) / fabs(pmean) : fabs(ep / ep_exact - 1.0);
+    if (!confined && r->value[1] > r->value[0]) r->value[0] = r->value[1];
+    set_detail(r, "%d steps (dt %.3g), sigma_zz %.6g vs %.6g, %s %.3e, %.1f s", k, dt, szz, -s_exact,
+               confined ? "pressure spread (max-min)/mean" : "ep error", r->value[1], nm_wall_seconds() - t0);
+    return NM_OK;
+}
+
+/* ------------------------------------------------------------------ Taylor bar */
+
+/* Final bar geometry from a DISP file: extent along z of nodes 1..nbar, and the largest
+ * radius of the nodes that started in the lowest layer (the impact face). */
+static int bar_geometry(const char *path, const double *X, int n, int nbar, double *height, double *face_r)
+{
+    FILE *f = fopen(path, "r");
+    char line[1024];
+    int cnt = 0, i;
+    double zmin = HUGE_VAL, zmax = -HUGE_VAL, z0 = HUGE_VAL, rr = 0.0, *x;
+    if (!f) return nm_fail(path, 0, "cannot open");
+    x = nm_alloc(3 * (size_t)n, sizeof(double), "Taylor geometry");
+    if (!fgets(line, sizeof line, f)) cnt = -1;
+    while (cnt >= 0 && fgets(line, sizeof line, f)) {
+        int id;
+        double p[3];
+        if (sscanf(line, "%d %lf %lf %lf", &id, &p[0], &p[1], &p[2]) != 4 || id < 1 || id > n) continue;
+        memcpy(x + 3 * (id - 1), p, sizeof p);
+        cnt++;
+    }
+    fclose(f);
+    if (cnt != n) {
+        nm_free(x);
+        return nm_fail(path, 0, "expected %d nodes, found %d", n, cnt);
+    }
+    for (i = 0; i < nbar; i++)
+        if (X[3 * i + 2] < z0) z0 = X[3 * i + 2];
+    for (i = 0; i < nbar; i++) {
+        double z = x[3 * i + 2];
+        if (z < zmin) zmin = z;
+        if (z > zmax) zmax = z;
+        if (fabs(X[3 * i + 2] - z0) < 1e-9) {
+            double ri = sqrt(x[3 * i] * x[3 * i] + x[3 * i + 1] * x[3 * i + 1]);
+            if (ri > rr) rr = ri;
+        }
+    }
+    *height = zmax - zmin;
+    *face_r = rr;
+    nm_free(x);
+    return NM_OK;
+}
+
+/* Lagrangian: the cylinder (NR rings, spacing R/NR) on the frictionless wall z = 0 of
+ * examples/taylor_bar_lagrangian; semi-Lagrangian: examples/taylor_bar/make_case.sh
+ * (bar above a plate of fixed particles, kernel contact).  Both: 45 us at 373 m/s.
+ * p = {LSEMI, NR, body scale, impact speed (0: 373 m/s)}. */
+static int case_taylor(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    char dir[PATHMAX], casedir[PATHMAX + 100], out[PATHMAX + 200], disp[PATHMAX + 300];
+    nm_case cs;
+    nm_run_report rep;
+    int lsemi = (int)vc->p[0], nr = (int)vc->p[1], nbar = 0, i, rc;
+    double *X, Hf = 0.0, Rf = 0.0, speed = vc->p[3] > 0.0 ? vc->p[3] : 373.0;
+    snprintf(dir, sizeof dir, "%s/%s", ctx->dir, vc->name);
+    if (nm_make_dir(dir) != NM_OK) return NM_ERR;
+    if (lsemi) {
+        if (shell("rm -rf '%s/case' && sh examples/taylor_bar/make_case.sh %d '%s' '%s' %.17g > '%s/make_case.log' 2>&1",
+                  dir, nr, dir, ctx->nmap, vc->p[2], dir) != 0)
+            return nm_fail("examples/taylor_bar/make_case.sh", 0, "failed (see %s/make_case.log)", dir);
+        snprintf(casedir, sizeof casedir, "%s/case", dir);
+    } else {
+        const double R = 0.00391, Hb = 0.02346;
+        double h = R / nr;
+        int nz = (int)(Hb / h + 1.5), n = 0;
+        char shape[256], ctl[4096];
+        /* nodes of the cylinder shape: the probe run of prepro prints them */
+        snprintf(shape, sizeof shape, "cylinder 0 0 0 %.9g %.9g %d %d\nfix z=0 z\n", R, Hb, nr, nz);
+        for (i = 0; i < 2; i++) {
+            snprintf(ctl, sizeof ctl,
+                     "* RKPM Parameter\n1 4 1 H\n0.0123 0.0123 0.0123\n* Logical Parameters\n0 0 0 0 1 0 0\n50\n"
+                     "* Output Control\n100000000 1 1 0 0 0 0 0\n* Node Group Definition\n1\n1 1 1 %d 1\n"
+                     "* Body Set\n1\n1 1 %.17g 0.0\n* Material Set\n1\n1 3 1\n"
+                     "1 78.2000E+9 0.30000E+00 -0.124000E+03 0.100000E+01 0.290000E+09 0.100000E+00 0.001000E+00 "
+                     "0.270000E+04 0.000000E-03\n"
+                     "* Time Integration\n0.0 4.5E-05 1.0E-7\n0.5\n0 0\n0 0\n0 0 0\n"
+                     "* Initial Displacement\n0\n* Initial Velocity\n1\n1 1 0 0 %.17g\n* End\n",
+                     i == 0 ? 1 : n, vc->p[2], -speed);
+            if (i == 0) {   /* a probe: its node group may not fit; its log has the count */
+                char lp[PATHMAX + 100], line[512];
+                FILE *f;
+                make_case(ctx, vc->name, shape, ctl, casedir, sizeof casedir);
+                nm_clear_error();
+                snprintf(lp, sizeof lp, "%s/prepro.log", dir);
+                f = fopen(lp, "r");
+                while (f && fgets(line, sizeof line, f))
+                    if (sscanf(line, "prepro: %*s %d nodes", &n) == 1) break;
+                if (f) fclose(f);
+                if (n <= 0) return nm_fail(lp, 0, "cannot read the node count of the cylinder");
+            } else if (make_case(ctx, vc->name, shape, ctl, casedir, sizeof casedir) != NM_OK)
+                return NM_ERR;
+        }
+    }
+    if (load_case(casedir, &cs) != NM_OK) return NM_ERR;
+    for (i = 0; i < cs.mdl.n; i++)
+        if (cs.mdl.body[i] == 0) nbar = i + 1;
+    X = nm_alloc(3 * (size_t)cs.mdl.n, sizeof(double), "Taylor initial coordinates");
+    memcpy(X, cs.mdl.X, 3 * (size_t)cs.mdl.n * sizeof(double));
+    snprintf(out, sizeof out, "%s/out", casedir);
+    rc = run_loaded(&cs, out, 0.0, 0, NULL, &rep);
+    if (rc == NM_OK) {
+        snprintf(disp, sizeof disp, "%s/DISP_%03d.OUT", out, rep.steps);
+        rc = bar_geometry(disp, X, cs.mdl.n, nbar, &Hf, &Rf);
+    } else if (vc->outcome == NM_VO_STOPS) {
+        r->stopped = 1;
+        r->value[0] = rep.steps;
+        detail_from_error(r, "stopped");
+        rc = NM_OK;
+    }
+    nm_free(X);
+    if (rc == NM_OK && !r->stopped) {
+        r->value[0] = fabs(Hf / 0.01651 - 1.0);
+        r->value[1] = fabs(Rf / 0.00835 - 1.0);
+        r->value[2] = rep.max_energy_error;
+        set_detail(r, "%d bar / %d particles, %d steps, height %.4f cm, face radius %.4f cm, energy balance %.2e",
+                   nbar, cs.mdl.n, rep.steps, 100 * Hf, 100 * Rf, rep.max_energy_error);
+    }
+    nm_case_free(&cs);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ contact */
+
+/* tests/test_contact.c's sliding block: a 5 x 5 x 5 block thrown at (2, 0, -2) onto a
+ * plate of fixed particles, mu = 0.3, LSEMI 1; the block slides through the impact, so
+ * its friction impulse is mu times its normal impulse.  value[0] = |ratio - 1|;
+ * value[1] = the largest pairwise |F_t| / (mu |F_n|) (Coulomb: <= 1). */
+static int case_contact(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    const double E = 1.0e4, rho = 1.0, h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
+    char ctl[4096], dir[PATHMAX + 100];
+    nm_case cs;
+    nm_solver s;
+    int nb = 125, np = 25 * 13 * 3, step, rc = NM_OK, i, d;
+    double worst = 0.0, P0[3] = {0, 0, 0}, P[3] = {0, 0, 0}, ratio;
+    snprintf(ctl, sizeof ctl,
+             "* RKPM Parameter\n1 3 1 H\n0.5 0.5 0.5\n* Logical Parameters\n1 0 0 0 1 0 %d\n10\n"
+             "* Output Control\n1000000 1 1 0 0 0 0 0\n* Node Group Definition\n2\n1 1 1 %d 1\n2 1 %d %d 1\n"
+             "* Body Set\n2\n1 1 1.5 %.17g\n2 2 1.5 %.17g\n"
+             "* Material Set\n2\n1 1 1\n2 1 2\n1 %.17g 0.0 %.17g 0.0\n2 %.17g 0.0 %.17g 0.0\n"
+             "* Time Integration\n0.0 0.03 %.17g\n0.5\n0 0\n0 0\n0 0 0\n* Initial Displacement\n0\n"
+             "* Initial Velocity\n2\n1 1 2 0 -2\n2 2 0 0 0\n* End\n",
+             (int)vc->p[0], nb, nb + 1, nb + np, mu, mu, E, rho, E, rho, dt);
+    if (make_case(ctx, vc->name, "box 0.5 0.2 0.2 0.7 0.4 0.4 5 5 5\nbox 0 0 0 1.2 0.6 0.1 25 13 3\n"
+                  "fix z=0 xyz\nfix z=0.05 xyz\nfix z=0.1 xyz\n", ctl, dir, sizeof dir) != NM_OK ||
+        load_case(dir, &cs) != NM_OK)
+        return NM_ERR;
+    if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT) != NM_OK) {
+        nm_case_free(&cs);
+        return NM_ERR;
+    }
+    for (i = 0; i < nb; i++)
+        for (d = 0; d < 3; d++) P0[d] += cs.mdl.mass[i] * s.v[3 * i + d];
+    for (step = 1; step <= s.nstep && rc == NM_OK; step++) {
+        nm_contact_stats st;
+        rc = nm_solver_step(&s);
+        if (rc != NM_OK || !nm_contact_current()) break;
+        nm_contact_get_stats(nm_contact_current(), &st);
+        if (st.ratio_max > worst) worst = st.ratio_max;
+    }
+    for (i = 0; i < nb; i++)
+        for (d = 0; d < 3; d++) P[d] += cs.mdl.mass[i] * s.v[3 * i + d];
+    nm_solver_free(&s);
+    nm_case_free(&cs);
+    if (rc != NM_OK) return NM_ERR;
+    ratio = fabs(P[0] - P0[0]) / (mu * fabs(P[2] - P0[2]));
+    r->value[0] = fabs(ratio - 1.0);
+    r->value[1] = worst;
+    set_detail(r, "%d steps, friction impulse / (mu normal impulse) %.4f, largest |Ft|/(mu|Fn|) %.9f", step - 1,
+               ratio, worst);
+    return NM_OK;
+}
+
+/* ------------------------------------------------------------------ catalogue */
+
+/* A jittered elastic block (6 x 6 x 6, steel) with random initial velocities (every mode
+ * excited) run 2000 steps at p0 x the critical step 2/omega_max.  Stable: value[0] = the
+ * largest (KE + W_int) / KE0 over the run; unstable: the run must stop (blow-up with the
+ * step, node and value) - value[0] = the step it stopped in. */
+static int case_dtfactor(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    char ctl[2048], dir[PATHMAX + 100];
+    nm_case cs;
+    nm_solver s;
+    unsigned long seed = 99;
+    double ke0 = 0.0, peak = 0.0;
+    int k, rc = NM_OK;
+    snprintf(ctl, sizeof ctl,
+             "* RKPM Parameter\n1 4 1 H\n0.5 0.5 0.5\n* Logical Parameters\n0 0 0 0 1 0 0\n200\n"
+             "* Output Control\n5 1 1 0 0 0 0 0\n* Node Group Definition\n1\n1 1 1 216 1\n"
+             "* Body Set\n1\n1 1 1.01 0.0\n* Material Set\n1\n1 1 1\n1 2.0e11 0.3 7800.0 0.0\n"
+             "* Time Integration\n0.0 1.0 1.0\n0.5\n0 0\n0 0\n0 0 0\n"
+             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n");
+    if (make_case(ctx, vc->name, "box 0 0 0 0.05 0.05 0.05 6 6 6\njitter 0.25 3\n", ctl, dir, sizeof dir) != NM_OK ||
+        load_case(dir, &cs) != NM_OK)
+        return NM_ERR;
+    if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, vc->p[0] * cs.dt.dt_crit, NM_BC_COEFFICIENT) != NM_OK) {
+        nm_case_free(&cs);
+        return NM_ERR;
+    }
+    for (k = 0; k < 3 * s.n; k++) {
+        seed = seed * 1103515245UL + 12345UL;
+        s.v[k] = (double)((seed >> 16) & 0x7fff) / 32768.0 - 0.5;
+        ke0 += 0.5 * cs.mdl.mass[k / 3] * s.v[k] * s.v[k];
+    }
+    s.en.kinetic0 = s.en.kinetic = ke0;
+    for (k = 0; k < 2000 && rc == NM_OK; k++) {
+        double total;
+        rc = nm_solver_step(&s);
+        total = s.en.kinetic + s.en.internal;
+        if (rc == NM_OK && total > peak) peak = total;
+        /* the run loop's energy blow-up rule (run.c), kept here since this drives the solver */
+        if (rc == NM_OK && s.step > 10 && s.en.error > 0.5)
+            rc = nm_fail(NULL, 0, "energy blow-up at step %d: energy-balance error %.3g exceeds 0.5 "
+                         "(KE %.3g, internal %.3g)", s.step, s.en.error, s.en.kinetic, s.en.internal);
+    }
+    nm_solver_free(&s);
+    nm_case_free(&cs);
+    if (rc != NM_OK) {
+        r->stopped = 1;
+        r->value[0] = k;
+        detail_from_error(r, "stopped");
+        nm_clear_error();
+        return NM_OK;
+    }
+    r->value[0] = peak / ke0;
+    set_detail(r, "2000 steps at %.2f x dt_crit, largest (KE + W_int) / KE0 %.4f", vc->p[0], peak / ke0);
+    return NM_OK;
+}
+
+/* A free elastic block (3 x 3 x 3, unit cube spacing 0.5, E 1e6, nu 0.25, rho 1000)
+ * with random initial velocities, p0 steps at 0.9 dt_crit: the largest energy-balance
+ * error over the run (value[0]) and its value over the last tenth (value[1]: drift). */
+static int case_longrun(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    char ctl[2048], dir[PATHMAX + 100];
+    nm_case cs;
+    nm_solver s;
+    unsigned long seed = 7;
+    double ke0 = 0.0, emax = 0.0, elate = 0.0, ke_sum = 0.0;
+    long k, nsteps = (long)vc->p[0];
+    int rc = NM_OK;
+    snprintf(ctl, sizeof ctl,
+             "* RKPM Parameter\n1 4 1 H\n0.5 0.5 0.5\n* Logical Parameters\n0 0 0 0 1 0 0\n200\n"
+             "* Output Control\n5 1 1 0 0 0 0 0\n* Node Group Definition\n1\n1 1 1 27 1\n"
+             "* Body Set\n1\n1 1 1.01 0.0\n* Material Set\n1\n1 1 1\n1 1.0e6 0.25 1000.0 0.0\n"
+             "* Time Integration\n0.0 1.0e9 1.0\n0.5\n0 0\n0 0\n0 0 0\n"
+             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n");
+    if (make_case(ctx, vc->name, "box 0 0 0 1 1 1 3 3 3\n", ctl, dir, sizeof dir) != NM_OK ||
+        load_case(dir, &cs) != NM_OK)
+        return NM_ERR;
+    if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, 0.9 * cs.dt.dt_crit, NM_BC_COEFFICIENT) != NM_OK) {
+        nm_case_free(&cs);
+        return NM_ERR;
+    }
+    for (k = 0; k < 3 * s.n; k++) {
+        seed = seed * 1103515245UL + 12345UL;
+        s.v[k] = 1e-3 * ((double)((seed >> 16) & 0x7fff) / 32768.0 - 0.5);
+        ke0 += 0.5 * cs.mdl.mass[k / 3] * s.v[k] * s.v[k];
+    }
+    s.en.kinetic0 = s.en.kinetic = ke0;
+    s.nstep = nsteps > 2000000000L ? 2000000000 : (int)nsteps;
+    for (k = 0; k < nsteps && rc == NM_OK; k++) {
+        rc = nm_solver_step(&s);
+        if (s.en.error > emax) emax = s.en.error;
+        if (k >= nsteps - nsteps / 10 && s.en.error > elate) elate = s.en.error;
+        ke_sum += s.en.kinetic;
+    }
+    nm_solver_free(&s);
+    nm_case_free(&cs);
+    if (rc != NM_OK) return NM_ERR;
+    r->value[0] = emax;
+    r->value[1] = elate;
+    set_detail(r, "%ld steps at 0.9 dt_crit, energy-balance error largest %.3e, largest over the last tenth %.3e, "
+               "mean KE / KE0 %.4f", k, emax, elate, ke_sum / (double)k / ke0);
+    return NM_OK;
+}
+
+/* A free elastic block spun about z at omega = p0 rad/s for a quarter turn: every
+ * stress is the rotation's own centripetal stress, of order rho omega^2 R^2.  value[0] =
+ * the largest |sigma| at the end over rho omega^2 R^2 (O(1) when objective; a
+ * non-objective update would give about E x rotation angle, 1e4 times more here). */
+static int case_spin(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    char ctl[2048], dir[PATHMAX + 100];
+    nm_case cs;
+    nm_solver s;
+    const double omega = vc->p[0], E = 1.0e9, rho = 1000.0, Rm = 0.5 * sqrt(2.0);
+    double smax = 0.0, dt, tq = 0.5 * 3.14159265358979 / omega, ref = rho * omega * omega * Rm * Rm;
+    int k, i, nsteps, rc = NM_OK;
+    snprintf(ctl, sizeof ctl,
+             "* RKPM Parameter\n1 4 1 H\n0.5 0.5 0.5\n* Logical Parameters\n0 0 0 0 1 0 0\n200\n"
+             "* Output Control\n5 1 1 0 0 0 0 0\n* Node Group Definition\n1\n1 1 1 216 1\n"
+             "* Body Set\n1\n1 1 1.01 0.0\n* Material Set\n1\n1 1 1\n1 %.17g 0.25 %.17g 0.0\n"
+             "* Time Integration\n0.0 1.0e9 1.0\n0.5\n0 0\n0 0\n0 0 0\n"
+             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", E, rho);
+    if (make_case(ctx, vc->name, "box -0.5 -0.5 -0.5 0.5 0.5 0.5 6 6 6\n", ctl, dir, sizeof dir) != NM_OK ||
+        load_case(dir, &cs) != NM_OK)
+        return NM_ERR;
+    dt = 0.9 * cs.dt.dt_crit;
+    nsteps = (int)(tq / dt) + 1;
+    dt = tq / nsteps;
+    if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT) != NM_OK) {
+        nm_case_free(&cs);
+        return NM_ERR;
+    }
+    for (i = 0; i < s.n; i++) {   /* v = omega e_z x X */
+        s.v[3 * i] = -omega * cs.mdl.X[3 * i + 1];
+        s.v[3 * i + 1] = omega * cs.mdl.X[3 * i];
+        s.v[3 * i + 2] = 0.0;
+    }
+    s.nstep = nsteps;
+    for (k = 0; k < nsteps && rc == NM_OK; k++) rc = nm_solver_step(&s);
+    for (i = 0; rc == NM_OK && i < 6 * s.n; i++)
+        if (fabs(s.sig[i]) > smax) smax = fabs(s.sig[i]);
+    nm_solver_free(&s);
+    nm_case_free(&cs);
+    if (rc != NM_OK) return NM_ERR;
+    r->value[0] = smax / ref;
+    set_detail(r, "%d steps, quarter turn at %.3g rad/s: largest |sigma| %.3e = %.3f rho omega^2 R^2 "
+               "(E x angle would be %.3e)", nsteps, omega, smax, smax / ref, E * 0.5 * 3.14159265358979);
+    return NM_OK;
+}
+
+int nm_verify_run_case(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    double t0 = nm_wall_seconds();
+    int rc;
+    memset(r, 0, sizeof *r);
+    nm_clear_error();
+    switch (vc->kind) {
+    case NM_VC_WAVEBAR: case NM_VC_SUPPORT: rc = case_wavebar(ctx, vc, r); break;
+    case NM_VC_PATCH: rc = case_patch(ctx, vc, r); break;
+    case NM_VC_J2BLOCK: case NM_VC_INCOMPRESSIBLE: rc = case_block(ctx, vc, r); break;
+    case NM_VC_TAYLOR: rc = case_taylor(ctx, vc, r); break;
+    case NM_VC_CONTACT: rc = case_contact(ctx, vc, r); break;
+    case NM_VC_DTFACTOR: rc = case_dtfactor(ctx, vc, r); break;
+    case NM_VC_LONGRUN: rc = case_longrun(ctx, vc, r); break;
+    case NM_VC_SPIN: rc = case_spin(ctx, vc, r); break;
+    default: rc = nm_fail(NULL, 0, "case %s: kind %d has no runner yet", vc->name, vc->kind); break;
+    }
+    r->wall = nm_wall_seconds() - t0;
+    r->status = rc;
+    if (rc != NM_OK) detail_from_error(r, "error");
+    nm_clear_error();
+    return rc;
+}

@@ -1,0 +1,64 @@
+/* verify_table.c - the cases of `nmap verify` and their tolerances: the one source of
+ * every tolerance.  VALIDATION.md's tolerance table is `nmap verify --table` (the test
+ * verify_table_matches_validation_md keeps them equal).  Each tolerance is set a little
+ * above the error measured with the command in VALIDATION.md; a case whose error grows
+ * past it FAILS.  Columns: name, full_only, kind, parameters (verify.h), which measured
+ * quantity, outcome, what is measured, tolerance, work-precision diagram and its line.
+ * May call nothing. */
+#include "verify.h"
+
+#define WB "free-end u, relative L2 over the history vs d'Alembert"
+#define SL_STAB "semi-Lagrangian SNNI, sub-cell stabilization"
+
+const nm_verify_case nm_verify_cases[] = {
+    /* ---- quick (CI) and full */
+    {"wavebar_lag_h0.02_1T", 0, NM_VC_WAVEBAR, {0, 0.02, 1.0e-4, 0}, 0, NM_VO_ERROR, WB ", t = 1e-4 (one period)", 2.0e-2, "wavebar", "Lagrangian SCNI"},
+    {"wavebar_lag_h0.01_1T", 1, NM_VC_WAVEBAR, {0, 0.01, 1.0e-4, 0}, 0, NM_VO_ERROR, WB ", t = 1e-4", 1.5e-2, "wavebar", "Lagrangian SCNI"},
+    {"wavebar_sl_h0.02_1T", 0, NM_VC_WAVEBAR, {1, 0.02, 1.0e-4, 1}, 0, NM_VO_ERROR, WB ", t = 1e-4, LSEMI 1, --stabilize=subcell", 1.0e-2, "wavebar", SL_STAB},
+    {"patch_scni", 0, NM_VC_PATCH, {0, 0.3, 0, 0}, 0, NM_VO_ERROR, "linear patch: smoothed gradient error / |A|, jittered block, SCNI", 1.0e-10, 0, 0},
+    {"patch_snni", 0, NM_VC_PATCH, {1, 0.3, 0, 0}, 0, NM_VO_ERROR, "linear patch: smoothed gradient error / |A|, jittered block, SNNI", 1.0e-8, 0, 0},
+    {"j2_block_lag", 0, NM_VC_J2BLOCK, {0, 0, 0, 0}, 0, NM_VO_ERROR, "J2 block: max relative error of mean sigma_zz and ep vs closed form", 2.0e-3, 0, 0},
+    {"j2_block_sl", 0, NM_VC_J2BLOCK, {1, 0, 0, 0}, 0, NM_VO_ERROR, "J2 block (LSEMI 1): max relative error of mean sigma_zz and ep", 2.0e-3, 0, 0},
+    {"taylor_lag_nr5_height", 0, NM_VC_TAYLOR, {0, 5, 1.6501, 0}, 0, NM_VO_ERROR, "Taylor bar, Lagrangian: final height vs 1.651 cm (experiment)", 2.0e-2, "taylor_height", "Lagrangian SCNI"},
+    {"taylor_lag_nr5_radius", 0, NM_VC_TAYLOR, {0, 5, 1.6501, 0}, 1, NM_VO_ERROR, "Taylor bar, Lagrangian: impact-face radius vs 0.835 cm", 8.0e-2, "taylor_radius", "Lagrangian SCNI"},
+    {"taylor_sl_nr3_height", 0, NM_VC_TAYLOR, {1, 3, 1.6501, 0}, 0, NM_VO_ERROR, "Taylor bar, LSEMI 1 + kernel contact: height vs 1.651 cm", 1.0e-2, "taylor_height", "semi-Lagrangian SNNI"},
+    {"taylor_sl_nr3_radius", 0, NM_VC_TAYLOR, {1, 3, 1.6501, 0}, 1, NM_VO_ERROR, "Taylor bar, LSEMI 1: face radius vs 0.835 cm", 5.0e-2, "taylor_radius", "semi-Lagrangian SNNI"},
+    {"contact_sliding_block", 0, NM_VC_CONTACT, {2, 0, 0, 0}, 0, NM_VO_ERROR, "sliding block: |friction impulse / (mu normal impulse) - 1|", 5.0e-2, 0, 0},
+    {"contact_sliding_block_coulomb", 0, NM_VC_CONTACT, {2, 0, 0, 0}, 1, NM_VO_ERROR, "sliding block: largest pairwise |Ft| / (mu |Fn|) (Coulomb: 1)", 1.0 + 1e-9, 0, 0},
+    /* ---- full: convergence (VALIDATION.md sections 1, 4; the work-precision diagrams) */
+    {"wavebar_lag_h0.005_1T", 1, NM_VC_WAVEBAR, {0, 0.005, 1.0e-4, 0}, 0, NM_VO_ERROR, WB ", t = 1e-4", 1.0e-2, "wavebar", "Lagrangian SCNI"},
+    {"wavebar_sl_h0.01_1T", 1, NM_VC_WAVEBAR, {1, 0.01, 1.0e-4, 1}, 0, NM_VO_ERROR, WB ", t = 1e-4, LSEMI 1, sub-cell", 1.0e-2, "wavebar", SL_STAB},
+    {"wavebar_sl_h0.005_1T", 1, NM_VC_WAVEBAR, {1, 0.005, 1.0e-4, 1}, 0, NM_VO_ERROR, WB ", t = 1e-4, LSEMI 1, sub-cell", 1.0e-2, "wavebar", SL_STAB},
+    {"wavebar_lag_h0.02_5T", 1, NM_VC_WAVEBAR, {0, 0.02, 5.0e-4, 0}, 0, NM_VO_ERROR, WB ", t = 5e-4 (VALIDATION.md 1)", 1.0e-2, 0, 0},
+    {"wavebar_lag_h0.01_5T", 1, NM_VC_WAVEBAR, {0, 0.01, 5.0e-4, 0}, 0, NM_VO_ERROR, WB ", t = 5e-4", 6.0e-3, 0, 0},
+    {"taylor_lag_nr7_height", 1, NM_VC_TAYLOR, {0, 7, 1.6501, 0}, 0, NM_VO_ERROR, "Taylor bar, Lagrangian: height vs 1.651 cm", 2.0e-2, "taylor_height", "Lagrangian SCNI"},
+    {"taylor_lag_nr7_radius", 1, NM_VC_TAYLOR, {0, 7, 1.6501, 0}, 1, NM_VO_ERROR, "Taylor bar, Lagrangian: face radius vs 0.835 cm", 8.0e-2, "taylor_radius", "Lagrangian SCNI"},
+    {"taylor_lag_nr10_height", 1, NM_VC_TAYLOR, {0, 10, 1.6501, 0}, 0, NM_VO_ERROR, "Taylor bar, Lagrangian: height vs 1.651 cm", 2.0e-2, "taylor_height", "Lagrangian SCNI"},
+    {"taylor_lag_nr10_radius", 1, NM_VC_TAYLOR, {0, 10, 1.6501, 0}, 1, NM_VO_ERROR, "Taylor bar, Lagrangian: face radius vs 0.835 cm", 8.0e-2, "taylor_radius", "Lagrangian SCNI"},
+    {"taylor_sl_nr5_height", 1, NM_VC_TAYLOR, {1, 5, 2.0, 0}, 0, NM_VO_ERROR, "Taylor bar, LSEMI 1, scale 2.0: height vs 1.651 cm", 1.0e-2, "taylor_height", "semi-Lagrangian SNNI"},
+    {"taylor_sl_nr5_radius", 1, NM_VC_TAYLOR, {1, 5, 2.0, 0}, 1, NM_VO_ERROR, "Taylor bar, LSEMI 1, scale 2.0: face radius vs 0.835 cm", 5.0e-2, "taylor_radius", "semi-Lagrangian SNNI"},
+    {"taylor_sl_nr7_height", 1, NM_VC_TAYLOR, {1, 7, 2.0, 0}, 0, NM_VO_ERROR, "Taylor bar, LSEMI 1, scale 2.0: height vs 1.651 cm", 1.0e-2, "taylor_height", "semi-Lagrangian SNNI"},
+    {"taylor_sl_nr7_radius", 1, NM_VC_TAYLOR, {1, 7, 2.0, 0}, 1, NM_VO_ERROR, "Taylor bar, LSEMI 1, scale 2.0: face radius vs 0.835 cm", 5.0e-2, "taylor_radius", "semi-Lagrangian SNNI"},
+    /* ---- full: the stiff and extreme catalogue (VALIDATION.md section 6) */
+    {"cat_nu0.49", 1, NM_VC_INCOMPRESSIBLE, {0.49, 0, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.49: mean sigma_zz vs (lambda + 2 mu) eps", 2.0e-2, 0, 0},
+    {"cat_nu0.499", 1, NM_VC_INCOMPRESSIBLE, {0.499, 0, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.499: mean sigma_zz", 2.0e-2, 0, 0},
+    {"cat_nu0.4999", 1, NM_VC_INCOMPRESSIBLE, {0.4999, 0, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.4999: mean sigma_zz", 2.0e-2, 0, 0},
+    {"cat_nu0.4999_pressure", 1, NM_VC_INCOMPRESSIBLE, {0.4999, 0, 0, 0}, 1, NM_VO_ERROR, "confined compression nu 0.4999: pressure spread (max - min) / mean", 5.0e-2, 0, 0},
+    {"cat_dt0.9", 1, NM_VC_DTFACTOR, {0.9, 0, 0, 0}, 0, NM_VO_ERROR, "step 0.9 x critical, 2000 steps: largest (KE + W_int) / KE0", 2.0, 0, 0},
+    {"cat_dt1.0", 1, NM_VC_DTFACTOR, {1.0, 0, 0, 0}, 0, NM_VO_ERROR, "step 1.0 x critical: largest (KE + W_int) / KE0", 2.0, 0, 0},
+    {"cat_dt1.5", 1, NM_VC_DTFACTOR, {1.5, 0, 0, 0}, 0, NM_VO_STOPS, "step 1.5 x critical: stops in the failing step (value: the step)", 2000, 0, 0},
+    {"cat_dt2.0", 1, NM_VC_DTFACTOR, {2.0, 0, 0, 0}, 0, NM_VO_STOPS, "step 2.0 x critical: stops in the failing step", 2000, 0, 0},
+    {"cat_support_0.3", 1, NM_VC_SUPPORT, {0.3, 1.0e-4, 0, 0}, 0, NM_VO_STOPS, "wave bar, body scale 0.3 (support 0.38 spacing): refused, node named", 1, 0, 0},
+    {"cat_support_3.19", 1, NM_VC_SUPPORT, {3.19, 1.0e-4, 0, 0}, 0, NM_VO_ERROR, "wave bar, body scale 3.19 (support 4 spacings): free-end u error, t = 1e-4", 5.0e-2, 0, 0},
+    {"cat_jitter0.45", 1, NM_VC_PATCH, {0, 0.45, 0, 0}, 0, NM_VO_ERROR, "linear patch, jitter 0.45, SCNI: gradient error / |A|", 1.0e-10, 0, 0},
+    {"cat_longrun_1e6", 1, NM_VC_LONGRUN, {1.0e6, 0, 0, 0}, 0, NM_VO_ERROR, "free elastic block, 1e6 steps: largest energy-balance error", 1.0e-3, 0, 0},
+    {"cat_longrun_1e6_drift", 1, NM_VC_LONGRUN, {1.0e6, 0, 0, 0}, 1, NM_VO_ERROR, "free elastic block: energy-balance error over the last 1e5 steps", 1.0e-3, 0, 0},
+    {"cat_spin", 1, NM_VC_SPIN, {100.0, 0, 0, 0}, 0, NM_VO_ERROR, "free block, quarter turn at 100 rad/s: largest |sigma| / (rho omega^2 R^2)", 2.0, 0, 0},
+    {"cat_impact_1kms", 1, NM_VC_TAYLOR, {0, 3, 1.6501, 1000}, 2, NM_VO_ERROR, "Taylor bar NR 3, Lagrangian, 1 km/s: energy-balance error (largest)", 1.0e-2, 0, 0},
+    {"cat_impact_2kms", 1, NM_VC_TAYLOR, {0, 3, 1.6501, 2000}, 2, NM_VO_ERROR, "Taylor bar NR 3, Lagrangian, 2 km/s: energy-balance error", 1.0e-2, 0, 0},
+    {"cat_impact_5kms", 1, NM_VC_TAYLOR, {0, 3, 1.6501, 5000}, 2, NM_VO_ERROR, "Taylor bar NR 3, Lagrangian, 5 km/s: energy-balance error", 1.0e-2, 0, 0},
+    /* ---- material-point paths (mat_*.c): rows are added by the materials work, kind
+     * NM_VC_MATPOINT, one per model and path (uniaxial strain, pure shear, ...). */
+};
+
+const int nm_verify_ncases = (int)(sizeof nm_verify_cases / sizeof nm_verify_cases[0]);
