@@ -66,4 +66,4 @@ check-vtk: $(NMAP)
 	sh tests/check_vtk.sh $(BUILD)/cases/vtkbar/out
 
 clean:
-	rm -rf build build-san nmap
+	rm -rf build build-san build-O0 build-fuzz nmap

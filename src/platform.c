@@ -103,3 +103,20 @@ size_t nm_peak_rss_bytes(void)
     fclose(f);
     return kb * 1024;
 }
+
+int nm_list_dir(const char *dir, nm_dir_visit visit, void *ctx)
+{
+#ifdef NM_HAVE_POSIX
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    if (!d) return nm_fail(dir, 0, "cannot open the directory (%s)", strerror(errno));
+    while ((e = readdir(d)) != NULL)
+        if (e->d_name[0] != '.') visit(ctx, e->d_name);
+    closedir(d);
+    return NM_OK;
+#else
+    (void)visit;
+    (void)ctx;
+    return nm_fail(dir, 0, "cannot list a directory on this platform");
+#endif
+}

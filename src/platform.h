@@ -10,6 +10,11 @@
  * when there is no such file. */
 int nm_find_file_ci(const char *dir, const char *name, char *out, size_t cap);
 
+/* Call visit(ctx, name) for every entry of dir not starting with '.', in the order the
+ * system returns them; NM_ERR naming dir when it cannot be read. */
+typedef void (*nm_dir_visit)(void *ctx, const char *name);
+int nm_list_dir(const char *dir, nm_dir_visit visit, void *ctx);
+
 /* Create a directory (and its parents); NM_OK or NM_ERR naming the path. */
 int nm_make_dir(const char *path);
 
