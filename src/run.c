@@ -150,6 +150,23 @@ static void accumulate_contact(const nm_contact *ct, nm_run_report *rep)
     if (st.ratio_max > rep->contact_ratio_max) rep->contact_ratio_max = st.ratio_max;
 }
 
+int nm_run_fastest_node(const nm_solver *s, double *speed)
+{
+    int i, best = 0;
+    double b = -1.0;
+    for (i = 0; i < s->n; i++) {
+        const double *v = s->v + 3 * i;
+        double q = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        if (q > b || q != q) {
+            b = q;
+            best = i;
+            if (q != q) break;   /* a non-finite velocity is the one to name */
+        }
+    }
+    *speed = sqrt(b);
+    return best;
+}
+
 double nm_default_dt_safety(const nm_control *c)
 {
     return c->lsemi == 1 ? 0.5 : 0.9;
@@ -194,9 +211,12 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         if (s.sl && s.sl->ct) accumulate_contact(s.sl->ct, rep);
         if (s.en.error > rep->max_energy_error && s.step > 10) rep->max_energy_error = s.en.error;
         if (s.step > 10 && s.en.error > opt->blowup_error) {
+            double vmax;
+            int node = nm_run_fastest_node(&s, &vmax);
             rc = nm_fail(NULL, 0, "energy blow-up at step %d (t = %.6g): energy-balance error %.3g exceeds %.3g "
-                                  "(KE %.6g, internal work %.6g, external work %.6g)",
-                         s.step, s.t, s.en.error, opt->blowup_error, s.en.kinetic, s.en.internal, s.en.external);
+                                  "(KE %.6g, internal work %.6g, external work %.6g); fastest node %d, |v| = %.6g",
+                         s.step, s.t, s.en.error, opt->blowup_error, s.en.kinetic, s.en.internal, s.en.external,
+                         node + 1, vmax);
             break;
         }
         last = nm_solver_done(&s) || (opt->max_steps > 0 && s.step >= opt->max_steps);

@@ -48,6 +48,10 @@ typedef struct {
 
 int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep);
 
+/* The node (0-based) of the largest |v| (the first non-finite one if any) and that
+ * speed: what an energy blow-up message names. */
+int nm_run_fastest_node(const nm_solver *s, double *speed);
+
 /* The stable-step safety factor when none is given (opt->dt_safety = 0): 0.9 of
  * 2/omega_max for the Lagrangian path; 0.5 for the semi-Lagrangian one, whose estimate
  * (the SNNI operator of the rows actually used, re-estimated after every neighbour

@@ -13,7 +13,7 @@
 static void usage(FILE *f)
 {
     fprintf(f,
-        "usage: nmap verify [--quick|--full] [-o DIR] [--only SUBSTRING] [--table] [--list]\n"
+        "usage: nmap verify [--quick|--full] [-o DIR] [--only SUBSTRING] [--tighten F] [--table] [--list]\n"
         "\n"
         "Runs the reference cases (wave bar against d'Alembert, SCNI and SNNI patch tests, J2\n"
         "block against the closed form, Taylor bar against the experiment in both schemes,\n"
@@ -27,6 +27,7 @@ static void usage(FILE *f)
         "  --only S        only the cases whose name contains S\n"
         "  --table         print the tolerance table (Markdown, as in VALIDATION.md) and exit\n"
         "  --list          print the case names of the level and exit\n"
+        "  --tighten F     multiply every tolerance by F in [0, 1] (a check of the checks)\n"
         "\n"
         "exit status: 0 every case PASSED, 1 a case FAILED, 2 bad option, 4 cannot write DIR\n");
 }
@@ -48,7 +49,15 @@ static int same_run(const nm_verify_case *a, const nm_verify_case *b)
     return a->kind == b->kind && memcmp(a->p, b->p, sizeof a->p) == 0;
 }
 
-static int judge(const nm_verify_case *c, const nm_verify_result *r, double *err)
+const nm_verify_case *nm_verify_find(const char *name)
+{
+    int i;
+    for (i = 0; i < nm_verify_ncases; i++)
+        if (strcmp(nm_verify_cases[i].name, name) == 0) return &nm_verify_cases[i];
+    return NULL;
+}
+
+int nm_verify_judge(const nm_verify_case *c, const nm_verify_result *r, double *err)
 {
     *err = r->value[c->which];
     if (r->status != NM_OK) return 0;
@@ -64,7 +73,7 @@ int nm_verify_main(int argc, char **argv, const char *argv0)
     char csv[1200];
     FILE *out;
     int i, full = 0, list = 0, nrun = 0, nfail = 0, last = -1;
-    double t0 = nm_wall_seconds();
+    double t0 = nm_wall_seconds(), tighten = 1.0;
     memset(&ctx, 0, sizeof ctx);
     snprintf(ctx.dir, sizeof ctx.dir, "build/verify");
     snprintf(ctx.nmap, sizeof ctx.nmap, "%s", argv0 ? argv0 : "./nmap");
@@ -75,6 +84,14 @@ int nm_verify_main(int argc, char **argv, const char *argv0)
         else if (strcmp(a, "--full") == 0) full = 1;
         else if (strcmp(a, "-o") == 0 && i + 1 < argc) snprintf(ctx.dir, sizeof ctx.dir, "%s", argv[++i]);
         else if (strcmp(a, "--only") == 0 && i + 1 < argc) only = argv[++i];
+        else if (strcmp(a, "--tighten") == 0 && i + 1 < argc) {
+            char *e;
+            tighten = strtod(argv[++i], &e);
+            if (*e || !(tighten >= 0.0 && tighten <= 1.0)) {
+                fprintf(stderr, "error: verify: --tighten: expected a factor in [0, 1], found '%s'\n", argv[i]);
+                return NM_EXIT_INPUT;
+            }
+        }
         else if (strcmp(a, "--table") == 0) { nm_verify_print_table(stdout); return NM_EXIT_OK; }
         else if (strcmp(a, "--list") == 0) list = 1;
         else {
@@ -102,16 +119,18 @@ int nm_verify_main(int argc, char **argv, const char *argv0)
     printf("%-30s %12s %12s %9s  %s\n", "case", "measured", "tolerance", "wall [s]", "result");
     memset(&r, 0, sizeof r);
     for (i = 0; i < nm_verify_ncases; i++) {
-        const nm_verify_case *c = &nm_verify_cases[i];
+        nm_verify_case cc = nm_verify_cases[i];
+        const nm_verify_case *c = &cc;
         double err;
         int ok;
+        cc.tol *= tighten;
         if (c->full_only && !full) continue;
         if (only && !strstr(c->name, only)) continue;
-        if (last < 0 || !same_run(&nm_verify_cases[last], c)) {
+        if (last < 0 || !same_run(&nm_verify_cases[last], &nm_verify_cases[i])) {
             nm_verify_run_case(&ctx, c, &r);
             last = i;
         }
-        ok = judge(c, &r, &err);
+        ok = nm_verify_judge(c, &r, &err);
         nrun++;
         if (!ok) nfail++;
         printf("%-30s %12.4e %s%11.4g %9.2f  %s\n", c->name, err, c->outcome == NM_VO_STOPS ? "<" : " ", c->tol,

@@ -64,6 +64,12 @@ typedef struct {
  * into an unexpected failure (the result's detail says what). */
 int nm_verify_run_case(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r);
 
+/* The table row of that name, or NULL. */
+const nm_verify_case *nm_verify_find(const char *name);
+/* 1 when the result meets the row's outcome (error <= tol, or the named stop before
+ * step tol); *err = the judged value. */
+int nm_verify_judge(const nm_verify_case *c, const nm_verify_result *r, double *err);
+
 /* Print the tolerance table as Markdown (VALIDATION.md's). */
 void nm_verify_print_table(FILE *f);
 

@@ -290,7 +290,7 @@ static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
     memset(&so, 0, sizeof so);
     so.dt_safety = lsemi ? 0.5 : 0.9;
     so.dt_crit0 = cs.dt.dt_crit;
-    dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
+    dt = cs.ctl.tims[2] < so.dt_safety * cs.dt.dt_crit ? cs.ctl.tims[2] : so.dt_safety * cs.dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT, &so) != NM_OK) {
         nm_case_free(&cs);
         return NM_ERR;
@@ -362,7 +362,8 @@ static int bar_geometry(const char *path, const double *X, int n, int nbar, doub
 /* Lagrangian: the cylinder (NR rings, spacing R/NR) on the frictionless wall z = 0 of
  * examples/taylor_bar_lagrangian; semi-Lagrangian: examples/taylor_bar/make_case.sh
  * (bar above a plate of fixed particles, kernel contact).  Both: 45 us at 373 m/s.
- * p = {LSEMI, NR, body scale, impact speed (0: 373 m/s)}. */
+ * p = {LSEMI, NR, body scale, impact speed (0: 373 m/s)}; at another speed v (the
+ * catalogue's impacts) the run lasts 45 us x 373 / v, the same rigid travel. */
 static int case_taylor(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
 {
     char dir[PATHMAX], casedir[PATHMAX + 100], out[PATHMAX + 200], disp[PATHMAX + 300];
@@ -391,9 +392,9 @@ static int case_taylor(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ve
                      "* Body Set\n1\n1 1 %.17g 0.0\n* Material Set\n1\n1 3 1\n"
                      "1 78.2000E+9 0.30000E+00 -0.124000E+03 0.100000E+01 0.290000E+09 0.100000E+00 0.001000E+00 "
                      "0.270000E+04 0.000000E-03\n"
-                     "* Time Integration\n0.0 4.5E-05 1.0E-7\n0.5\n0 0\n0 0\n0 0 0\n"
+                     "* Time Integration\n0.0 %.17g 1.0E-7\n0.5\n0 0\n0 0\n0 0 0\n"
                      "* Initial Displacement\n0\n* Initial Velocity\n1\n1 1 0 0 %.17g\n* End\n",
-                     i == 0 ? 1 : n, vc->p[2], -speed);
+                     i == 0 ? 1 : n, vc->p[2], 4.5e-5 * 373.0 / speed, -speed);
             if (i == 0) {   /* a probe: its node group may not fit; its log has the count */
                 char lp[PATHMAX + 100], line[512];
                 FILE *f;
@@ -528,9 +529,13 @@ static int case_dtfactor(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_
         total = s.en.kinetic + s.en.internal;
         if (rc == NM_OK && total > peak) peak = total;
         /* the run loop's energy blow-up rule (run.c), kept here since this drives the solver */
-        if (rc == NM_OK && s.step > 10 && s.en.error > 0.5)
+        if (rc == NM_OK && s.step > 10 && s.en.error > 0.5) {
+            double vmax;
+            int node = nm_run_fastest_node(&s, &vmax);
             rc = nm_fail(NULL, 0, "energy blow-up at step %d: energy-balance error %.3g exceeds 0.5 "
-                         "(KE %.3g, internal %.3g)", s.step, s.en.error, s.en.kinetic, s.en.internal);
+                         "(KE %.3g, internal %.3g); fastest node %d, |v| = %.4g", s.step, s.en.error, s.en.kinetic,
+                         s.en.internal, node + 1, vmax);
+        }
     }
     nm_solver_free(&s);
     nm_case_free(&cs);
@@ -546,16 +551,68 @@ static int case_dtfactor(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_
     return NM_OK;
 }
 
+/* Take the rigid-body part (mean translation and the rotation of the angular momentum
+ * about the centre of mass) out of the nodal velocities v [3n]. */
+static void remove_rigid_motion(const nm_model *m, double *v)
+{
+    double M = 0.0, c[3] = {0, 0, 0}, P[3] = {0, 0, 0}, Lm[3] = {0, 0, 0}, J[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, w[3];
+    double det, inv[9];
+    int i, a, b;
+    for (i = 0; i < m->n; i++) {
+        M += m->mass[i];
+        for (a = 0; a < 3; a++) {
+            c[a] += m->mass[i] * m->X[3 * i + a];
+            P[a] += m->mass[i] * v[3 * i + a];
+        }
+    }
+    for (a = 0; a < 3; a++) c[a] /= M;
+    for (i = 0; i < m->n; i++)
+        for (a = 0; a < 3; a++) v[3 * i + a] -= P[a] / M;
+    for (i = 0; i < m->n; i++) {
+        double r[3], rr;
+        for (a = 0; a < 3; a++) r[a] = m->X[3 * i + a] - c[a];
+        rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+        Lm[0] += m->mass[i] * (r[1] * v[3 * i + 2] - r[2] * v[3 * i + 1]);
+        Lm[1] += m->mass[i] * (r[2] * v[3 * i] - r[0] * v[3 * i + 2]);
+        Lm[2] += m->mass[i] * (r[0] * v[3 * i + 1] - r[1] * v[3 * i]);
+        for (a = 0; a < 3; a++)
+            for (b = 0; b < 3; b++) J[3 * a + b] += m->mass[i] * ((a == b ? rr : 0.0) - r[a] * r[b]);
+    }
+    inv[0] = J[4] * J[8] - J[5] * J[7];
+    inv[1] = J[2] * J[7] - J[1] * J[8];
+    inv[2] = J[1] * J[5] - J[2] * J[4];
+    inv[3] = J[5] * J[6] - J[3] * J[8];
+    inv[4] = J[0] * J[8] - J[2] * J[6];
+    inv[5] = J[2] * J[3] - J[0] * J[5];
+    inv[6] = J[3] * J[7] - J[4] * J[6];
+    inv[7] = J[1] * J[6] - J[0] * J[7];
+    inv[8] = J[0] * J[4] - J[1] * J[3];
+    det = J[0] * inv[0] + J[1] * inv[3] + J[2] * inv[6];
+    for (a = 0; a < 3; a++) w[a] = (inv[3 * a] * Lm[0] + inv[3 * a + 1] * Lm[1] + inv[3 * a + 2] * Lm[2]) / det;
+    for (i = 0; i < m->n; i++) {
+        double r[3];
+        for (a = 0; a < 3; a++) r[a] = m->X[3 * i + a] - c[a];
+        v[3 * i] -= w[1] * r[2] - w[2] * r[1];
+        v[3 * i + 1] -= w[2] * r[0] - w[0] * r[2];
+        v[3 * i + 2] -= w[0] * r[1] - w[1] * r[0];
+    }
+}
+
 /* A free elastic block (3 x 3 x 3, unit cube spacing 0.5, E 1e6, nu 0.25, rho 1000)
- * with random initial velocities, p0 steps at 0.9 dt_crit: the largest energy-balance
- * error over the run (value[0]) and its value over the last tenth (value[1]: drift). */
+ * with random initial velocities (every mode excited), p0 steps at 0.9 dt_crit.  The
+ * energy-balance error of the ledger (solver.h: |KE + W_int - KE0| / max(...), W_int the
+ * trapezoidal sum of the internal work, which for a linear symmetric operator is exactly
+ * the discrete strain energy): value[0] = its largest value over the first tenth of the
+ * run, value[1] = over the last tenth, value[2] = their difference (the drift), value[3]
+ * = the largest over the run.  p1 = 0: the rigid-body part of the velocities is removed
+ * (vibration only); p1 = 1: it is kept (the block drifts and turns many times). */
 static int case_longrun(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
 {
     char ctl[2048], dir[PATHMAX + 100];
     nm_case cs;
     nm_solver s;
     unsigned long seed = 7;
-    double ke0 = 0.0, emax = 0.0, elate = 0.0, ke_sum = 0.0;
+    double ke0 = 0.0, first = 0.0, late = 0.0, ledger = 0.0, ke_mean = 0.0;
     long k, nsteps = (long)vc->p[0];
     int rc = NM_OK;
     snprintf(ctl, sizeof ctl,
@@ -574,23 +631,30 @@ static int case_longrun(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_v
     for (k = 0; k < 3 * s.n; k++) {
         seed = seed * 1103515245UL + 12345UL;
         s.v[k] = 1e-3 * ((double)((seed >> 16) & 0x7fff) / 32768.0 - 0.5);
-        ke0 += 0.5 * cs.mdl.mass[k / 3] * s.v[k] * s.v[k];
     }
+    if (vc->p[1] == 0.0) remove_rigid_motion(&cs.mdl, s.v);
+    for (k = 0; k < 3 * s.n; k++) ke0 += 0.5 * cs.mdl.mass[k / 3] * s.v[k] * s.v[k];
     s.en.kinetic0 = s.en.kinetic = ke0;
     s.nstep = nsteps > 2000000000L ? 2000000000 : (int)nsteps;
     for (k = 0; k < nsteps && rc == NM_OK; k++) {
+        double dev;
         rc = nm_solver_step(&s);
-        if (s.en.error > emax) emax = s.en.error;
-        if (k >= nsteps - nsteps / 10 && s.en.error > elate) elate = s.en.error;
-        ke_sum += s.en.kinetic;
+        dev = s.en.error;
+        ke_mean += s.en.kinetic / ke0 / (double)nsteps;
+        if (k < nsteps / 10 && dev > first) first = dev;
+        if (k >= nsteps - nsteps / 10 && dev > late) late = dev;
+        if (s.en.error > ledger) ledger = s.en.error;
     }
     nm_solver_free(&s);
     nm_case_free(&cs);
     if (rc != NM_OK) return NM_ERR;
-    r->value[0] = emax;
-    r->value[1] = elate;
-    set_detail(r, "%ld steps at 0.9 dt_crit, energy-balance error largest %.3e, largest over the last tenth %.3e, "
-               "mean KE / KE0 %.4f", k, emax, elate, ke_sum / (double)k / ke0);
+    r->value[0] = first;
+    r->value[1] = late;
+    r->value[2] = fabs(late - first);
+    r->value[3] = ledger;
+    set_detail(r, "%ld steps at 0.9 dt_crit: largest energy-balance error %.3e over the first tenth, %.3e over the "
+               "last (drift %.2e), %.3e over the run; mean KE / KE0 %.4f", k, first, late, fabs(late - first), ledger,
+               ke_mean);
     return NM_OK;
 }
 

@@ -1,0 +1,145 @@
+/* test_verify.c - `nmap verify` (src/verify*.c): the tolerance table is the one in
+ * VALIDATION.md, the command runs cases and reports PASSED, a tightened tolerance makes
+ * it FAIL with exit status 1, and each case of the stiff and extreme catalogue
+ * (VALIDATION.md section 6) meets its stated outcome.  The catalogue cases are run
+ * in-process from the same table rows `nmap verify --full` runs (nm_verify_run_case),
+ * so the asserted outcome and tolerance are the table's; the two heavy ones (1e6
+ * steps) run here at 1e5 steps against the same tolerance.  `nmap verify --quick` as a
+ * whole runs in .ci/run. */
+#include <stdlib.h>
+#include <string.h>
+#include "error.h"
+#include "harness.h"
+#include "verify.h"
+
+static char *run_capture(const char *args, int *rc)
+{
+    char out[512];
+    snprintf(out, sizeof out, "%s/verify_out.txt", nm_test_tmpdir);
+    *rc = nm_test_system("%s verify %s > %s 2>&1", nm_test_nmap, args, out);
+    return nm_test_read_file(out);
+}
+
+NM_TEST(verify_table_matches_validation_md)
+{
+    char path[512], *table, *doc, *line, *save = NULL;
+    int rc, n = 0;
+    table = run_capture("--table", &rc);
+    doc = nm_test_read_file("VALIDATION.md");
+    CHECK(rc == 0 && table && doc, "rc %d", rc);
+    if (!table || !doc) { free(table); free(doc); return; }
+    (void)path;
+    for (line = strtok_r(table, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
+        CHECK(strstr(doc, line) != NULL, "VALIDATION.md lacks the table line (run nmap verify --table):\n%s", line);
+        n++;
+    }
+    CHECK(n == nm_verify_ncases + 2, "%d table lines for %d cases", n, nm_verify_ncases);
+    free(table);
+    free(doc);
+}
+
+NM_TEST(verify_runs_cases_and_fails_on_a_tightened_tolerance)
+{
+    char args[1024], *t, csv[600], *c;
+    int rc;
+    snprintf(args, sizeof args, "--quick --only patch_ -o %s/verify_patch", nm_test_tmpdir);
+    t = run_capture(args, &rc);
+    CHECK(rc == 0 && t && strstr(t, "patch_scni") && strstr(t, "patch_snni") && strstr(t, "2 PASSED, 0 FAILED"),
+          "rc %d: %s", rc, t ? t : "");
+    free(t);
+    snprintf(csv, sizeof csv, "%s/verify_patch/results.csv", nm_test_tmpdir);
+    c = nm_test_read_file(csv);
+    CHECK(c && strstr(c, "patch_scni,,,") && strstr(c, ",PASSED,"), "%s", c ? c : "no results.csv");
+    free(c);
+    snprintf(args, sizeof args, "--quick --only patch_scni --tighten 0 -o %s/verify_patch", nm_test_tmpdir);
+    t = run_capture(args, &rc);
+    CHECK(rc == 1 && t && strstr(t, "FAILED") && strstr(t, "1 FAILED"), "rc %d: %s", rc, t ? t : "");
+    free(t);
+    t = run_capture("--frobnicate", &rc);
+    CHECK(rc == 2 && t && strstr(t, "--frobnicate"), "rc %d: %s", rc, t ? t : "");
+    free(t);
+}
+
+/* Run the table row NAME (with the step count replaced when steps > 0) and assert the
+ * row's outcome; prints the measured line. */
+static void catalogue(const char *name, double steps)
+{
+    const nm_verify_case *row = nm_verify_find(name);
+    nm_verify_case c;
+    nm_verify_ctx ctx;
+    nm_verify_result r;
+    double err;
+    CHECK(row != NULL, "no table row %s", name);
+    if (!row) return;
+    c = *row;
+    if (steps > 0) c.p[0] = steps;
+    memset(&ctx, 0, sizeof ctx);
+    snprintf(ctx.dir, sizeof ctx.dir, "%s/catalogue", nm_test_tmpdir);
+    snprintf(ctx.nmap, sizeof ctx.nmap, "%s", nm_test_nmap);
+    nm_test_system("mkdir -p %s", ctx.dir);
+    nm_verify_run_case(&ctx, &c, &r);
+    printf("  %s: %s %.4e (tolerance %.4g), %s\n", name, c.outcome == NM_VO_STOPS ? "stopped at step" : "measured",
+           r.value[c.which], c.tol, r.detail);
+    CHECK(nm_verify_judge(&c, &r, &err), "%s: %.6g against %s %.6g: %s", name, err,
+          c.outcome == NM_VO_STOPS ? "a stop before step" : "tolerance", c.tol, r.detail);
+}
+
+NM_TEST(catalogue_near_incompressible_confined_compression)
+{
+    catalogue("cat_nu0.49", 0);
+    catalogue("cat_nu0.499", 0);
+    catalogue("cat_nu0.4999", 0);
+    catalogue("cat_nu0.4999_pressure", 0);
+}
+
+NM_TEST(catalogue_time_step_factor_stable_or_named_stop)
+{
+    catalogue("cat_dt0.9", 0);
+    catalogue("cat_dt1.0", 0);
+    catalogue("cat_dt1.5", 0);
+    catalogue("cat_dt2.0", 0);
+}
+
+NM_TEST(catalogue_support_too_small_refused_and_very_large_stable)
+{
+    catalogue("cat_support_0.3", 0);
+    catalogue("cat_support_3.19", 0);
+}
+
+NM_TEST(catalogue_strong_jitter_patch_test)
+{
+    catalogue("cat_jitter0.45", 0);
+}
+
+NM_TEST(catalogue_long_run_energy_drift_1e5_steps)
+{
+    catalogue("cat_longrun_1e6", 1e5);
+    catalogue("cat_longrun_1e6_drift", 1e5);
+    catalogue("cat_longrun_1e6_rigid", 1e5);
+}
+
+NM_TEST(catalogue_spinning_block_objective)
+{
+    catalogue("cat_spin", 0);
+}
+
+/* --dt-safety above 1 is accepted with a warning and the run stops in the failing step
+ * with exit status 3 (physical or numerical failure), naming the step and a node. */
+NM_TEST(catalogue_dt_safety_above_one_stops_with_exit_status_3)
+{
+    char dir[512], *t, out[600];
+    int rc;
+    snprintf(dir, sizeof dir, "%s/dtbar", nm_test_tmpdir);
+    nm_test_system("rm -rf %s", dir);
+    CHECK(nm_test_system("%s prepro examples/wave_bar/bar.shape examples/wave_bar/NMAP_Input.dat -o %s > /dev/null 2>&1",
+                         nm_test_nmap, dir) == 0, "prepro");
+    nm_test_system("sed -i 's/^0.000000E+00 5.000E-04 0.2000E-07$/0 5.0E-05 1.0E-6/' %s/NMAP_Input.dat", dir);
+    snprintf(out, sizeof out, "%s/dtbar.log", nm_test_tmpdir);
+    rc = nm_test_system("%s --quiet --no-vtk --dt-safety 2 %s > %s 2>&1", nm_test_nmap, dir, out);
+    t = nm_test_read_file(out);
+    CHECK(rc == 3 && t && strstr(t, "warning: --dt-safety 2") && strstr(t, "step") && strstr(t, "node"),
+          "rc %d: %s", rc, t ? t : "");
+    free(t);
+    rc = nm_test_system("%s --quiet --no-vtk --dt-safety 11 %s > %s 2>&1", nm_test_nmap, dir, out);
+    CHECK(rc == 2, "--dt-safety 11: rc %d", rc);
+}
