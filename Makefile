@@ -1,6 +1,9 @@
 # NMAP-C build.  `make` builds ./nmap; `make test` builds and runs every test and ends
 # with "N passed, N failed"; `make sanitize` runs the same tests under ASan + UBSan;
-# `make run` runs the wave bar; `make bench` prints node-steps per second.
+# `make run` runs the wave bar; `make bench` prints node-steps per second; `make verify`
+# runs `nmap verify --quick`; `make plots` draws the work-precision diagrams of
+# docs/figures/ from the `nmap verify --full` results in $(VERIFY_FULL) (running it first
+# when they are missing: about an hour).
 # CC and CFLAGS may be given on the command line.  DETFLAGS keeps results bit-identical
 # across compilers (no FMA contraction); it is added to every compile.
 
@@ -17,7 +20,7 @@ TSRC     = $(sort $(wildcard tests/test_*.c))
 TOBJ     = $(TSRC:tests/%.c=$(BUILD)/%.o)
 LIB      = $(BUILD)/libnmap.a
 
-.PHONY: all test sanitize run bench check-vtk clean
+.PHONY: all test sanitize run bench check-vtk verify plots clean
 all: $(NMAP)
 
 $(BUILD)/%.o: src/%.c src/*.h | $(BUILD)
@@ -54,6 +57,21 @@ sanitize:
 run: $(NMAP)
 	$(NMAP) prepro examples/wave_bar/bar.shape examples/wave_bar/NMAP_Input.dat -o $(BUILD)/cases/wave_bar
 	$(NMAP) --verify=wavebar $(BUILD)/cases/wave_bar
+
+verify: $(NMAP)
+	$(NMAP) verify --quick -o $(BUILD)/verify-quick
+
+VERIFY_FULL ?= $(BUILD)/verify-full
+plots: $(NMAP)
+	test -f $(VERIFY_FULL)/results.csv || nice $(NMAP) verify --full -o $(VERIFY_FULL)
+	mkdir -p docs/figures
+	$(NMAP) plot $(VERIFY_FULL)/results.csv --plot wavebar -o docs/figures/wavebar.svg \
+	    --title "Wave bar: free-end displacement error against run time (t = 1e-4 s)" \
+	    --ylabel "relative L2 error of u(t) at the free end"
+	$(NMAP) plot $(VERIFY_FULL)/results.csv --plot taylor_height -o docs/figures/taylor_height.svg \
+	    --title "Taylor bar: final height error against run time" --ylabel "|H / 1.651 cm - 1|"
+	$(NMAP) plot $(VERIFY_FULL)/results.csv --plot taylor_radius -o docs/figures/taylor_radius.svg \
+	    --title "Taylor bar: impact-face radius error against run time" --ylabel "|R / 0.835 cm - 1|"
 
 bench: $(NMAP)
 	sh bench/run.sh $(NMAP)

@@ -128,7 +128,15 @@ int nm_svg_loglog(FILE *f, const char *title, const char *xlabel, const char *yl
             if (s[i].x[k] > 0.0 && s[i].y[k] > 0.0) fprintf(f, "%.1f,%.1f ", PX(s[i].x[k]), PY(s[i].y[k]));
         fprintf(f, "\"/>\n");
         for (k = 0; k < s[i].n; k++)
-            if (s[i].x[k] > 0.0 && s[i].y[k] > 0.0) marker(f, markers[i % 6], PX(s[i].x[k]), PY(s[i].y[k]), c);
+            if (s[i].x[k] > 0.0 && s[i].y[k] > 0.0) {
+                marker(f, markers[i % 6], PX(s[i].x[k]), PY(s[i].y[k]), c);
+                if (s[i].label && s[i].label[k] && s[i].label[k][0]) {
+                    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" fill=\"%s\">", PX(s[i].x[k]) + 7,
+                            PY(s[i].y[k]) + (i % 2 ? 15 : -7), c);
+                    xml_text(f, s[i].label[k]);
+                    fprintf(f, "</text>\n");
+                }
+            }
     }
     /* legend, top right inside the frame */
     {
@@ -163,7 +171,28 @@ typedef struct {
     char name[128];
     int n;
     double x[MAXPT], y[MAXPT];
+    char lab[MAXPT][24];
+    const char *labp[MAXPT];
 } series_buf;
+
+/* The resolution part of a case name: "h0.01" of wavebar_lag_h0.01_1T, "NR 5" of
+ * taylor_lag_nr5_height; "" when there is none. */
+static void point_label(const char *name, char *out, size_t cap)
+{
+    const char *p = name;
+    out[0] = '\0';
+    for (; *p; p++) {
+        if (p[0] == '_' && p[1] == 'h' && p[2] >= '0' && p[2] <= '9') {
+            size_t n = strcspn(p + 1, "_");
+            snprintf(out, cap, "%.*s", (int)(n < cap - 1 ? n : cap - 1), p + 1);
+            return;
+        }
+        if (p[0] == '_' && p[1] == 'n' && p[2] == 'r' && p[3] >= '0' && p[3] <= '9') {
+            snprintf(out, cap, "NR %d", atoi(p + 3));
+            return;
+        }
+    }
+}
 
 static int split_csv(char *line, char **f, int max)
 {
@@ -184,6 +213,10 @@ static void sort_by_x(series_buf *s)
     for (i = 1; i < s->n; i++)
         for (j = i; j > 0 && s->x[j] < s->x[j - 1]; j--) {
             double tx = s->x[j], ty = s->y[j];
+            char tl[24];
+            memcpy(tl, s->lab[j], sizeof tl);
+            memcpy(s->lab[j], s->lab[j - 1], sizeof tl);
+            memcpy(s->lab[j - 1], tl, sizeof tl);
             s->x[j] = s->x[j - 1], s->y[j] = s->y[j - 1];
             s->x[j - 1] = tx, s->y[j - 1] = ty;
         }
@@ -196,7 +229,7 @@ int nm_svgplot_main(int argc, char **argv)
     series_buf *sb;
     nm_svg_series ss[MAXSER];
     FILE *f;
-    int i, ns = 0, lineno = 0, rc;
+    int i, k, ns = 0, lineno = 0, rc;
     for (i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0) {
             printf("usage: nmap plot RESULTS.csv --plot NAME -o FILE.svg [--title T] [--ylabel L]\n"
@@ -225,7 +258,7 @@ int nm_svgplot_main(int argc, char **argv)
     sb = nm_alloc(MAXSER, sizeof *sb, "plot series");
     while (fgets(line, sizeof line, f)) {
         char *fld[8];
-        int n, k;
+        int n;
         lineno++;
         line[strcspn(line, "\r\n")] = '\0';
         if (lineno == 1) continue;   /* header */
@@ -245,6 +278,7 @@ int nm_svgplot_main(int argc, char **argv)
         if (sb[k].n < MAXPT) {
             sb[k].x[sb[k].n] = atof(fld[5]);
             sb[k].y[sb[k].n] = atof(fld[3]);
+            point_label(fld[0], sb[k].lab[sb[k].n], sizeof sb[k].lab[0]);
             sb[k].n++;
         }
     }
@@ -255,6 +289,8 @@ int nm_svgplot_main(int argc, char **argv)
         ss[i].n = sb[i].n;
         ss[i].x = sb[i].x;
         ss[i].y = sb[i].y;
+        for (k = 0; k < sb[i].n; k++) sb[i].labp[k] = sb[i].lab[k];
+        ss[i].label = sb[i].labp;
     }
     f = fopen(out, "w");
     if (!f) {

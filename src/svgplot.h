@@ -9,6 +9,7 @@ typedef struct {
     const char *name;    /* legend text */
     int n;
     const double *x, *y; /* [n] points (positive: log axes) */
+    const char *const *label;   /* [n] text beside each point, or NULL */
 } nm_svg_series;
 
 /* Write a log-log diagram with the series to f.  NM_ERR when no point is positive. */

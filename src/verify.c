@@ -38,8 +38,13 @@ void nm_verify_print_table(FILE *f)
     fprintf(f, "| case | set | measured | tolerance |\n|---|---|---|---|\n");
     for (i = 0; i < nm_verify_ncases; i++) {
         const nm_verify_case *c = &nm_verify_cases[i];
-        fprintf(f, "| `%s` | %s | %s | %s %.3g |\n", c->name, c->full_only ? "full" : "quick, full", c->measure,
-                c->outcome == NM_VO_STOPS ? "stops before step" : "<=", c->tol);
+        const char *m;
+        fprintf(f, "| `%s` | %s | ", c->name, c->full_only ? "full" : "quick, full");
+        for (m = c->measure; *m; m++) {   /* a '|' of the text escaped for the table */
+            if (*m == '|') fputc('\\', f);
+            fputc(*m, f);
+        }
+        fprintf(f, " | %s %.10g |\n", c->outcome == NM_VO_STOPS ? "stops before step" : "<=", c->tol);
     }
 }
 

@@ -22,14 +22,16 @@ static char *run_capture(const char *args, int *rc)
 
 NM_TEST(verify_table_matches_validation_md)
 {
-    char path[512], *table, *doc, *line, *save = NULL;
+    char *table, *doc, *line, *next;
     int rc, n = 0;
     table = run_capture("--table", &rc);
     doc = nm_test_read_file("VALIDATION.md");
     CHECK(rc == 0 && table && doc, "rc %d", rc);
     if (!table || !doc) { free(table); free(doc); return; }
-    (void)path;
-    for (line = strtok_r(table, "\n", &save); line; line = strtok_r(NULL, "\n", &save)) {
+    for (line = table; *line; line = next) {
+        next = strchr(line, '\n');
+        if (!next) next = line + strlen(line);
+        else *next++ = '\0';
         CHECK(strstr(doc, line) != NULL, "VALIDATION.md lacks the table line (run nmap verify --table):\n%s", line);
         n++;
     }
@@ -61,14 +63,29 @@ NM_TEST(verify_runs_cases_and_fails_on_a_tightened_tolerance)
 }
 
 /* Run the table row NAME (with the step count replaced when steps > 0) and assert the
- * row's outcome; prints the measured line. */
-static void catalogue(const char *name, double steps)
+ * row's outcome, and that of the row ALSO (NULL: none) measured on the same run; prints
+ * the measured lines. */
+static void judge_row(const char *name, const nm_verify_case *c0, const nm_verify_result *r)
+{
+    const nm_verify_case *row = nm_verify_find(name);
+    nm_verify_case c;
+    double err;
+    CHECK(row != NULL, "no table row %s", name);
+    if (!row) return;
+    c = *row;
+    c.p[0] = c0->p[0];
+    printf("  %s: %s %.4e (tolerance %.4g), %s\n", name, c.outcome == NM_VO_STOPS ? "stopped at step" : "measured",
+           r->value[c.which], c.tol, r->detail);
+    CHECK(nm_verify_judge(&c, r, &err), "%s: %.6g against %s %.6g: %s", name, err,
+          c.outcome == NM_VO_STOPS ? "a stop before step" : "tolerance", c.tol, r->detail);
+}
+
+static void catalogue2(const char *name, double steps, const char *also)
 {
     const nm_verify_case *row = nm_verify_find(name);
     nm_verify_case c;
     nm_verify_ctx ctx;
     nm_verify_result r;
-    double err;
     CHECK(row != NULL, "no table row %s", name);
     if (!row) return;
     c = *row;
@@ -78,18 +95,20 @@ static void catalogue(const char *name, double steps)
     snprintf(ctx.nmap, sizeof ctx.nmap, "%s", nm_test_nmap);
     nm_test_system("mkdir -p %s", ctx.dir);
     nm_verify_run_case(&ctx, &c, &r);
-    printf("  %s: %s %.4e (tolerance %.4g), %s\n", name, c.outcome == NM_VO_STOPS ? "stopped at step" : "measured",
-           r.value[c.which], c.tol, r.detail);
-    CHECK(nm_verify_judge(&c, &r, &err), "%s: %.6g against %s %.6g: %s", name, err,
-          c.outcome == NM_VO_STOPS ? "a stop before step" : "tolerance", c.tol, r.detail);
+    judge_row(name, &c, &r);
+    if (also) judge_row(also, &c, &r);
+}
+
+static void catalogue(const char *name, double steps)
+{
+    catalogue2(name, steps, NULL);
 }
 
 NM_TEST(catalogue_near_incompressible_confined_compression)
 {
     catalogue("cat_nu0.49", 0);
     catalogue("cat_nu0.499", 0);
-    catalogue("cat_nu0.4999", 0);
-    catalogue("cat_nu0.4999_pressure", 0);
+    catalogue2("cat_nu0.4999", 0, "cat_nu0.4999_pressure");
 }
 
 NM_TEST(catalogue_time_step_factor_stable_or_named_stop)
@@ -113,8 +132,7 @@ NM_TEST(catalogue_strong_jitter_patch_test)
 
 NM_TEST(catalogue_long_run_energy_drift_1e5_steps)
 {
-    catalogue("cat_longrun_1e6", 1e5);
-    catalogue("cat_longrun_1e6_drift", 1e5);
+    catalogue2("cat_longrun_1e6", 1e5, "cat_longrun_1e6_drift");
     catalogue("cat_longrun_1e6_rigid", 1e5);
 }
 
