@@ -59,7 +59,7 @@ int nm_make_dir(const char *path)
     char buf[2048];
     size_t i, n = strlen(path);
     struct stat st;
-    if (n == 0 || n >= sizeof buf) return nm_fail(path, 0, "bad directory name");
+    if (n == 0 || n >= sizeof buf) return nm_fail(path, 0, "cannot create the directory: bad directory name");
     memcpy(buf, path, n + 1);
     for (i = 1; i <= n; i++) {
         if (buf[i] == '/' || buf[i] == '\0') {
@@ -69,7 +69,7 @@ int nm_make_dir(const char *path)
                 if (mkdir(buf, 0777) != 0 && errno != EEXIST)
                     return nm_fail(buf, 0, "cannot create directory (%s)", strerror(errno));
             } else if (!S_ISDIR(st.st_mode)) {
-                return nm_fail(buf, 0, "exists and is not a directory");
+                return nm_fail(buf, 0, "cannot create the directory: exists and is not a directory");
             }
             buf[i] = c;
         }

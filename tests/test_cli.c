@@ -43,7 +43,7 @@ NM_TEST(cli_missing_case_names_the_file)
 {
     int rc;
     char *t = run_capture("build/no-such-case-dir", &rc);
-    CHECK(rc == 1 && t && strstr(t, "error:") && strstr(t, "no-such-case-dir"), "rc %d: %s", rc, t ? t : "");
+    CHECK(rc == 2 && t && strstr(t, "error:") && strstr(t, "no-such-case-dir"), "rc %d: %s", rc, t ? t : "");
     free(t);
 }
 
@@ -60,17 +60,17 @@ NM_TEST(cli_refuses_unimplemented_options)
     nm_test_system("sed -i 's/^0 0 0 0 1 0 0$/0 1 0 0 1 0 0/' %s/NMAP_Input.dat", dir);
     snprintf(cmd, sizeof cmd, "--check %s", dir);
     t = run_capture(cmd, &rc);
-    CHECK(rc == 1 && t && strstr(t, "LFEMRK = 1") && strstr(t, "not implemented"), "rc %d: %s", rc, t ? t : "");
+    CHECK(rc == 2 && t && strstr(t, "LFEMRK = 1") && strstr(t, "not implemented"), "rc %d: %s", rc, t ? t : "");
     free(t);
     /* restart of a previous run (LNEW = 0) */
     nm_test_system("sed -i 's/^0 1 0 0 1 0 0$/0 0 0 0 0 0 0/' %s/NMAP_Input.dat", dir);
     t = run_capture(cmd, &rc);
-    CHECK(rc == 1 && t && strstr(t, "LNEW = 0") && strstr(t, "not implemented"), "rc %d: %s", rc, t ? t : "");
+    CHECK(rc == 2 && t && strstr(t, "LNEW = 0") && strstr(t, "not implemented"), "rc %d: %s", rc, t ? t : "");
     free(t);
     /* restart files (IINTEROUT > 0) */
     nm_test_system("sed -i 's/^0 0 0 0 0 0 0$/0 0 0 0 1 0 0/; s/^1000          1 1 1 1 1 0 0$/1000          1 1 1 1 1 0 50/' %s/NMAP_Input.dat", dir);
     t = run_capture(cmd, &rc);
-    CHECK(rc == 1 && t && strstr(t, "IINTEROUT = 50"), "rc %d: %s", rc, t ? t : "");
+    CHECK(rc == 2 && t && strstr(t, "IINTEROUT = 50"), "rc %d: %s", rc, t ? t : "");
     free(t);
 }
 
@@ -97,4 +97,18 @@ NM_TEST(cli_check_prints_statistics)
     free(t);
     /* nothing was stepped: no output directory */
     CHECK(nm_test_system("test ! -d %s/out", dir) == 0, "--check wrote outputs");
+}
+
+/* An output that cannot be written: exit status 4 (I/O failure), naming the path. */
+NM_TEST(cli_exit_status_4_on_io_failure)
+{
+    int rc;
+    char *t;
+    const char *dir = "build/test-tmp/iocase";
+    nm_test_system("rm -rf %s", dir);
+    nm_test_system("%s prepro examples/wave_bar/bar.shape examples/wave_bar/NMAP_Input.dat -o %s > /dev/null 2>&1",
+                   nm_test_nmap, dir);
+    t = run_capture("--quiet --max-steps 2 -o /dev/null/out build/test-tmp/iocase", &rc);
+    CHECK(rc == 4 && t && strstr(t, "/dev/null"), "rc %d: %s", rc, t ? t : "");
+    free(t);
 }
