@@ -64,6 +64,15 @@ typedef struct {
  * into an unexpected failure (the result's detail says what). */
 int nm_verify_run_case(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r);
 
+/* Case builders shared with the tests (verify_cases.c): write the shape and control
+ * files into ctx->dir/name and run `nmap prepro` into casedir = ctx->dir/name/case.
+ * The J2 block of tests/test_j2_block.c (confined_nu = 0), or, with confined_nu > 0,
+ * the catalogue's elastic block held normal to its lateral faces; the sliding block of
+ * tests/test_contact.c (ICONTACT icontact). */
+int nm_verify_build_block(const nm_verify_ctx *ctx, const char *name, int lsemi, double confined_nu, char *casedir,
+                          size_t cap);
+int nm_verify_build_sliding_block(const nm_verify_ctx *ctx, const char *name, int icontact, char *casedir, size_t cap);
+
 /* The table row of that name, or NULL. */
 const nm_verify_case *nm_verify_find(const char *name);
 /* 1 when the result meets the row's outcome (error <= tol, or the named stop before

@@ -248,9 +248,34 @@ static int case_patch(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
  * down 3 % over T = 4 (DAMP 10), E 1e6, nu 0.3, Y 1e3, H 1e5, rho 1000.  With nu_p > 0 the
  * function serves the catalogue's confined elastic compression too (NM_VC_INCOMPRESSIBLE):
  * lateral faces held normal to themselves, elastic, nu = p0: sigma_zz = (lambda + 2 mu) eps. */
+int nm_verify_build_block(const nm_verify_ctx *ctx, const char *name, int lsemi, double confined_nu, char *casedir,
+                          size_t cap)
+{
+    char shape[512], ctl[4096], mat[256];
+    if (confined_nu > 0.0)
+        snprintf(mat, sizeof mat, "1 1 1\n1 1.0e6 %.17g 1000.0 10.0", confined_nu);
+    else
+        snprintf(mat, sizeof mat, "1 3 1\n1 1.0e6 0.3 1.0 1.0e5 1.0e3 1.0 0.001 1000.0 10.0");
+    snprintf(ctl, sizeof ctl,
+             "* RKPM Parameter\n1 4 1 H\n0.1 0.1 0.1\n"
+             "* Logical Parameters\n%d 0 0 0 1 0 0\n10\n"
+             "* Output Control\n1000000 0 0 0 0 0 0 0\n"
+             "* Node Group Definition\n1\n1 1 1 112 1\n"
+             "* Body Set\n1\n1 1 1.5 0.0\n"
+             "* Material Set\n1\n%s\n"
+             "* Time Integration\n0.0 4.0 2.0e-3\n0.5\n0 0\n0 1\n0 0 0\n"
+             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", lsemi, mat);
+    if (confined_nu > 0.0)
+        snprintf(shape, sizeof shape, "box 0 0 0 0.3 0.3 0.6 4 4 7\nfix z=0 z\nfix x=0 x\nfix x=0.3 x\n"
+                 "fix y=0 y\nfix y=0.3 y\ndisp z=0.6 z -0.0018\n");
+    else
+        snprintf(shape, sizeof shape, "box 0 0 0 0.3 0.3 0.6 4 4 7\nfix z=0 z\ndisp z=0.6 z -0.018\n");
+    return make_case(ctx, name, shape, ctl, casedir, cap);
+}
+
 static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
 {
-    char shape[512], ctl[4096], dir[PATHMAX + 100];
+    char dir[PATHMAX + 100];
     nm_case cs;
     nm_solver s;
     nm_semilag_options so;
@@ -266,26 +291,8 @@ static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
         s_exact = Y + Et * (e - Y / E);
         ep_exact = e - s_exact / E;
     }
-    snprintf(ctl, sizeof ctl,
-             "* RKPM Parameter\n1 4 1 H\n0.1 0.1 0.1\n"
-             "* Logical Parameters\n%d 0 0 0 1 0 0\n10\n"
-             "* Output Control\n1000000 0 0 0 0 0 0 0\n"
-             "* Node Group Definition\n1\n1 1 1 112 1\n"
-             "* Body Set\n1\n1 1 1.5 0.0\n"
-             "* Material Set\n1\n%s\n"
-             "* Time Integration\n0.0 4.0 2.0e-3\n0.5\n0 0\n0 1\n0 0 0\n"
-             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", lsemi,
-             confined ? "1 1 1\n1 1.0e6 NU 1000.0 10.0" : "1 3 1\n1 1.0e6 0.3 1.0 1.0e5 1.0e3 1.0 0.001 1000.0 10.0");
-    if (confined) {   /* the material line with nu */
-        char *p = strstr(ctl, "NU"), tail[2048], num[32];
-        snprintf(num, sizeof num, "%.17g", nu);
-        snprintf(tail, sizeof tail, "%s", p + 2);
-        snprintf(p, sizeof ctl - (size_t)(p - ctl), "%s%s", num, tail);
-        snprintf(shape, sizeof shape, "box 0 0 0 0.3 0.3 0.6 4 4 7\nfix z=0 z\nfix x=0 x\nfix x=0.3 x\n"
-                 "fix y=0 y\nfix y=0.3 y\ndisp z=0.6 z -0.0018\n");
-    } else
-        snprintf(shape, sizeof shape, "box 0 0 0 0.3 0.3 0.6 4 4 7\nfix z=0 z\ndisp z=0.6 z -0.018\n");
-    if (make_case(ctx, vc->name, shape, ctl, dir, sizeof dir) != NM_OK || load_case(dir, &cs) != NM_OK)
+    if (nm_verify_build_block(ctx, vc->name, lsemi, confined ? nu : 0.0, dir, sizeof dir) != NM_OK ||
+        load_case(dir, &cs) != NM_OK)
         return NM_ERR;
     memset(&so, 0, sizeof so);
     so.dt_safety = lsemi ? 0.5 : 0.9;
@@ -444,14 +451,11 @@ static int case_taylor(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ve
  * plate of fixed particles, mu = 0.3, LSEMI 1; the block slides through the impact, so
  * its friction impulse is mu times its normal impulse.  value[0] = |ratio - 1|;
  * value[1] = the largest pairwise |F_t| / (mu |F_n|) (Coulomb: <= 1). */
-static int case_contact(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+int nm_verify_build_sliding_block(const nm_verify_ctx *ctx, const char *name, int icontact, char *casedir, size_t cap)
 {
     const double E = 1.0e4, rho = 1.0, h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
-    char ctl[4096], dir[PATHMAX + 100];
-    nm_case cs;
-    nm_solver s;
-    int nb = 125, np = 25 * 13 * 3, step, rc = NM_OK, i, d;
-    double worst = 0.0, P0[3] = {0, 0, 0}, P[3] = {0, 0, 0}, ratio;
+    const int nb = 125, np = 25 * 13 * 3;
+    char ctl[4096];
     snprintf(ctl, sizeof ctl,
              "* RKPM Parameter\n1 3 1 H\n0.5 0.5 0.5\n* Logical Parameters\n1 0 0 0 1 0 %d\n10\n"
              "* Output Control\n1000000 1 1 0 0 0 0 0\n* Node Group Definition\n2\n1 1 1 %d 1\n2 1 %d %d 1\n"
@@ -459,9 +463,20 @@ static int case_contact(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_v
              "* Material Set\n2\n1 1 1\n2 1 2\n1 %.17g 0.0 %.17g 0.0\n2 %.17g 0.0 %.17g 0.0\n"
              "* Time Integration\n0.0 0.03 %.17g\n0.5\n0 0\n0 0\n0 0 0\n* Initial Displacement\n0\n"
              "* Initial Velocity\n2\n1 1 2 0 -2\n2 2 0 0 0\n* End\n",
-             (int)vc->p[0], nb, nb + 1, nb + np, mu, mu, E, rho, E, rho, dt);
-    if (make_case(ctx, vc->name, "box 0.5 0.2 0.2 0.7 0.4 0.4 5 5 5\nbox 0 0 0 1.2 0.6 0.1 25 13 3\n"
-                  "fix z=0 xyz\nfix z=0.05 xyz\nfix z=0.1 xyz\n", ctl, dir, sizeof dir) != NM_OK ||
+             icontact, nb, nb + 1, nb + np, mu, mu, E, rho, E, rho, dt);
+    return make_case(ctx, name, "box 0.5 0.2 0.2 0.7 0.4 0.4 5 5 5\nbox 0 0 0 1.2 0.6 0.1 25 13 3\n"
+                     "fix z=0 xyz\nfix z=0.05 xyz\nfix z=0.1 xyz\n", ctl, casedir, cap);
+}
+
+static int case_contact(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    const double h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
+    char dir[PATHMAX + 100];
+    nm_case cs;
+    nm_solver s;
+    int nb = 125, step, rc = NM_OK, i, d;
+    double worst = 0.0, P0[3] = {0, 0, 0}, P[3] = {0, 0, 0}, ratio;
+    if (nm_verify_build_sliding_block(ctx, vc->name, (int)vc->p[0], dir, sizeof dir) != NM_OK ||
         load_case(dir, &cs) != NM_OK)
         return NM_ERR;
     if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT) != NM_OK) {

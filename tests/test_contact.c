@@ -15,6 +15,7 @@
 #include "harness.h"
 #include "kernel.h"
 #include "solver.h"
+#include "verify.h"
 
 #define MAXN 4096
 
@@ -792,21 +793,23 @@ NM_TEST(contact_two_bars_orientation_contact)
  * block's kinetic energy from 0.032 to 0.025; docs/notes/contact.md.) */
 static void sliding_block(int icontact)
 {
-    const double E = 1.0e4, rho = 1.0, h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
-    const double vb[3] = {2.0, 0.0, -2.0}, vp[3] = {0.0, 0.0, 0.0};
-    char ctl[512], dir[512];
+    const double h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
+    const double vb[3] = {2.0, 0.0, -2.0};
+    char dir[1400];
     nm_case cs;
     nm_solver s;
-    int nb = 125, np = 25 * 13 * 3, step, rc = NM_OK, contact_steps = 0, slips = 0;
+    int nb = 125, step, rc = NM_OK, contact_steps = 0, slips = 0;
     double worst = 0.0, P0[3], P[3], fnmax = 0.0;
     if (semilag_missing("contact_block_sliding_on_frictional_plate")) return;
-    snprintf(ctl, sizeof ctl, "%s/slide_ctl%d.dat", nm_test_tmpdir, icontact);
-    write_two_body_control(ctl, nb, np, icontact, 1.5, mu, E, 0.0, rho, 0.03, dt, vb, vp);
-    CHECK(build_case("slide",
-                     "box 0.5 0.2 0.2 0.7 0.4 0.4 5 5 5\nbox 0 0 0 1.2 0.6 0.1 25 13 3\n"
-                     "fix z=0 xyz\nfix z=0.05 xyz\nfix z=0.1 xyz\n",
-                     ctl, dir, sizeof dir) == 0,
-          "prepro failed (see %s/slide.prepro.log)", nm_test_tmpdir);
+    {   /* the case of nmap verify's contact_sliding_block rows */
+        nm_verify_ctx ctx;
+        char name[32];
+        memset(&ctx, 0, sizeof ctx);
+        snprintf(ctx.dir, sizeof ctx.dir, "%s", nm_test_tmpdir);
+        snprintf(ctx.nmap, sizeof ctx.nmap, "%s", nm_test_nmap);
+        snprintf(name, sizeof name, "slide%d", icontact);
+        CHECK(nm_verify_build_sliding_block(&ctx, name, icontact, dir, sizeof dir) == NM_OK, "%s", nm_errmsg());
+    }
     if (open_case(dir, &cs) != NM_OK) {
         CHECK(0, "case: %s", nm_errmsg());
         nm_clear_error();

@@ -12,7 +12,8 @@
  *     |sigma_zz| = Y + Et (|e| - Y/E),  Et = E H / (E + H),   ep = |e| - |sigma_zz| / E.
  * Both paths reproduce linear fields (SCNI and SNNI patch tests), so both must land on
  * this state; the tolerances below are a little above the measured errors (printed:
- * mean sigma_zz 5.6e-4 and 7.8e-4, mean ep 2.9e-4 and 9.1e-5 relative). */
+ * mean sigma_zz 5.6e-4 and 7.8e-4, mean ep 2.9e-4 and 9.1e-5 relative).  The case is
+ * built by nm_verify_build_block (src/verify_cases.c), the one nmap verify runs. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -21,6 +22,7 @@
 #include "semilag.h"
 #include "solver.h"
 #include "support.h"
+#include "verify.h"
 
 #define BLOCK_N 112   /* 4 x 4 x 7 */
 
@@ -32,26 +34,18 @@ typedef struct {
 
 static int compress_block(int lsemi, block_result *r)
 {
-    char ctl[512], dir[512], text[4096];
+    char dir[1400];
+    nm_verify_ctx ctx;
     nm_case cs;
     nm_solver s;
     nm_semilag_options so;
     double smin = 1e300, smax = -1e300, dt;
     int i, k;
     memset(r, 0, sizeof *r);
-    snprintf(ctl, sizeof ctl, "%s/j2block%d.dat", nm_test_tmpdir, lsemi);
-    snprintf(text, sizeof text,
-             "* RKPM Parameter\n1 4 1 H\n0.1 0.1 0.1\n"
-             "* Logical Parameters\n%d 0 0 0 1 0 0\n10\n"
-             "* Output Control\n1000000 0 0 0 0 0 0 0\n"
-             "* Node Group Definition\n1\n1 1 1 %d 1\n"
-             "* Body Set\n1\n1 1 1.5 0.0\n"
-             "* Material Set\n1\n1 3 1\n1 1.0e6 0.3 1.0 1.0e5 1.0e3 1.0 0.001 1000.0 10.0\n"
-             "* Time Integration\n0.0 4.0 2.0e-3\n0.5\n0 0\n0 1\n0 0 0\n"
-             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", lsemi, BLOCK_N);
-    nm_test_write_file(ctl, text);
-    snprintf(text, sizeof text, "box 0 0 0 0.3 0.3 0.6 4 4 7\nfix z=0 z\ndisp z=0.6 z -0.018\n");
-    if (nm_test_make_case(lsemi ? "j2block1" : "j2block0", text, ctl, dir, sizeof dir) != 0 ||
+    memset(&ctx, 0, sizeof ctx);   /* the case of nmap verify's j2_block_* rows */
+    snprintf(ctx.dir, sizeof ctx.dir, "%s", nm_test_tmpdir);
+    snprintf(ctx.nmap, sizeof ctx.nmap, "%s", nm_test_nmap);
+    if (nm_verify_build_block(&ctx, lsemi ? "j2block1" : "j2block0", lsemi, 0.0, dir, sizeof dir) != NM_OK ||
         nm_test_load_case(dir, &cs) != NM_OK) {
         CHECK(0, "case: %s", nm_errmsg());
         return -1;
