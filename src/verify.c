@@ -24,7 +24,7 @@ static void usage(FILE *f)
         "  --quick         the CI set, about a minute (default)\n"
         "  --full          every case: the numbers of VALIDATION.md (about an hour)\n"
         "  -o DIR          working directory (default build/verify); DIR/results.csv\n"
-        "  --only S        only the cases whose name contains S\n"
+        "  --only S[,S2..] only the cases whose name contains S (or S2, ...)\n"
         "  --table         print the tolerance table (Markdown, as in VALIDATION.md) and exit\n"
         "  --list          print the case names of the level and exit\n"
         "  --tighten F     multiply every tolerance by F in [0, 1] (a check of the checks)\n"
@@ -46,6 +46,24 @@ void nm_verify_print_table(FILE *f)
         }
         fprintf(f, " | %s %.10g |\n", c->outcome == NM_VO_STOPS ? "stops before step" : "<=", c->tol);
     }
+}
+
+/* 1 when name contains one of the comma-separated substrings of list. */
+static int selected(const char *list, const char *name)
+{
+    char b[256];
+    const char *p = list;
+    while (*p) {
+        size_t n = strcspn(p, ",");
+        if (n > 0 && n < sizeof b) {
+            memcpy(b, p, n);
+            b[n] = '\0';
+            if (strstr(name, b)) return 1;
+        }
+        p += n;
+        if (*p == ',') p++;
+    }
+    return 0;
 }
 
 /* Two table rows measure the same run when kind and parameters agree. */
@@ -106,7 +124,8 @@ int nm_verify_main(int argc, char **argv, const char *argv0)
     }
     if (list) {
         for (i = 0; i < nm_verify_ncases; i++)
-            if (full || !nm_verify_cases[i].full_only) printf("%s\n", nm_verify_cases[i].name);
+            if ((full || !nm_verify_cases[i].full_only) && (!only || selected(only, nm_verify_cases[i].name)))
+                printf("%s\n", nm_verify_cases[i].name);
         return NM_EXIT_OK;
     }
     if (nm_make_dir(ctx.dir) != NM_OK) {
@@ -130,7 +149,7 @@ int nm_verify_main(int argc, char **argv, const char *argv0)
         int ok;
         cc.tol *= tighten;
         if (c->full_only && !full) continue;
-        if (only && !strstr(c->name, only)) continue;
+        if (only && !selected(only, c->name)) continue;
         if (last < 0 || !same_run(&nm_verify_cases[last], &nm_verify_cases[i])) {
             nm_verify_run_case(&ctx, c, &r);
             last = i;

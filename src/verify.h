@@ -22,6 +22,7 @@ enum {                       /* what a case runs (verify_cases.c) */
     NM_VC_SUPPORT,           /* catalogue: wave bar with body scale p0 (support size) */
     NM_VC_LONGRUN,           /* catalogue: free elastic block, p0 steps: energy drift */
     NM_VC_SPIN,              /* catalogue: free block spun at p0 rad/s: rigid-rotation stress */
+    NM_VC_WAVENU,            /* catalogue: coarse wave bar with Poisson ratio p0 to t = p1 */
     NM_VC_MATPOINT           /* material-point paths (mat_*.c): slot for the materials work */
 };
 

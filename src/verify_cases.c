@@ -132,8 +132,8 @@ static void detail_from_error(nm_verify_result *r, const char *what)
  * in-lbf-s; NORDER 1, quartic B-spline, IDILA 1; body scale 1.01 (Lagrangian, the
  * manual's) or 1.5 with LSEMI 1 (IBOXSW 20, the semi-Lagrangian test's); TIMS(3) = h x 1e-6
  * (the examples' steps 2e-8, 1e-8, 5e-9). */
-static void wavebar_files(int lsemi, double h, double tend, double dt, double scale, char *shape, size_t scap,
-                          char *ctl, size_t ccap, int *nnode)
+static void wavebar_files(int lsemi, double h, double tend, double dt, double scale, double nu, char *shape,
+                          size_t scap, char *ctl, size_t ccap, int *nnode)
 {
     int nx = (int)(5.0 / h + 0.5) + 1, nyz = (int)(0.02 / h + 0.5) + 1;
     *nnode = nx * nyz * nyz;
@@ -144,10 +144,10 @@ static void wavebar_files(int lsemi, double h, double tend, double dt, double sc
              "* Output Control\n100000000 1 1 0 0 0 0 0\n"
              "* Node Group Definition\n1\n1 1 1 %d 1\n"
              "* Body Set\n1\n1 1 %.17g 0.0\n"
-             "* Material Set\n1\n1 1 1\n1 29.0E+6 0.0 0.73395E-03 0.0\n"
+             "* Material Set\n1\n1 1 1\n1 29.0E+6 %.17g 0.73395E-03 0.0\n"
              "* Time Integration\n0.0 %.17g %.17g\n0.5\n0 0\n0 0\n0 0 0\n"
              "* Initial Displacement\n0\n* Initial Velocity\n1\n1 1 1000 0 0\n* End\n",
-             lsemi, *nnode, scale, tend, dt);
+             lsemi, *nnode, scale, nu, tend, dt);
 }
 
 static int case_wavebar(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
@@ -156,14 +156,15 @@ static int case_wavebar(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_v
     nm_case cs;
     nm_barcheck bar;
     nm_run_report rep;
-    int lsemi = (int)vc->p[0], nnode, rc;
+    int lsemi = (int)vc->p[0], nnode, rc, alt = vc->kind == NM_VC_SUPPORT || vc->kind == NM_VC_WAVENU;
     double h = vc->p[1], scale = vc->kind == NM_VC_SUPPORT ? vc->p[0] : (lsemi ? 1.5 : 1.01), eu[2], ev[2];
-    if (vc->kind == NM_VC_SUPPORT) {
+    double nu = vc->kind == NM_VC_WAVENU ? vc->p[0] : 0.0;
+    if (alt) {   /* catalogue variants of the coarse Lagrangian bar: p = {scale or nu, t_end} */
         lsemi = 0;
         h = 0.02;
     }
-    wavebar_files(lsemi, h, vc->kind == NM_VC_SUPPORT ? vc->p[1] : vc->p[2], h * 1e-6, scale, shape, sizeof shape,
-                  ctl, sizeof ctl, &nnode);
+    wavebar_files(lsemi, h, alt ? vc->p[1] : vc->p[2], h * 1e-6, scale, nu, shape, sizeof shape, ctl, sizeof ctl,
+                  &nnode);
     if (make_case(ctx, vc->name, shape, ctl, dir, sizeof dir) != NM_OK) return NM_ERR;
     if (load_case(dir, &cs) != NM_OK) {
         if (vc->outcome == NM_VO_STOPS) {   /* refused while building: the named stop */
@@ -199,8 +200,12 @@ static int case_wavebar(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_v
     r->value[0] = eu[0];
     r->value[1] = ev[0];
     r->value[2] = rep.max_energy_error;
-    set_detail(r, "%d nodes, %d steps, free-end v error %.3e, energy balance %.2e", nnode, rep.steps, ev[0],
-               rep.max_energy_error);
+    if (vc->kind == NM_VC_WAVENU) {   /* the 1-D solution is not exact for nu > 0: the energy is judged */
+        r->value[0] = rep.max_energy_error;
+        r->value[1] = eu[0];
+    }
+    set_detail(r, "%d nodes, %d steps (dt %.3g), free-end u error %.3e, v error %.3e, energy balance %.2e", nnode,
+               rep.steps, rep.final_time / (rep.steps > 0 ? rep.steps : 1), eu[0], ev[0], rep.max_energy_error);
     return NM_OK;
 }
 
@@ -726,7 +731,7 @@ int nm_verify_run_case(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ve
     memset(r, 0, sizeof *r);
     nm_clear_error();
     switch (vc->kind) {
-    case NM_VC_WAVEBAR: case NM_VC_SUPPORT: rc = case_wavebar(ctx, vc, r); break;
+    case NM_VC_WAVEBAR: case NM_VC_SUPPORT: case NM_VC_WAVENU: rc = case_wavebar(ctx, vc, r); break;
     case NM_VC_PATCH: rc = case_patch(ctx, vc, r); break;
     case NM_VC_J2BLOCK: case NM_VC_INCOMPRESSIBLE: rc = case_block(ctx, vc, r); break;
     case NM_VC_TAYLOR: rc = case_taylor(ctx, vc, r); break;

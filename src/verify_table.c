@@ -43,6 +43,8 @@ const nm_verify_case nm_verify_cases[] = {
     {"cat_nu0.499", 1, NM_VC_INCOMPRESSIBLE, {0.499, 0, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.499: mean sigma_zz", 5.0e-3, 0, 0},
     {"cat_nu0.4999", 1, NM_VC_INCOMPRESSIBLE, {0.4999, 0, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.4999: mean sigma_zz (DEFECT, reported: 0.75 low)", 0.8, 0, 0},
     {"cat_nu0.4999_pressure", 1, NM_VC_INCOMPRESSIBLE, {0.4999, 0, 0, 0}, 1, NM_VO_ERROR, "confined compression nu 0.4999: pressure spread (max - min) / mean", 5.0e-2, 0, 0},
+    {"cat_wave_nu0.49", 1, NM_VC_WAVENU, {0.49, 1.0e-4, 0, 0}, 0, NM_VO_ERROR, "wave bar nu 0.49, t = 1e-4: energy-balance error (largest)", 5.0e-4, 0, 0},
+    {"cat_wave_nu0.499", 1, NM_VC_WAVENU, {0.499, 1.0e-4, 0, 0}, 0, NM_VO_ERROR, "wave bar nu 0.499, t = 1e-4: energy-balance error (largest)", 5.0e-4, 0, 0},
     {"cat_dt0.9", 1, NM_VC_DTFACTOR, {0.9, 0, 0, 0}, 0, NM_VO_ERROR, "step 0.9 x critical, 2000 steps: largest (KE + W_int) / KE0", 1.5, 0, 0},
     {"cat_dt1.0", 1, NM_VC_DTFACTOR, {1.0, 0, 0, 0}, 0, NM_VO_STOPS, "step 1.0 x critical (marginal): stops in the failing step", 2000, 0, 0},
     {"cat_dt1.5", 1, NM_VC_DTFACTOR, {1.5, 0, 0, 0}, 0, NM_VO_STOPS, "step 1.5 x critical: stops in the failing step (value: the step)", 2000, 0, 0},

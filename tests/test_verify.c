@@ -111,6 +111,12 @@ NM_TEST(catalogue_near_incompressible_confined_compression)
     catalogue2("cat_nu0.4999", 0, "cat_nu0.4999_pressure");
 }
 
+/* The wave case: stable, energy balanced (nu 0.499 runs under --full only: 22,650 steps). */
+NM_TEST(catalogue_near_incompressible_wave_bar)
+{
+    catalogue("cat_wave_nu0.49", 0);
+}
+
 NM_TEST(catalogue_time_step_factor_stable_or_named_stop)
 {
     catalogue("cat_dt0.9", 0);
