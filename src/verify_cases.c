@@ -212,7 +212,9 @@ static int case_wavebar(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_v
 /* ------------------------------------------------------------------ patch test */
 
 /* A jittered 8 x 7 x 7 block: d_I = A X_I must give the smoothed gradient A at every
- * point (linear consistency of the RK functions with the SCNI cells or the SNNI cells). */
+ * point (linear consistency of the RK functions with the SCNI cells or the SNNI cells).
+ * p = {LSEMI, jitter, graded}: graded = 1 is the catalogue's graded bar instead (four
+ * lattices of spacing 0.01, 0.02, 0.05 and 0.1 along x, 0.1 across: one body). */
 static int case_patch(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
 {
     const double A[9] = {0.01, 0.002, -0.003, 0.004, -0.02, 0.001, 0.0025, -0.0015, 0.015};
@@ -220,15 +222,26 @@ static int case_patch(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
     nm_case cs;
     double worst = 0.0;
     int L, k, i, j, lsemi = (int)vc->p[0];
-    snprintf(shape, sizeof shape, "box 0 0 0 1 0.8 0.6 8 7 7\njitter %.17g 11\n", vc->p[1]);
+    int graded = vc->p[2] != 0.0;
+    if (graded)   /* spacing 0.01, 0.02, 0.05, 0.1 along x: a ratio of 10 across the body */
+        snprintf(shape, sizeof shape, "box 0 0 0 0.1 0.2 0.2 11 3 3\nbox 0.12 0 0 0.3 0.2 0.2 10 3 3\n"
+                 "box 0.35 0 0 0.6 0.2 0.2 6 3 3\nbox 0.7 0 0 1.0 0.2 0.2 4 3 3\n");
+    else
+        snprintf(shape, sizeof shape, "box 0 0 0 1 0.8 0.6 8 7 7\njitter %.17g 11\n", vc->p[1]);
     snprintf(ctl, sizeof ctl,
              "* RKPM Parameter\n1 4 1 H\n0.5 0.5 0.5\n* Logical Parameters\n%d 0 0 0 1 0 0\n200\n"
-             "* Output Control\n5 1 1 0 0 0 0 0\n* Node Group Definition\n1\n1 1 1 392 1\n"
+             "* Output Control\n5 1 1 0 0 0 0 0\n* Node Group Definition\n1\n1 1 1 %d 1\n"
              "* Body Set\n1\n1 1 %s 0.0\n* Material Set\n1\n1 1 1\n1 1.0e9 0.25 1000.0 0.0\n"
              "* Time Integration\n0.0 1.0e-5 1.0e-6\n0.5\n0 0\n0 0\n0 0 0\n"
-             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", lsemi, lsemi ? "1.5" : "1.01");
-    if (make_case(ctx, vc->name, shape, ctl, dir, sizeof dir) != NM_OK || load_case(dir, &cs) != NM_OK)
-        return NM_ERR;
+             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", lsemi, graded ? 279 : 392,
+             lsemi ? "1.5" : "1.01");
+    if (make_case(ctx, vc->name, shape, ctl, dir, sizeof dir) != NM_OK) return NM_ERR;
+    if (load_case(dir, &cs) != NM_OK) {
+        if (vc->outcome != NM_VO_STOPS) return NM_ERR;
+        r->stopped = 1;   /* refused while building: the named stop */
+        detail_from_error(r, "refused");
+        return NM_OK;
+    }
     for (L = 0; L < cs.mdl.n; L++) {
         double G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
         for (k = cs.sm.nb.off[L]; k < cs.sm.nb.off[L + 1]; k++) {
@@ -242,7 +255,8 @@ static int case_patch(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
             if (fabs(G[i] - A[i]) / 0.02 > worst) worst = fabs(G[i] - A[i]) / 0.02;
     }
     r->value[0] = worst;
-    set_detail(r, "%d points, largest gradient error relative to |A|max 0.02", cs.mdl.n);
+    set_detail(r, "%d points, largest gradient error relative to |A|max 0.02; stable step %.4g", cs.mdl.n,
+               cs.dt.dt_crit);
     nm_case_free(&cs);
     return NM_OK;
 }

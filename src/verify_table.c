@@ -52,6 +52,8 @@ const nm_verify_case nm_verify_cases[] = {
     {"cat_support_0.3", 1, NM_VC_SUPPORT, {0.3, 1.0e-4, 0, 0}, 0, NM_VO_STOPS, "wave bar, body scale 0.3 (support 0.38 spacing): refused, node named", 1, 0, 0},
     {"cat_support_3.19", 1, NM_VC_SUPPORT, {3.19, 1.0e-4, 0, 0}, 0, NM_VO_ERROR, "wave bar, body scale 3.19 (support 4 spacings): free-end u error, t = 1e-4", 8.0e-2, 0, 0},
     {"cat_jitter0.45", 1, NM_VC_PATCH, {0, 0.45, 0, 0}, 0, NM_VO_ERROR, "linear patch, jitter 0.45, SCNI: gradient error / |A|", 1.0e-12, 0, 0},
+    {"cat_graded10", 1, NM_VC_PATCH, {0, 0, 1, 0}, 0, NM_VO_ERROR, "linear patch, spacing graded 0.01 to 0.1 along the body (ratio 10), SCNI (moment matrices up to 7e8)", 1.0e-8, 0, 0},
+    {"cat_graded10_snni", 1, NM_VC_PATCH, {1, 0, 1, 0}, 0, NM_VO_STOPS, "graded spacing (ratio 10), SNNI: refused, the uncovered cell point named", 1, 0, 0},
     {"cat_longrun_1e6", 1, NM_VC_LONGRUN, {1.0e6, 0, 0, 0}, 1, NM_VO_ERROR, "free elastic block, 1e6 steps at 0.9 dt_crit: largest energy-balance error over the last 1e5 steps", 0.3, 0, 0},
     {"cat_longrun_1e6_drift", 1, NM_VC_LONGRUN, {1.0e6, 0, 0, 0}, 2, NM_VO_ERROR, "free elastic block: drift, last-tenth minus first-tenth largest energy-balance error", 2.0e-2, 0, 0},
     {"cat_longrun_1e6_rigid", 1, NM_VC_LONGRUN, {1.0e6, 1, 0, 0}, 2, NM_VO_ERROR, "free block, rigid drift and turns kept, 1e6 steps: drift of the energy-balance error", 0.1, 0, 0},

@@ -136,6 +136,12 @@ NM_TEST(catalogue_strong_jitter_patch_test)
     catalogue("cat_jitter0.45", 0);
 }
 
+NM_TEST(catalogue_graded_spacing_patch_test_and_snni_refusal)
+{
+    catalogue("cat_graded10", 0);
+    catalogue("cat_graded10_snni", 0);
+}
+
 NM_TEST(catalogue_long_run_energy_drift_1e5_steps)
 {
     catalogue2("cat_longrun_1e6", 1e5, "cat_longrun_1e6_drift");
