@@ -162,12 +162,15 @@ int nm_verify_main(int argc, char **argv, const char *argv0)
         printf("    %s\n", r.detail);
         fflush(stdout);
         {
-            char *p, d[sizeof r.detail];
+            char *p, d[sizeof r.detail], sr[128];
             snprintf(d, sizeof d, "%s", r.detail);
-            for (p = d; *p; p++)
+            snprintf(sr, sizeof sr, "%s", c->series ? c->series : "");
+            for (p = d; *p; p++)   /* the CSV has no quoting: no comma inside a field */
                 if (*p == ',' || *p == '"') *p = ';';
-            fprintf(out, "%s,%s,%s,%.6e,%.6e,%.3f,%s,%s\n", c->name, c->plot ? c->plot : "",
-                    c->series ? c->series : "", err, c->tol, r.wall, ok ? "PASSED" : "FAILED", d);
+            for (p = sr; *p; p++)
+                if (*p == ',' || *p == '"') *p = ';';
+            fprintf(out, "%s,%s,%s,%.6e,%.6e,%.3f,%s,%s\n", c->name, c->plot ? c->plot : "", sr, err, c->tol, r.wall,
+                    ok ? "PASSED" : "FAILED", d);
             fflush(out);
         }
     }

@@ -8,7 +8,7 @@
 #include "verify.h"
 
 #define WB "free-end u, relative L2 over the history vs d'Alembert"
-#define SL_STAB "semi-Lagrangian SNNI, sub-cell stabilization"
+#define SL_STAB "semi-Lagrangian SNNI + sub-cell stabilization"
 
 const nm_verify_case nm_verify_cases[] = {
     /* ---- quick (CI) and full */
