@@ -153,7 +153,11 @@ int main(int argc, char **argv)
     double t_start = nm_wall_seconds(), dt;
     int rc, nstep;
 
-    if (argc > 1 && strcmp(argv[1], "prepro") == 0) return nm_prepro_main(argc - 1, argv + 1);
+    if (argc > 1 && strcmp(argv[1], "prepro") == 0) {   /* its 1 on failure mapped to NM_EXIT_* */
+        nm_clear_error();
+        if (nm_prepro_main(argc - 1, argv + 1) == 0) return NM_EXIT_OK;
+        return nm_error_is_io() ? NM_EXIT_IO : NM_EXIT_INPUT;
+    }
     if (argc > 1 && strcmp(argv[1], "verify") == 0) return nm_verify_main(argc - 1, argv + 1, argv[0]);
     if (argc > 1 && strcmp(argv[1], "compare") == 0) return nm_compare_main(argc - 1, argv + 1);
     if (argc > 1 && strcmp(argv[1], "plot") == 0) return nm_svgplot_main(argc - 1, argv + 1);
