@@ -46,6 +46,7 @@ int nm_case_load(const char *dir, nm_case *cs)
     return NM_OK;
 fail:
     nm_timer_stop(NM_T_INPUT);
+    nm_case_free(cs);   /* what was read so far (the caller may free again: harmless) */
     return NM_ERR;
 }
 

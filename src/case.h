@@ -31,7 +31,8 @@ typedef struct {
     int force_voronoi;      /* build cells even when boun.dat/data.id exist */
 } nm_case_options;
 
-/* Read and check every input of the case in dir; refuse unimplemented options. */
+/* Read and check every input of the case in dir; refuse unimplemented options.  On
+ * failure what was read is freed (nm_case_free afterwards is harmless). */
 int nm_case_load(const char *dir, nm_case *cs);
 /* Cells, volumes, masses, shape functions and the stable step.  LSEMI = 1: no cells;
  * volumes from XVOL.dat and the SNNI operator of the initial configuration. */

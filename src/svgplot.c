@@ -175,7 +175,7 @@ typedef struct {
     const char *labp[MAXPT];
 } series_buf;
 
-/* The resolution part of a case name: "h0.01" of wavebar_lag_h0.01_1T, "NR 5" of
+/* The resolution part of a case name: "h = 0.01" of wavebar_lag_h0.01_1T, "NR 5" of
  * taylor_lag_nr5_height; "" when there is none. */
 static void point_label(const char *name, char *out, size_t cap)
 {
@@ -183,8 +183,8 @@ static void point_label(const char *name, char *out, size_t cap)
     out[0] = '\0';
     for (; *p; p++) {
         if (p[0] == '_' && p[1] == 'h' && p[2] >= '0' && p[2] <= '9') {
-            size_t n = strcspn(p + 1, "_");
-            snprintf(out, cap, "%.*s", (int)(n < cap - 1 ? n : cap - 1), p + 1);
+            size_t n = strcspn(p + 2, "_");
+            snprintf(out, cap, "h = %.*s", (int)(n < cap - 5 ? n : cap - 5), p + 2);
             return;
         }
         if (p[0] == '_' && p[1] == 'n' && p[2] == 'r' && p[3] >= '0' && p[3] <= '9') {
