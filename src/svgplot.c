@@ -13,7 +13,7 @@
 #include "svgplot.h"
 
 #define W 680.0
-#define H 460.0
+#define H0 460.0     /* height without the legend rows below the plot */
 #define ML 78.0      /* margins: left, right, top, bottom */
 #define MR 24.0
 #define MT 44.0
@@ -64,7 +64,8 @@ static void tick_label(char *b, size_t cap, double e)
 
 int nm_svg_loglog(FILE *f, const char *title, const char *xlabel, const char *ylabel, const nm_svg_series *s, int ns)
 {
-    double xmin = HUGE_VAL, xmax = 0.0, ymin = HUGE_VAL, ymax = 0.0, x0, x1, y0, y1, pw = W - ML - MR, ph = H - MT - MB;
+    double H = H0 + 20.0 * ns + 8.0;   /* the legend goes under the x label */
+    double xmin = HUGE_VAL, xmax = 0.0, ymin = HUGE_VAL, ymax = 0.0, x0, x1, y0, y1, pw = W - ML - MR, ph = H0 - MT - MB;
     int i, k, e, m, npos = 0;
     char b[64];
     for (i = 0; i < ns; i++)
@@ -77,7 +78,7 @@ int nm_svg_loglog(FILE *f, const char *title, const char *xlabel, const char *yl
                 if (s[i].y[k] > ymax) ymax = s[i].y[k];
             }
     if (npos == 0) return nm_fail(NULL, 0, "plot '%s': no point with positive x and y", title);
-    decades(xmin, xmax, &x0, &x1);
+    decades(xmin, xmax * 2.0, &x0, &x1);   /* room for the point labels on the right */
     decades(ymin, ymax, &y0, &y1);
 #define PX(v) (ML + (log10(v) - x0) / (x1 - x0) * pw)
 #define PY(v) (MT + ph - (log10(v) - y0) / (y1 - y0) * ph)
@@ -115,7 +116,7 @@ int nm_svg_loglog(FILE *f, const char *title, const char *xlabel, const char *yl
             }
         }
     fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" stroke=\"black\"/>\n", ML, MT, pw, ph);
-    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">", ML + pw / 2, H - 14);
+    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">", ML + pw / 2, H0 - 14);
     xml_text(f, xlabel);
     fprintf(f, "</text>\n<text transform=\"translate(18 %.1f) rotate(-90)\" text-anchor=\"middle\">", MT + ph / 2);
     xml_text(f, ylabel);
@@ -131,30 +132,25 @@ int nm_svg_loglog(FILE *f, const char *title, const char *xlabel, const char *yl
             if (s[i].x[k] > 0.0 && s[i].y[k] > 0.0) {
                 marker(f, markers[i % 6], PX(s[i].x[k]), PY(s[i].y[k]), c);
                 if (s[i].label && s[i].label[k] && s[i].label[k][0]) {
-                    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" fill=\"%s\">", PX(s[i].x[k]) + 7,
-                            PY(s[i].y[k]) + (i % 2 ? 15 : -7), c);
+                    /* above the point: right of it for even series, left for odd ones (two
+                     * lines close together keep their labels apart), left near the right edge */
+                    int left = (i % 2) || PX(s[i].x[k]) > ML + 0.85 * pw;
+                    fprintf(f, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" fill=\"%s\"%s>",
+                            PX(s[i].x[k]) + (left ? -7 : 7), PY(s[i].y[k]) - 7, c, left ? " text-anchor=\"end\"" : "");
                     xml_text(f, s[i].label[k]);
                     fprintf(f, "</text>\n");
                 }
             }
     }
-    /* legend, top right inside the frame */
-    {
-        double lw = 0.0, lx, ly = MT + 10;
-        for (i = 0; i < ns; i++)
-            if (strlen(s[i].name) * 7.2 > lw) lw = strlen(s[i].name) * 7.2;
-        lx = ML + pw - lw - 44;
-        fprintf(f, "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"white\" fill-opacity=\"0.9\" "
-                   "stroke=\"#888888\"/>\n", lx - 8, ly - 4, lw + 48, 20.0 * ns + 6);
-        for (i = 0; i < ns; i++) {
-            double yy = ly + 10 + 20.0 * i;
-            fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"/>\n", lx,
-                    yy, lx + 26, yy, palette[i % 6]);
-            marker(f, markers[i % 6], lx + 13, yy, palette[i % 6]);
-            fprintf(f, "<text x=\"%.1f\" y=\"%.1f\">", lx + 34, yy + 4);
-            xml_text(f, s[i].name);
-            fprintf(f, "</text>\n");
-        }
+    /* legend, under the x label, one row per series */
+    for (i = 0; i < ns; i++) {
+        double lx = ML + 10, yy = H0 + 4 + 20.0 * i;
+        fprintf(f, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"/>\n", lx, yy,
+                lx + 26, yy, palette[i % 6]);
+        marker(f, markers[i % 6], lx + 13, yy, palette[i % 6]);
+        fprintf(f, "<text x=\"%.1f\" y=\"%.1f\">", lx + 34, yy + 4);
+        xml_text(f, s[i].name);
+        fprintf(f, "</text>\n");
     }
     fprintf(f, "</svg>\n");
 #undef PX

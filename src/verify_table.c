@@ -27,7 +27,7 @@ const nm_verify_case nm_verify_cases[] = {
     {"contact_sliding_block_coulomb", 0, NM_VC_CONTACT, {2, 0, 0, 0}, 1, NM_VO_ERROR, "sliding block: largest pairwise |Ft| / (mu |Fn|) (Coulomb: 1)", 1.0 + 1e-9, 0, 0},
     /* ---- full: convergence (VALIDATION.md sections 1, 4; the work-precision diagrams) */
     {"wavebar_lag_h0.005_1T", 1, NM_VC_WAVEBAR, {0, 0.005, 1.0e-4, 0}, 0, NM_VO_ERROR, WB ", t = 1e-4", 5.0e-3, "wavebar", "Lagrangian SCNI"},
-    {"wavebar_sl_h0.01_1T", 1, NM_VC_WAVEBAR, {1, 0.01, 1.0e-4, 1}, 0, NM_VO_ERROR, WB ", t = 1e-4, LSEMI 1, sub-cell", 6.0e-3, "wavebar", SL_STAB},
+    {"wavebar_sl_h0.01_1T", 1, NM_VC_WAVEBAR, {1, 0.01, 1.0e-4, 1}, 0, NM_VO_ERROR, WB ", t = 1e-4, LSEMI 1, sub-cell", 5.0e-3, "wavebar", SL_STAB},
     {"wavebar_lag_h0.02_5T", 1, NM_VC_WAVEBAR, {0, 0.02, 5.0e-4, 0}, 0, NM_VO_ERROR, WB ", t = 5e-4 (VALIDATION.md 1)", 1.0e-2, 0, 0},
     {"wavebar_lag_h0.01_5T", 1, NM_VC_WAVEBAR, {0, 0.01, 5.0e-4, 0}, 0, NM_VO_ERROR, WB ", t = 5e-4", 6.0e-3, 0, 0},
     {"taylor_lag_nr7_height", 1, NM_VC_TAYLOR, {0, 7, 1.6501, 0}, 0, NM_VO_ERROR, "Taylor bar, Lagrangian: height vs 1.651 cm", 1.5e-2, "taylor_height", "Lagrangian SCNI"},
