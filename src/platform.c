@@ -59,7 +59,7 @@ int nm_make_dir(const char *path)
     char buf[2048];
     size_t i, n = strlen(path);
     struct stat st;
-    if (n == 0 || n >= sizeof buf) return nm_fail(path, 0, "bad directory name");
+    if (n == 0 || n >= sizeof buf) return nm_fail(path, 0, "cannot create the directory: bad directory name");
     memcpy(buf, path, n + 1);
     for (i = 1; i <= n; i++) {
         if (buf[i] == '/' || buf[i] == '\0') {
@@ -69,7 +69,7 @@ int nm_make_dir(const char *path)
                 if (mkdir(buf, 0777) != 0 && errno != EEXIST)
                     return nm_fail(buf, 0, "cannot create directory (%s)", strerror(errno));
             } else if (!S_ISDIR(st.st_mode)) {
-                return nm_fail(buf, 0, "exists and is not a directory");
+                return nm_fail(buf, 0, "cannot create the directory: exists and is not a directory");
             }
             buf[i] = c;
         }
@@ -102,4 +102,21 @@ size_t nm_peak_rss_bytes(void)
     }
     fclose(f);
     return kb * 1024;
+}
+
+int nm_list_dir(const char *dir, nm_dir_visit visit, void *ctx)
+{
+#ifdef NM_HAVE_POSIX
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    if (!d) return nm_fail(dir, 0, "cannot open the directory (%s)", strerror(errno));
+    while ((e = readdir(d)) != NULL)
+        if (e->d_name[0] != '.') visit(ctx, e->d_name);
+    closedir(d);
+    return NM_OK;
+#else
+    (void)visit;
+    (void)ctx;
+    return nm_fail(dir, 0, "cannot list a directory on this platform");
+#endif
 }
