@@ -67,3 +67,16 @@ check-vtk: $(NMAP)
 
 clean:
 	rm -rf build build-san nmap
+
+# Fuzzing (not part of `make test`): `make fuzz-build` builds the afl++ harness
+# build-fuzz/fuzz_reader (afl-cc with ASan+UBSan); `make fuzz READER=gmsh SECONDS=600`
+# runs one afl-fuzz instance on one reader (see tests/fuzz/README.md).
+AFLCC    ?= afl-cc
+READER   ?= gmsh
+SECONDS  ?= 600
+.PHONY: fuzz-build fuzz
+fuzz-build:
+	$(MAKE) BUILD=build-fuzz CC=$(AFLCC) CFLAGS="-std=c99 -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=undefined" build-fuzz/libnmap.a
+	AFL_USE_ASAN=0 $(AFLCC) -std=c99 -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=undefined -Isrc tests/fuzz/fuzz_reader.c build-fuzz/libnmap.a -lm -o build-fuzz/fuzz_reader
+fuzz: fuzz-build
+	sh tests/fuzz/run.sh $(READER) $(SECONDS)

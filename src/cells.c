@@ -158,7 +158,8 @@ static int get_double(const nm_text *t, const toks *k, int i, const char *what, 
     if (i >= k->ntok)
         return nm_fail(t->path, t->lineno, "%s: expected a number, found the end of the line", what);
     if (!nm_parse_double(k->tok[i], v))
-        return nm_fail(t->path, t->lineno, "%s: expected a number, found '%s'", what, k->tok[i]);
+        return nm_fail(t->path, t->lineno, "%s: expected a number, found '%s'%s", what, k->tok[i],
+                       nm_number_why(k->tok[i]));
     return NM_OK;
 }
 
@@ -216,8 +217,7 @@ static int read_boun(const char *path, int nvert, nm_cells *c)
         goto fail;
     }
     toks_free(&k);
-    nm_text_close(&t);
-    return NM_OK;
+    return nm_text_close(&t);   /* NM_ERR after a NUL byte */
 fail:
     toks_free(&k);
     nm_text_close(&t);
@@ -392,8 +392,9 @@ int nm_cells_read(const char *boun_path, const char *dataid_path, int ncell,
     }
     if (read_totals(&t, &k, c) != NM_OK) goto fail;
     toks_free(&k);
-    nm_text_close(&t);
-    return NM_OK;
+    if (nm_text_close(&t) == NM_OK) return NM_OK;
+    nm_cells_free(c);   /* a NUL byte read as the end */
+    return NM_ERR;
 fail:
     toks_free(&k);
     nm_text_close(&t);

@@ -11,6 +11,7 @@ static char err_buf[NM_MSG_MAX];
 static char warn_buf[NM_MSG_MAX];
 static int warn_count = 0;
 static int quiet = 0;
+static int err_kind = NM_KIND_NONE;
 
 static void format_located(char *dst, size_t cap, const char *file, int line,
                            const char *fmt, va_list ap)
@@ -48,7 +49,20 @@ int nm_fail(const char *file, int line, const char *fmt, ...)
 }
 
 const char *nm_errmsg(void) { return err_buf; }
-void nm_clear_error(void) { err_buf[0] = '\0'; }
+void nm_clear_error(void) { err_buf[0] = '\0'; err_kind = NM_KIND_NONE; }
+
+void nm_error_mark(int kind)
+{
+    if (err_buf[0] != '\0' && err_kind == NM_KIND_NONE) err_kind = kind;
+}
+
+int nm_error_kind(void) { return err_kind; }
+
+int nm_exit_status(int default_kind)
+{
+    int k = err_kind != NM_KIND_NONE ? err_kind : default_kind;
+    return k == NM_KIND_IO ? NM_EXIT_IO : k == NM_KIND_RUN ? NM_EXIT_RUN : NM_EXIT_INPUT;
+}
 
 void nm_warn(const char *file, int line, const char *fmt, ...)
 {

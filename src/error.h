@@ -20,6 +20,26 @@ int nm_fail(const char *file, int line, const char *fmt, ...);
 const char *nm_errmsg(void);      /* "" when no error is recorded */
 void nm_clear_error(void);
 
+/* What kind of failure the recorded error is, for the exit status.  The first mark
+ * after an nm_fail sticks (until nm_clear_error); unmarked errors take the caller's
+ * default (nm_exit_status). */
+enum { NM_KIND_NONE = 0, NM_KIND_INPUT, NM_KIND_RUN, NM_KIND_IO };
+void nm_error_mark(int kind);
+int nm_error_kind(void);
+
+/* Exit statuses of the nmap command (documented in README, "Exit status"). */
+#define NM_EXIT_OK      0   /* success */
+#define NM_EXIT_INPUT   1   /* bad input: a case file, mesh or value is refused (FILE:LINE) */
+#define NM_EXIT_USAGE   2   /* bad command line */
+#define NM_EXIT_RUN     3   /* physical or numerical failure during the run (step, node) */
+#define NM_EXIT_IO      4   /* I/O failure: an output file could not be written */
+#define NM_EXIT_VERIFY  5   /* a verification check failed (nmap verify / --verify=) */
+#define NM_EXIT_MEMORY  6   /* out of memory (the message names what and where) */
+
+/* The exit status for the recorded error: NM_EXIT_IO for an I/O failure, else the
+ * status of its kind, or of default_kind when the error is not marked. */
+int nm_exit_status(int default_kind);
+
 /* Print "warning: FILE:LINE: ..." to stderr (unless quiet) and count it. */
 void nm_warn(const char *file, int line, const char *fmt, ...);
 int nm_warn_count(void);

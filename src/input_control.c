@@ -246,7 +246,8 @@ static int get_dbl(reader *r, const char *var, double *v)
 {
     char tok[TOKMAX];
     if (!next_tok(r, tok)) return fail_var(r, var, "expected a number, found the end of the line");
-    if (!nm_parse_double(tok, v)) return fail_var(r, var, "expected a number, found '%s'", tok);
+    if (!nm_parse_double(tok, v))
+        return fail_var(r, var, "expected a number, found '%s'%s", tok, nm_number_why(tok));
     return NM_OK;
 }
 
@@ -575,7 +576,7 @@ static int read_param_list(reader *r, nm_control *c, int k)
             }
         }
         if (!nm_parse_double(tok, &m->param[j]))
-            return fail_var(r, var, "expected a number, found '%s'", tok);
+            return fail_var(r, var, "expected a number, found '%s'%s", tok, nm_number_why(tok));
     }
     end_record(r);
     return NM_OK;
@@ -712,7 +713,7 @@ int nm_control_read(const char *path, nm_control *c)
     if (nm_text_open(&r.t, path)) return NM_ERR;
     r.t.path = c->path;
     rc = read_cards(&r, c);
-    nm_text_close(&r.t);
+    if (nm_text_close(&r.t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     if (rc != NM_OK) {
         char keep[sizeof c->path];
         memcpy(keep, c->path, sizeof keep);

@@ -185,7 +185,7 @@ static int read_coor(const char *path, nm_model *m)
     }
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -209,7 +209,7 @@ static int read_dila(const char *path, nm_model *m)
     if (expect_eof(&t, "the lines of the N nodes of input_coor.dat")) goto done;
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -353,7 +353,7 @@ static int read_id(const nm_casefiles *f, const nm_control *c, nm_model *m)
     if (expect_eof(&t, "the lines of the N nodes of input_coor.dat")) goto done;
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;
     nm_free(emat);
     nm_free(ebody);
     return rc;
@@ -471,7 +471,7 @@ static int read_initial(const nm_casefiles *f, const nm_control *c, nm_model *m)
         goto done;
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -571,7 +571,7 @@ static int read_bound(const char *path, nm_model *m)
     rc = NM_OK;
 done:
     nm_free(listed);
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -607,7 +607,7 @@ static int read_nforce(const char *path, nm_model *m)
     rc = NM_OK;
 done:
     nm_free(listed);
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -633,7 +633,7 @@ static int read_xvol(const char *path, nm_model *m)
     m->has_xvol = 1;
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 

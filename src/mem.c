@@ -3,17 +3,35 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "error.h"
 #include "mem.h"
 
 typedef union { size_t size; double align[2]; } nm_block_header;
 
 static size_t mem_current = 0, mem_peak = 0;
+static const char *ctx_file = NULL;
+static const int *ctx_line = NULL;
+
+void nm_mem_context(const char *file, const int *line)
+{
+    ctx_file = file;
+    ctx_line = file ? line : NULL;
+}
 
 static void out_of_memory(size_t bytes, const char *what)
 {
-    fprintf(stderr, "error: out of memory allocating %s (%lu bytes; %lu already held)\n",
-            what ? what : "an array", (unsigned long)bytes, (unsigned long)mem_current);
-    exit(2);
+    if (ctx_file && ctx_line && *ctx_line > 0)
+        fprintf(stderr, "error: %s:%d: out of memory allocating %s (%lu bytes; %lu already held) "
+                "while reading this line\n", ctx_file, *ctx_line, what ? what : "an array",
+                (unsigned long)bytes, (unsigned long)mem_current);
+    else if (ctx_file)
+        fprintf(stderr, "error: %s: out of memory allocating %s (%lu bytes; %lu already held) "
+                "while reading this file\n", ctx_file, what ? what : "an array",
+                (unsigned long)bytes, (unsigned long)mem_current);
+    else
+        fprintf(stderr, "error: out of memory allocating %s (%lu bytes; %lu already held)\n",
+                what ? what : "an array", (unsigned long)bytes, (unsigned long)mem_current);
+    exit(NM_EXIT_MEMORY);
 }
 
 void *nm_alloc(size_t count, size_t size, const char *what)

@@ -55,11 +55,9 @@ typedef struct {
 
 static int next_line(gmsh *m, const char *section, const char *expect)
 {
+    /* a line of separators only (",,") holds no token: it counts as blank */
     while (nm_text_getline(&m->t))
-        if (!nm_is_blank(m->t.line)) {
-            nm_text_tokens(&m->t);
-            return NM_OK;
-        }
+        if (!nm_is_blank(m->t.line) && nm_text_tokens(&m->t) > 0) return NM_OK;
     return nm_fail(m->t.path, m->t.lineno, "truncated file: it ends inside %s, expected %s",
                    section, expect);
 }
@@ -316,9 +314,10 @@ static int read_nodes(gmsh *m)
                 return NM_ERR;
             }
             if (m->t.ntok != want) {
+                long bad = ids[k];   /* read before the block is freed */
                 nm_free(ids);
                 return nm_fail(m->t.path, m->t.lineno, "node %ld coordinates: expected %d values, "
-                               "found %d", ids[k], want, m->t.ntok);
+                               "found %d", bad, want, m->t.ntok);
             }
             for (d = 0; d < 3; d++)
                 if (nm_tok_double(&m->t, d, "node coordinate", &x[d])) {
@@ -454,9 +453,11 @@ static int read_elements(gmsh *m)
     return expect_end(m, "$EndElements");
 }
 
-static int skip_section(gmsh *m, const char *name)
+/* name points into the token buffer, which the next line reuses: copy it first. */
+static int skip_section(gmsh *m, const char *section)
 {
-    char end[96];
+    char end[104], name[96];
+    snprintf(name, sizeof name, "%s", section);
     snprintf(end, sizeof end, "$End%s", name + 1);
     for (;;) {
         if (next_line(m, name, end)) return NM_ERR;
@@ -526,8 +527,7 @@ int nm_gmsh_read(const char *path, nm_mesh *out)
     m.r = &r;
     while (rc == NM_OK && nm_text_getline(&m.t)) {
         const char *s;
-        if (nm_is_blank(m.t.line)) continue;
-        nm_text_tokens(&m.t);
+        if (nm_is_blank(m.t.line) || nm_text_tokens(&m.t) == 0) continue;
         s = m.t.tok[0];
         if (!have_format && strcmp(s, "$MeshFormat") != 0) {
             rc = nm_fail(path, m.t.lineno, "not a Gmsh mesh: expected $MeshFormat, found '%.40s'",
@@ -581,7 +581,10 @@ int nm_gmsh_read(const char *path, nm_mesh *out)
         emit_bcs(&m);
         rc = nm_rawmesh_build(&r, out);
     }
-    nm_text_close(&m.t);
+    if (nm_text_close(&m.t) != NM_OK && rc == NM_OK) {   /* a NUL byte read as the end */
+        nm_mesh_free(out);
+        rc = NM_ERR;
+    }
     nm_rawmesh_free(&r);
     nm_free(m.g);
     nm_free(m.ent);

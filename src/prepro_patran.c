@@ -63,7 +63,7 @@ static int real_field(nm_text *t, int col, const char *what, double *v)
                        "found nothing", what, col, col + 15);
     if (!nm_parse_double(buf, v))
         return nm_fail(t->path, t->lineno, "%s: expected a number (E16.9) in columns %d-%d, "
-                       "found '%s'", what, col, col + 15, buf);
+                       "found '%s'%s", what, col, col + 15, buf, nm_number_why(buf));
     return NM_OK;
 }
 
@@ -286,7 +286,7 @@ int nm_patran_read(const char *path, nm_mesh *m)
     if (rc == NM_OK && rotational)
         nm_warn(path, 0, "%d rotational load/constraint components ignored (RKPM nodes have "
                 "translations only)", rotational);
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     if (rc == NM_OK) rc = nm_rawmesh_build(&r, m);
     nm_rawmesh_free(&r);
     return rc;

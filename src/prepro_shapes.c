@@ -407,7 +407,7 @@ int nm_shape_read(const char *path, nm_mesh *m)
         const char *kw;
         int first = m->n, is_shape = 1;
         char name[80];
-        nm_text_tokens(&t);
+        if (nm_text_tokens(&t) == 0) continue;   /* separators only (" , ,"): a blank line */
         kw = t.tok[0];
         if (strcmp(kw, "box") == 0) rc = shape_box(&r);
         else if (strcmp(kw, "plate") == 0) rc = shape_plate(&r);
@@ -434,7 +434,7 @@ int nm_shape_read(const char *path, nm_mesh *m)
         rc = nm_fail(path, t.lineno, "no shape defined: expected a box, plate, cylinder or "
                      "sphere line");
     if (rc == NM_OK) rc = apply_bcs(&r, path);
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     nm_free(r.interior);
     nm_free(r.bc);
     if (rc != NM_OK) nm_mesh_free(m);

@@ -1,42 +1,55 @@
 /* textio.c - see textio.h. */
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 #include "error.h"
 #include "mem.h"
+#include "platform.h"
 #include "textio.h"
 
 int nm_text_open(nm_text *t, const char *path)
 {
     memset(t, 0, sizeof *t);
     t->path = path;
-    t->fp = fopen(path, "r");
-    if (!t->fp) return nm_fail(path, 0, "cannot open for reading (%s)", strerror(errno));
+    t->fp = nm_open_read_regular(path);
+    if (!t->fp) return NM_ERR;
     t->cap = 256;
+    nm_mem_context(path, &t->lineno);
     t->line = nm_alloc(t->cap, 1, "text line buffer");
     return NM_OK;
 }
 
-void nm_text_close(nm_text *t)
+int nm_text_close(nm_text *t)
 {
-    if (t->fp) fclose(t->fp);
+    if (t->fp) {
+        fclose(t->fp);
+        nm_mem_context(NULL, NULL);
+    }
     nm_free(t->line);
     nm_free(t->tokbuf);
     t->fp = NULL;
     t->line = NULL;
     t->tokbuf = NULL;
+    return t->bad ? NM_ERR : NM_OK;
 }
 
 int nm_text_getline(nm_text *t)
 {
     size_t len = 0;
     int c;
-    if (!t->fp) return 0;
+    if (!t->fp || t->bad) return 0;
     c = fgetc(t->fp);
     if (c == EOF) return 0;
     while (c != EOF && c != '\n') {
+        if (c == '\0') {
+            t->bad = 1;
+            nm_fail(t->path, t->lineno + 1, "a NUL byte at column %lu: expected text (is this a "
+                    "binary or damaged file?)", (unsigned long)len + 1);
+            return 0;
+        }
         if (len + 1 >= t->cap) {
             t->line = nm_realloc(t->line, t->cap * 2, 1, "text line buffer");
             t->cap *= 2;
@@ -89,6 +102,9 @@ int nm_text_tokens(nm_text *t)
         if (t->ntok < NM_MAX_TOKENS) t->tok[t->ntok++] = p;
         while (*p && !isspace((unsigned char)*p) && *p != ',') p++;
     }
+    /* A line without a token keeps tok[0] valid (""), so a reader that forgets to test
+     * ntok reads an empty string, never a stale or NULL pointer. */
+    if (t->ntok == 0) t->tok[0] = t->tokbuf + len;
     return t->ntok;
 }
 
@@ -106,10 +122,26 @@ int nm_parse_double(const char *s, double *v)
     x = strtod(buf, &end);
     if (end == buf || *end != '\0') return 0;
     if (errno == ERANGE && (x > 1.0 || x < -1.0)) return 0;   /* overflow */
+    if (errno == ERANGE && x > -DBL_MIN && x < DBL_MIN) return 0;  /* 1e-400: underflow */
     if (x != x) return 0;                                     /* "nan" is not input */
     if (x > 1.0e308 || x < -1.0e308) return 0;                /* "inf" neither */
     *v = x;
     return 1;
+}
+
+const char *nm_number_why(const char *s)
+{
+    char buf[128];
+    size_t i, n = strlen(s);
+    double x;
+    if (n == 0 || n >= sizeof buf) return "";
+    for (i = 0; i < n; i++) buf[i] = (s[i] == 'D' || s[i] == 'd') ? 'E' : s[i];
+    buf[n] = '\0';
+    errno = 0;
+    x = strtod(buf, NULL);
+    if (errno != ERANGE) return "";
+    if (x > 1.0 || x < -1.0) return " (it overflows: larger in magnitude than 1.8e308)";
+    return " (it underflows: smaller in magnitude than 2.2e-308, the smallest normal double)";
 }
 
 int nm_parse_long(const char *s, long *v)
@@ -137,7 +169,8 @@ int nm_tok_double(nm_text *t, int k, const char *what, double *v)
     if (k >= t->ntok)
         return nm_fail(t->path, t->lineno, "%s: expected a number, found the end of the line", what);
     if (!nm_parse_double(t->tok[k], v))
-        return nm_fail(t->path, t->lineno, "%s: expected a number, found '%s'", what, t->tok[k]);
+        return nm_fail(t->path, t->lineno, "%s: expected a number, found '%s'%s", what, t->tok[k],
+                       nm_number_why(t->tok[k]));
     return NM_OK;
 }
 

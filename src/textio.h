@@ -20,13 +20,19 @@ typedef struct {
     char *tok[NM_MAX_TOKENS];
     char *tokbuf;
     size_t tokcap;
+    int bad;            /* 1 after a line with a NUL byte (the error is recorded) */
 } nm_text;
 
-/* Open path for reading; on failure records "PATH: cannot open (reason)". */
+/* Open path for reading; on failure records "PATH: cannot open (reason)".  Anything but
+ * a regular file (a directory, a FIFO, a device) is refused, naming the path. */
 int nm_text_open(nm_text *t, const char *path);
-void nm_text_close(nm_text *t);
+/* Close; returns NM_ERR when a line held a NUL byte (the message is recorded), so a
+ * reader that reached "end of file" there still fails: `rc |= nm_text_close(&t)`. */
+int nm_text_close(nm_text *t);
 
 /* Read the next physical line.  Returns 1 when a line was read, 0 at end of file.
+ * A NUL byte in a line (a binary file, a damaged file) records the error
+ * "PATH:LINE: a NUL byte at column C ..." and reads as the end of the file.
  * A line longer than memory allows is fatal through nm_alloc. */
 int nm_text_getline(nm_text *t);
 
@@ -37,10 +43,14 @@ int nm_text_next_data(nm_text *t, int bang_comments);
 /* Split the current line on blanks, tabs and commas into t->tok[0..t->ntok-1]. */
 int nm_text_tokens(nm_text *t);
 
-/* Parse whole tokens: the full token must be a number.  Return 1 on success. */
+/* Parse whole tokens: the full token must be a number.  Return 1 on success.  A value
+ * that overflows, or underflows below the smallest normal double (1e-400), is refused. */
 int nm_parse_double(const char *s, double *v);
 int nm_parse_int(const char *s, int *v);
 int nm_parse_long(const char *s, long *v);
+/* Why a numeric-looking token was refused, for messages: " (it underflows: ...)",
+ * " (it overflows: ...)", or "" when neither. */
+const char *nm_number_why(const char *s);
 
 /* Helpers that parse token k of the current line and record a located error
  * ("PATH:LINE: WHAT: expected a number, found 'abc'") on failure. */
