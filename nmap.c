@@ -10,6 +10,7 @@
 #include "case.h"
 #include "cells.h"
 #include "error.h"
+#include "output.h"
 #include "parallel.h"
 #include "platform.h"
 #include "prepro.h"
@@ -104,10 +105,23 @@ static int parse_options(int argc, char **argv, nm_options *o)
     return 0;
 }
 
-static int fail(const char *what)
+/* Print the recorded error; the exit status says what kind it was (error.h, README
+ * "Exit status"): kind is the default for an unmarked error (bad input in the prolog,
+ * a run-time failure in the loop). */
+static int fail_as(const char *what, int kind)
 {
     fprintf(stderr, "error: %s%s%s\n", what ? what : "", what ? ": " : "", nm_errmsg());
-    return 1;
+    return nm_exit_status(kind);
+}
+
+static int fail(const char *what) { return fail_as(what, NM_KIND_INPUT); }
+
+/* Prolog failure: free what the case holds so the leak check stays clean. */
+static int fail_case(nm_case *cs)
+{
+    int rc = fail(NULL);
+    nm_case_free(cs);
+    return rc;
 }
 
 static int write_cells_if_asked(const nm_options *o, nm_case *cs)
@@ -139,12 +153,18 @@ int main(int argc, char **argv)
     nm_par_init(&argc, &argv);
 
     /* prolog: read, check, discretize */
-    if (nm_case_load(o.case_dir, &cs) != NM_OK) return fail(NULL);
+    if (nm_case_load(o.case_dir, &cs) != NM_OK) return fail_case(&cs);
     copt.want_rcond = o.check;
     copt.force_voronoi = o.force_voronoi;
-    if (nm_case_discretize(&cs, &copt) != NM_OK) return fail(NULL);
-    if (write_cells_if_asked(&o, &cs) != NM_OK) return fail(NULL);
+    if (nm_case_discretize(&cs, &copt) != NM_OK) return fail_case(&cs);
+    if (!o.check && nm_output_prepare_dir(o.outdir, stdout) != NM_OK) return fail_case(&cs);
+    if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs);
     if (!(o.dt_safety > 0.0)) o.dt_safety = nm_default_dt_safety(&cs.ctl);
+    {   /* the step count must fit the int counter (refused before it is computed) */
+        double dt0 = o.dt_safety * cs.dt.dt_crit;
+        if (cs.ctl.tims[2] < dt0) dt0 = cs.ctl.tims[2];
+        if (nm_control_check_steps(&cs.ctl, dt0) != NM_OK) return fail_case(&cs);
+    }
     dt = nm_choose_timestep(stdout, &cs, o.dt_safety, &nstep);
     if (o.check) {
         nm_report_check(stdout, &cs, dt, nstep);
@@ -167,9 +187,9 @@ int main(int argc, char **argv)
     ropt.dt_safety = o.dt_safety;
     if (o.verify_bar) {
         char csv[1200];
-        if (nm_make_dir(o.outdir) != NM_OK) return fail(NULL);
+        if (nm_make_dir(o.outdir) != NM_OK) return fail_case(&cs);
         snprintf(csv, sizeof csv, "%s/wavebar_history.csv", o.outdir);
-        if (nm_barcheck_init(&bar, &cs, csv) != NM_OK) return fail(NULL);
+        if (nm_barcheck_init(&bar, &cs, csv) != NM_OK) return fail_case(&cs);
         ropt.bar = &bar;
     }
     rc = nm_run(&cs, &ropt, &rep);
@@ -189,6 +209,6 @@ int main(int argc, char **argv)
     }
     nm_case_free(&cs);
     nm_par_finalize();
-    if (rc != NM_OK) return fail("run stopped");
-    return 0;
+    if (rc != NM_OK) return fail_as("run stopped", NM_KIND_RUN);
+    return NM_EXIT_OK;
 }

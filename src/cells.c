@@ -188,6 +188,9 @@ static int read_boun(const char *path, int nvert, nm_cells *c)
     int cap = nvert > 0 ? nvert : 1024, d;
     memset(&k, 0, sizeof k);
     if (nm_text_open(&t, path) != NM_OK) return NM_ERR;
+    /* the count comes from input_coor.dat: never reserve more than the file can hold
+     * (a vertex line "0 0 0" is at least 6 bytes) */
+    if (t.size >= 0 && cap > t.size / 6 + 1) cap = (int)(t.size / 6 + 1);
     c->vx = nm_alloc(3 * (size_t)cap, sizeof *c->vx, "Voronoi vertices");
     c->nvert = 0;
     while (next_line(&t)) {

@@ -73,6 +73,9 @@ typedef struct {
     int idisp, isigep, iecho, isupp, imass;
     int iforce;        /* IFORCE: unused, default 0 */
     int iinterout;     /* IINTEROUT: steps between restart files, default 0 (none) */
+    int logical_line;  /* lines of the LSEMI ... LNEW record, the IOUTFREQ ... IINTEROUT */
+    int output_line;   /*   record and the TIMS record, for messages */
+    int tims_line;
 
     /* * Node Group Definition */
     int ngroup;
@@ -108,6 +111,10 @@ const char *nm_material_type_name(int type);
  * file, the line, the card, what was expected and what was found. */
 int nm_control_read(const char *path, nm_control *c);
 void nm_control_free(nm_control *c);
+
+/* NM_OK when the span TIMS(2) - TIMS(1) at the step dt takes fewer than INT_MAX steps;
+ * else NM_ERR naming the file, the TIMS line and the card. */
+int nm_control_check_steps(const nm_control *c, double dt);
 
 /* Find a group/body/material by id; NULL when absent. */
 const nm_group *nm_control_group(const nm_control *c, int id);

@@ -12,6 +12,7 @@ static char warn_buf[NM_MSG_MAX];
 static int warn_count = 0;
 static int quiet = 0;
 static int err_kind = NM_KIND_NONE;
+static int io_failures = 0;   /* survives nm_clear_error: a caller may re-record a message */
 
 static void format_located(char *dst, size_t cap, const char *file, int line,
                            const char *fmt, va_list ap)
@@ -54,6 +55,7 @@ void nm_clear_error(void) { err_buf[0] = '\0'; err_kind = NM_KIND_NONE; }
 void nm_error_mark(int kind)
 {
     if (err_buf[0] != '\0' && err_kind == NM_KIND_NONE) err_kind = kind;
+    if (kind == NM_KIND_IO) io_failures++;
 }
 
 int nm_error_kind(void) { return err_kind; }
@@ -61,6 +63,7 @@ int nm_error_kind(void) { return err_kind; }
 int nm_exit_status(int default_kind)
 {
     int k = err_kind != NM_KIND_NONE ? err_kind : default_kind;
+    if (io_failures > 0) return NM_EXIT_IO;   /* an output failed, whatever was said after */
     return k == NM_KIND_IO ? NM_EXIT_IO : k == NM_KIND_RUN ? NM_EXIT_RUN : NM_EXIT_INPUT;
 }
 

@@ -36,8 +36,9 @@ int nm_error_kind(void);
 #define NM_EXIT_VERIFY  5   /* a verification check failed (nmap verify / --verify=) */
 #define NM_EXIT_MEMORY  6   /* out of memory (the message names what and where) */
 
-/* The exit status for the recorded error: NM_EXIT_IO for an I/O failure, else the
- * status of its kind, or of default_kind when the error is not marked. */
+/* The exit status for the recorded error: NM_EXIT_IO when an I/O failure was marked
+ * since the start (even if a caller re-recorded the message), else the status of the
+ * error's kind, or of default_kind when the error is not marked. */
 int nm_exit_status(int default_kind);
 
 /* Print "warning: FILE:LINE: ..." to stderr (unless quiet) and count it. */

@@ -348,6 +348,7 @@ static int read_rkpm(reader *r, nm_control *c)
 static int read_logical(reader *r, nm_control *c)
 {
     if (need_record(r, "LSEMI", "the line 'LSEMI LFEMRK LGRAV LSUPADJ LNEW LBINARY ICONTACT'")) return NM_ERR;
+    c->logical_line = r->t.lineno;
     if (get_flag(r, "LSEMI", &c->lsemi) || get_flag(r, "LFEMRK", &c->lfemrk) ||
         get_flag(r, "LGRAV", &c->lgrav) || get_flag(r, "LSUPADJ", &c->lsupadj) ||
         get_flag(r, "LNEW", &c->lnew) || get_flag(r, "LBINARY", &c->lbinary) ||
@@ -366,6 +367,7 @@ static int read_output(reader *r, nm_control *c)
 {
     if (need_record(r, "IOUTFREQ", "the line 'IOUTFREQ IDISP ISIGEP IECHO ISUPP IMASS IFORCE IINTEROUT'"))
         return NM_ERR;
+    c->output_line = r->t.lineno;
     if (get_int_in(r, "IOUTFREQ", 1, INT_MAX, "an integer >= 1 (steps between outputs)", &c->ioutfreq) ||
         get_flag(r, "IDISP", &c->idisp) || get_flag(r, "ISIGEP", &c->isigep) ||
         get_flag(r, "IECHO", &c->iecho) || get_flag(r, "ISUPP", &c->isupp) ||
@@ -385,6 +387,9 @@ static int read_count(reader *r, const char *var, int lo, int *n)
     snprintf(expect, sizeof expect, "the line '%s'", var);
     if (need_record(r, var, expect)) return NM_ERR;
     if (get_int_in(r, var, lo, INT_MAX, lo > 0 ? "an integer >= 1" : "an integer >= 0", n)) return NM_ERR;
+    /* every entry needs a line of its own: a count the file cannot hold is refused
+     * before anything is allocated */
+    if (nm_text_check_count(&r->t, *n, 2, 0, var)) return nm_fail(NULL, 0, "card %s", r->card);
     end_record(r);
     return NM_OK;
 }
@@ -463,10 +468,14 @@ static int read_groups(reader *r, nm_control *c)
             return NM_ERR;
         if (g->type == 1) {
             snprintf(var, sizeof var, "NODE_GROUP_ID entry %d (group %d): Node_Beg", k + 1, g->id);
-            if (get_int_in(r, var, 1, INT_MAX, "a node number >= 1", &beg)) return NM_ERR;
+            if (get_int_in(r, var, 1, (int)NM_MAX_NODES, "a node number from 1 to 5e7", &beg)) return NM_ERR;
             snprintf(var, sizeof var, "NODE_GROUP_ID entry %d (group %d): Node_End", k + 1, g->id);
             if (get_int(r, var, &end)) return NM_ERR;
             if (end < beg) return fail_var(r, var, "expected Node_End >= Node_Beg = %d, found %d", beg, end);
+            /* checked before the range is expanded into a node list */
+            if (end > NM_MAX_NODES)
+                return fail_var(r, var, "expected a node number of at most %ld (the largest model NMAP-C "
+                                "reads), found %d", NM_MAX_NODES, end);
             snprintf(var, sizeof var, "NODE_GROUP_ID entry %d (group %d): Node_Inc", k + 1, g->id);
             if (get_int_in(r, var, 1, INT_MAX, "an increment >= 1", &inc)) return NM_ERR;
             end_record(r);
@@ -476,6 +485,9 @@ static int read_groups(reader *r, nm_control *c)
         } else {
             snprintf(var, sizeof var, "NODE_GROUP_ID entry %d (group %d): number of nodes", k + 1, g->id);
             if (get_int_in(r, var, 1, INT_MAX, "a node count >= 1", &g->nnode)) return NM_ERR;
+            /* each listed node takes at least 2 bytes ("7 "): checked before allocating */
+            if (nm_text_check_count(&r->t, g->nnode, 2, NM_MAX_NODES, var))
+                return nm_fail(NULL, 0, "card %s", r->card);
             end_record(r);
             g->node = nm_alloc((size_t)g->nnode, sizeof *g->node, "group nodes");
             if (read_node_list(r, g, k + 1)) return NM_ERR;
@@ -626,12 +638,19 @@ static int read_materials(reader *r, nm_control *c)
 static int read_time(reader *r, nm_control *c)
 {
     if (need_record(r, "TIMS", "the line 'Time_Begin Time_End Time_Incr'")) return NM_ERR;
+    c->tims_line = r->t.lineno;
     if (get_dbl(r, "TIMS(1)", &c->tims[0]) || get_dbl(r, "TIMS(2)", &c->tims[1])) return NM_ERR;
     if (!(c->tims[1] > c->tims[0]))
         return fail_var(r, "TIMS(2)", "expected an end time > TIMS(1) = %g, found %g", c->tims[0], c->tims[1]);
     if (get_dbl(r, "TIMS(3)", &c->tims[2])) return NM_ERR;
     if (!(c->tims[2] > 0.0))
         return fail_var(r, "TIMS(3)", "expected a time increment > 0, found %g", c->tims[2]);
+    /* the step counter is an int: a span the increment cannot cover in INT_MAX steps is
+     * refused here, not run as one step */
+    if (!((c->tims[1] - c->tims[0]) / c->tims[2] < (double)INT_MAX))
+        return fail_var(r, "TIMS(3)", "(TIMS(2) - TIMS(1)) / TIMS(3) = (%g - %g) / %g = %.4g steps, more than "
+                        "the %d a run can count: expected a larger increment or a shorter span",
+                        c->tims[1], c->tims[0], c->tims[2], (c->tims[1] - c->tims[0]) / c->tims[2], INT_MAX);
     end_record(r);
 
     if (need_record(r, "GAMMA", "the line 'GAMMA'") || get_dbl(r, "GAMMA", &c->gamma)) return NM_ERR;
@@ -734,6 +753,17 @@ void nm_control_free(nm_control *c)
     nm_free(c->idis);
     nm_free(c->vel);
     memset(c, 0, sizeof *c);
+}
+
+int nm_control_check_steps(const nm_control *c, double dt)
+{
+    double span = c->tims[1] - c->tims[0], steps = span / dt;
+    if (!(dt > 0.0) || !(steps < (double)INT_MAX))
+        return nm_fail(c->path, c->tims_line, "card Time Integration: TIMS: the span %g - %g = %g with the "
+                       "time step %g (TIMS(3) = %g or the stable step, whichever is smaller) gives %.4g steps, "
+                       "more than the %d a run can count: expected a shorter span", c->tims[1], c->tims[0],
+                       span, dt, c->tims[2], steps, INT_MAX);
+    return NM_OK;
 }
 
 const nm_group *nm_control_group(const nm_control *c, int id)

@@ -160,6 +160,7 @@ static int read_coor(const char *path, nm_model *m)
     if (nm_text_open(&t, path)) return NM_ERR;
     if (need_line(&t, "the number of nodes N") || nm_tok_int(&t, 0, "number of nodes N", &n)) goto done;
     if (n < 1) { nm_fail(path, t.lineno, "number of nodes N: expected an integer >= 1, found %d", n); goto done; }
+    if (nm_text_check_count(&t, n, 8, NM_MAX_NODES, "number of nodes N")) goto done;
     check_columns(&t, 1, &warned);
     alloc_model(m, n);
     for (i = 0; i < n; i++)

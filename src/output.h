@@ -5,6 +5,7 @@
 #ifndef NM_OUTPUT_H
 #define NM_OUTPUT_H
 
+#include <stdio.h>
 #include "control.h"
 #include "model.h"
 
@@ -38,6 +39,16 @@ int nm_write_nodal_mass(const char *dir, int n, const double *mass);
 int nm_write_support_size(const char *dir, int n, const double *size3);
 /* NMAP_Model.OUT: echo of the control data and a summary of the model files. */
 int nm_write_model_echo(const char *dir, const nm_control *c, const nm_model *m);
+
+/* Output directory (output_dir.c): create dir and remove the result files an earlier
+ * run left in it (DISP_*.OUT, SIGEP_*.OUT, NodalMass.OUT, SupportSize.OUT,
+ * NMAP_Model.OUT, history.csv, nmap_*.vtu, nmap.pvd, wavebar_history.csv and their
+ * .tmp), printing one note on log when any was removed.  Nothing else is touched.
+ * Every result file is written under NAME.tmp and renamed when complete, never through
+ * a symbolic link (platform.h nm_out_open / nm_out_commit). */
+int nm_output_prepare_dir(const char *dir, FILE *log);
+/* 1 when name is one of the result-file names above. */
+int nm_output_is_result_name(const char *name);
 
 /* von Mises equivalent stress of a Voigt stress. */
 double nm_von_mises(const double s[6]);

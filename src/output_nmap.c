@@ -52,31 +52,34 @@ static int join_path(char *out, size_t cap, const char *dir, const char *name)
 }
 
 /* Create dir if needed and open dir/name for binary writing ("wb" for both kinds:
- * ASCII files get '\n' line ends on every system, so the bytes are the same). */
-static int open_output(const char *dir, const char *name, char *path, size_t cap, FILE **fp)
+ * ASCII files get '\n' line ends on every system, so the bytes are the same).  The
+ * file is written as NAME.tmp and renamed by close_output (platform.h nm_out_*), so a
+ * result file is complete or absent; a symbolic link in its place is refused. */
+static int open_output(const char *dir, const char *name, nm_outfile *of, FILE **fp)
 {
+    char path[2048];
     *fp = NULL;
-    if (join_path(path, cap, dir, name) != NM_OK) return NM_ERR;
+    if (join_path(path, sizeof path, dir, name) != NM_OK) return NM_ERR;
     if (dir && dir[0] && nm_make_dir(dir) != NM_OK)
         return nm_fail(path, 0, "cannot write (cannot create the directory)");
-    errno = 0;
-    *fp = fopen(path, "wb");
-    if (!*fp)
-        return nm_fail(path, 0, "cannot write (%s)", errno ? strerror(errno) : "fopen failed");
+    if (nm_out_open(of, path) != NM_OK) return NM_ERR;
+    *fp = of->fp;
     return NM_OK;
 }
 
-/* Close and report any write error that happened on the stream. */
-static int close_output(FILE *fp, const char *path)
+/* A write that failed: remove the temporary and name the file. */
+static int write_failed(nm_outfile *of)
 {
-    int bad = ferror(fp);
-    int e;
-    errno = 0;
-    e = fclose(fp);
-    if (bad || e != 0)
-        return nm_fail(path, 0, "cannot write (%s)",
-                       errno ? strerror(errno) : "write error");
-    return NM_OK;
+    nm_out_abort(of);
+    nm_fail(of->path, 0, "cannot write (%s); the file was not written", errno ? strerror(errno) : "write error");
+    nm_error_mark(NM_KIND_IO);
+    return NM_ERR;
+}
+
+/* Flush, check every write and the close, and rename into place. */
+static int close_output(nm_outfile *of)
+{
+    return nm_out_commit(of);
 }
 
 /* ---------------------------------------------------------------- little-endian packing */
@@ -162,12 +165,13 @@ typedef void (*row_fn)(const nm_fields *f, int i, double *r);
 static int write_node_table(const char *dir, const nm_fields *f, int lbinary, const char *kind,
                             const char *magic, int ncol, int int_col, row_fn row)
 {
-    char name[64], path[2048];
+    char name[64];
     double r[SIGEP_NCOL];
+    nm_outfile of;
     FILE *fp;
     int i, k, ok = 1;
     step_name(name, sizeof name, kind, f->step);
-    if (open_output(dir, name, path, sizeof path, &fp) != NM_OK) return NM_ERR;
+    if (open_output(dir, name, &of, &fp) != NM_OK) return NM_ERR;
     if (lbinary) {
         ok = write_bin_header(fp, magic, ncol, f->n);
         for (i = 0; i < f->n && ok; i++) {
@@ -186,11 +190,8 @@ static int write_node_table(const char *dir, const nm_fields *f, int lbinary, co
             ok = fputc('\n', fp) != EOF;
         }
     }
-    if (!ok) {
-        fclose(fp);
-        return nm_fail(path, 0, "cannot write (write error)");
-    }
-    return close_output(fp, path);
+    if (!ok) return write_failed(&of);
+    return close_output(&of);
 }
 
 int nm_write_disp(const char *dir, const nm_fields *f, int lbinary)
@@ -210,20 +211,17 @@ int nm_write_sigep(const char *dir, const nm_fields *f, int lbinary)
 
 static int write_columns(const char *dir, const char *name, int n, const double *a, int ncol)
 {
-    char path[2048];
+    nm_outfile of;
     FILE *fp;
     int i, k, ok = 1;
     if (n < 0 || (n > 0 && !a)) return nm_fail(name, 0, "no data to write");
-    if (open_output(dir, name, path, sizeof path, &fp) != NM_OK) return NM_ERR;
+    if (open_output(dir, name, &of, &fp) != NM_OK) return NM_ERR;
     for (i = 0; i < n && ok; i++) {
         for (k = 0; k < ncol; k++) fprintf(fp, "% .16E%s", a[ncol * i + k], k + 1 < ncol ? " " : "");
         ok = fputc('\n', fp) != EOF;
     }
-    if (!ok) {
-        fclose(fp);
-        return nm_fail(path, 0, "cannot write (write error)");
-    }
-    return close_output(fp, path);
+    if (!ok) return write_failed(&of);
+    return close_output(&of);
 }
 
 int nm_write_nodal_mass(const char *dir, int n, const double *mass)
@@ -569,12 +567,12 @@ static void echo_model(FILE *fp, const nm_control *c, const nm_model *m)
 
 int nm_write_model_echo(const char *dir, const nm_control *c, const nm_model *m)
 {
-    char path[2048];
+    nm_outfile of;
     FILE *fp;
     if (!c) return nm_fail("NMAP_Model.OUT", 0, "no control data to echo");
-    if (open_output(dir, "NMAP_Model.OUT", path, sizeof path, &fp) != NM_OK) return NM_ERR;
+    if (open_output(dir, "NMAP_Model.OUT", &of, &fp) != NM_OK) return NM_ERR;
     fprintf(fp, "NMAP_Model.OUT - echo of the input data (NMAP-C)\n");
     echo_control(fp, c);
     echo_model(fp, c, m);
-    return close_output(fp, path);
+    return close_output(&of);
 }

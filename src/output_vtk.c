@@ -214,25 +214,26 @@ static int series_path(char *out, size_t cap, const nm_vtk_series *s, const char
     return NM_OK;
 }
 
-static int open_binary(const char *path, FILE **fp)
+/* Every VTK file is written as PATH.tmp and renamed when complete (platform.h
+ * nm_out_*): never half-written, never through a symbolic link. */
+static int open_binary(const char *path, nm_outfile *of, FILE **fp)
 {
+    *fp = NULL;
     if (make_parent(path) != NM_OK) return NM_ERR;
-    errno = 0;
-    *fp = fopen(path, "wb");
-    if (!*fp)
-        return nm_fail(path, 0, "cannot write (%s)", errno ? strerror(errno) : "fopen failed");
+    if (nm_out_open(of, path) != NM_OK) return NM_ERR;
+    *fp = of->fp;
     return NM_OK;
 }
 
-static int close_checked(FILE *fp, const char *path, int ok)
+static int close_checked(nm_outfile *of, int ok)
 {
-    int bad = !ok || ferror(fp);
-    int e;
-    errno = 0;
-    e = fclose(fp);
-    if (bad || e != 0)
-        return nm_fail(path, 0, "cannot write (%s)", errno ? strerror(errno) : "write error");
-    return NM_OK;
+    if (!ok) {
+        nm_out_abort(of);
+        nm_fail(of->path, 0, "cannot write (write error); the file was not written");
+        nm_error_mark(NM_KIND_IO);
+        return NM_ERR;
+    }
+    return nm_out_commit(of);
 }
 
 /* Write text with the XML special characters of an attribute value escaped. */
@@ -255,11 +256,12 @@ static int write_vtu(const char *path, const nm_fields *f)
 {
     static bytesink w;          /* 64 KiB buffer: static to keep it off the stack */
     vtk_array a[NARRAYS];
+    nm_outfile of;
     FILE *fp;
     int na, i;
 
     na = build_table(a, f);
-    if (open_binary(path, &fp) != NM_OK) return NM_ERR;
+    if (open_binary(path, &of, &fp) != NM_OK) return NM_ERR;
     fprintf(fp, "<?xml version=\"1.0\"?>\n");
     fprintf(fp, "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
                 "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n");
@@ -284,7 +286,7 @@ static int write_vtu(const char *path, const nm_fields *f)
     for (i = 0; i < na; i++) write_array_data(&w, &a[i], f);
     sink_flush(&w);
     fprintf(fp, "\n  </AppendedData>\n</VTKFile>\n");
-    if (close_checked(fp, path, w.ok) != NM_OK) return NM_ERR;
+    if (close_checked(&of, w.ok) != NM_OK) return NM_ERR;
     if (w.nonfinite > 0)
         nm_warn(path, 0, "%ld NaN or Inf values written (step %d); ParaView's colour "
                 "ranges will break", w.nonfinite, f->step);
@@ -295,12 +297,14 @@ static int write_vtu(const char *path, const nm_fields *f)
 
 static int write_pvd(const nm_vtk_series *s)
 {
-    char path[2048], tmp[2100], file[300];
+    char path[2048], file[300];
+    nm_outfile of;
     FILE *fp;
-    int i, ok;
+    int i;
     if (series_path(path, sizeof path, s, ".pvd") != NM_OK) return NM_ERR;
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    if (open_binary(tmp, &fp) != NM_OK) return NM_ERR;
+    /* the old collection is replaced in one step (rename), so a reader never sees half
+     * a file */
+    if (open_binary(path, &of, &fp) != NM_OK) return NM_ERR;
     fprintf(fp, "<?xml version=\"1.0\"?>\n");
     fprintf(fp, "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n");
     fprintf(fp, "  <Collection>\n");
@@ -312,17 +316,7 @@ static int write_pvd(const nm_vtk_series *s)
         fprintf(fp, "\"/>\n");
     }
     fprintf(fp, "  </Collection>\n</VTKFile>\n");
-    ok = fflush(fp) == 0;
-    if (close_checked(fp, tmp, ok) != NM_OK) return NM_ERR;
-    /* replace the old collection in one step, so a reader never sees half a file */
-    if (rename(tmp, path) != 0) {
-        remove(path);
-        if (rename(tmp, path) != 0) {
-            remove(tmp);
-            return nm_fail(path, 0, "cannot write (cannot rename %s)", tmp);
-        }
-    }
-    return NM_OK;
+    return close_checked(&of, 1);
 }
 
 void nm_vtk_series_init(nm_vtk_series *s, const char *dir, const char *prefix)

@@ -257,7 +257,13 @@ int nm_remove_file(const char *dir, const char *name)
 #ifdef NM_HAVE_POSIX
     {
         struct stat st;
-        if (lstat(p, &st) != 0 || S_ISDIR(st.st_mode)) return 0;
+        if (lstat(p, &st) != 0) return 0;
+        if (S_ISLNK(st.st_mode)) {
+            io_fail(p, "refusing to write into this directory: %s; remove it (output files are never "
+                    "written through a link)", "the result file name is a symbolic link");
+            return -1;
+        }
+        if (!S_ISREG(st.st_mode)) return 0;
         return unlink(p) == 0;
     }
 #else

@@ -37,8 +37,9 @@ int nm_out_open(nm_outfile *o, const char *path);
 int nm_out_commit(nm_outfile *o);
 void nm_out_abort(nm_outfile *o);
 
-/* Remove dir/name when it is a regular file or a symbolic link (never a directory);
- * 1 when something was removed. */
+/* Remove dir/name when it is a regular file: 1 when removed, 0 when absent or not a
+ * regular file (left alone), -1 when it is a symbolic link: refused, never followed
+ * nor removed, with the error recorded (an I/O error naming the path). */
 int nm_remove_file(const char *dir, const char *name);
 
 /* Call fn(name, arg) for every entry of dir (not "." or ".."), in no fixed order; 0 when

@@ -84,7 +84,8 @@ static int tok_count(gmsh *m, int k, const char *what, long *v)
     if (tok_long(m, k, what, v)) return NM_ERR;
     if (*v < 0 || *v > 100000000L)
         return nm_fail(m->t.path, m->t.lineno, "%s: expected a count from 0 to 1e8, found %ld", what, *v);
-    return NM_OK;
+    /* every counted item takes a line of at least 2 bytes: checked before allocating */
+    return nm_text_check_count(&m->t, *v, 2, 0, what);
 }
 
 static phys_group *find_group(gmsh *m, int dim, int tag)

@@ -125,15 +125,16 @@ static int make_box(shape_reader *r, const double lo[3], const double hi[3], con
     nm_mesh *m = r->m;
     double h[3];
     int ix, iy, iz, k, base = m->n;
-    long total = (long)nn[0] * nn[1] * nn[2];
+    double total = (double)nn[0] * nn[1] * nn[2];   /* in double: 3 ints overflow a long */
     for (k = 0; k < 3; k++) {
         if (!(hi[k] > lo[k]))
             return nm_fail(r->t->path, r->t->lineno, "%s: the %c range is empty (%g to %g)",
                            r->t->tok[0], "xyz"[k], lo[k], hi[k]);
         h[k] = (hi[k] - lo[k]) / (nn[k] - 1);
     }
-    if (total > 50000000L)
-        return nm_fail(r->t->path, r->t->lineno, "%s: %ld nodes is too many", r->t->tok[0], total);
+    if (total + m->n > (double)NM_MAX_NODES)
+        return nm_fail(r->t->path, r->t->lineno, "%s: %.0f nodes (%d before it) is too many: at most "
+                       "%ld in all", r->t->tok[0], total, m->n, NM_MAX_NODES);
     for (ix = 0; ix < nn[0]; ix++)
         for (iy = 0; iy < nn[1]; iy++)
             for (iz = 0; iz < nn[2]; iz++) {
@@ -205,6 +206,11 @@ static int shape_cylinder(shape_reader *r)
     if (!(v[3] > 0.0) || !(v[4] > 0.0))
         return nm_fail(t->path, t->lineno, "cylinder: expected R > 0 and H > 0, found %g and %g",
                        v[3], v[4]);
+    /* nodes: nz rings of 1 + sum_k round(2 pi k) ~ 1 + pi nr (nr + 1); checked first */
+    if ((double)nz * (1.0 + PI * nr * (nr + 1.0)) + r->m->n > (double)NM_MAX_NODES)
+        return nm_fail(t->path, t->lineno, "cylinder: NR = %d and NZ = %d give about %.0f nodes (%d "
+                       "before it), too many: at most %ld in all", nr, nz,
+                       (double)nz * (1.0 + PI * nr * (nr + 1.0)), r->m->n, NM_MAX_NODES);
     dr = v[3] / nr;
     dz = v[4] / (nz - 1);
     for (iz = 0; iz < nz; iz++) {
@@ -241,6 +247,10 @@ static int shape_sphere(shape_reader *r)
     if (need_args(t, 5, "X0 Y0 Z0 R N") || get_doubles(t, 1, 4, v)) return NM_ERR;
     if (get_count(t, 5, 2, &n)) return NM_ERR;
     if (n > 1000) return nm_fail(t->path, t->lineno, "sphere: N = %d is too many (at most 1000)", n);
+    if (PI / 6.0 * (n + 1.0) * (n + 1.0) * (n + 1.0) + r->m->n > (double)NM_MAX_NODES)
+        return nm_fail(t->path, t->lineno, "sphere: N = %d gives about %.0f nodes (%d before it), too "
+                       "many: at most %ld in all", n, PI / 6.0 * (n + 1.0) * (n + 1.0) * (n + 1.0),
+                       r->m->n, NM_MAX_NODES);
     if (!(v[3] > 0.0)) return nm_fail(t->path, t->lineno, "sphere: expected R > 0, found %g", v[3]);
     h = 2.0 * v[3] / n;
     hh[0] = hh[1] = hh[2] = h;

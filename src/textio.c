@@ -16,6 +16,11 @@ int nm_text_open(nm_text *t, const char *path)
     t->path = path;
     t->fp = nm_open_read_regular(path);
     if (!t->fp) return NM_ERR;
+    t->size = -1;
+    if (fseek(t->fp, 0L, SEEK_END) == 0) {
+        t->size = ftell(t->fp);
+        if (fseek(t->fp, 0L, SEEK_SET) != 0) t->size = -1;
+    }
     t->cap = 256;
     nm_mem_context(path, &t->lineno);
     t->line = nm_alloc(t->cap, 1, "text line buffer");
@@ -61,6 +66,17 @@ int nm_text_getline(nm_text *t)
     t->line[len] = '\0';
     t->lineno++;
     return 1;
+}
+
+int nm_text_check_count(const nm_text *t, long count, long min_bytes, long limit, const char *what)
+{
+    if (limit > 0 && count > limit)
+        return nm_fail(t->path, t->lineno, "%s = %ld: expected at most %ld (the largest model NMAP-C "
+                       "reads)", what, count, limit);
+    if (t->size >= 0 && min_bytes > 0 && count > t->size / min_bytes)
+        return nm_fail(t->path, t->lineno, "%s = %ld: the file holds %ld bytes, too few for that many "
+                       "(at least %ld bytes each)", what, count, t->size, min_bytes);
+    return NM_OK;
 }
 
 int nm_is_blank(const char *s)

@@ -10,6 +10,11 @@
 
 #define NM_MAX_TOKENS 64
 
+/* The largest node count (and node number) any reader accepts: counts are checked
+ * against it, and against the file's size, before anything is allocated.  A model of
+ * 5e7 nodes needs far more memory than its arrays (RK functions, neighbours). */
+#define NM_MAX_NODES 50000000L
+
 typedef struct {
     FILE *fp;
     const char *path;   /* as given to nm_text_open; used in messages */
@@ -21,6 +26,7 @@ typedef struct {
     char *tokbuf;
     size_t tokcap;
     int bad;            /* 1 after a line with a NUL byte (the error is recorded) */
+    long size;          /* bytes in the file, -1 when unknown */
 } nm_text;
 
 /* Open path for reading; on failure records "PATH: cannot open (reason)".  Anything but
@@ -42,6 +48,12 @@ int nm_text_next_data(nm_text *t, int bang_comments);
 
 /* Split the current line on blanks, tabs and commas into t->tok[0..t->ntok-1]. */
 int nm_text_tokens(nm_text *t);
+
+/* Check a count read from the file before allocating for it: count items need at least
+ * min_bytes each (a node line "1 0 0 0" is 8), so count * min_bytes may not exceed the
+ * file's size, and count may not exceed limit (0: none).  Records
+ * "PATH:LINE: WHAT = N: ... " and returns NM_ERR when it does. */
+int nm_text_check_count(const nm_text *t, long count, long min_bytes, long limit, const char *what);
 
 /* Parse whole tokens: the full token must be a number.  Return 1 on success.  A value
  * that overflows, or underflows below the smallest normal double (1e-400), is refused. */
