@@ -22,6 +22,7 @@
 #include "textio.h"
 #include "error.h"
 #include "mem.h"
+#include "platform.h"
 
 /* Unit-normal tolerance for faces read from data.id (the manual prints 6 digits). */
 #define NORMAL_TOL 1e-4
@@ -29,20 +30,22 @@
 int nm_cells_write(const nm_cells *c, const char *boun_path, const char *dataid_path,
                    int *nvert_out, int *nv_per_face)
 {
+    nm_outfile of;
     FILE *fp;
     int v, L, f, i, K = 0;
     for (f = 0; f < c->nface; f++) {
         int m = c->fv_off[f + 1] - c->fv_off[f];
         if (m > K) K = m;
     }
-    fp = fopen(boun_path, "w");
-    if (!fp) return nm_fail(boun_path, 0, "cannot open for writing (%s)", strerror(errno));
+    /* written as NAME.tmp, checked and renamed (platform.h nm_out_*) */
+    if (nm_out_open(&of, boun_path) != NM_OK) return NM_ERR;
+    fp = of.fp;
     for (v = 0; v < c->nvert; v++)
         fprintf(fp, "%24.16E %24.16E %24.16E\n", c->vx[3 * v], c->vx[3 * v + 1], c->vx[3 * v + 2]);
-    if (fclose(fp) != 0) return nm_fail(boun_path, 0, "write failed (%s)", strerror(errno));
+    if (nm_out_commit(&of) != NM_OK) return NM_ERR;
 
-    fp = fopen(dataid_path, "w");
-    if (!fp) return nm_fail(dataid_path, 0, "cannot open for writing (%s)", strerror(errno));
+    if (nm_out_open(&of, dataid_path) != NM_OK) return NM_ERR;
+    fp = of.fp;
     for (L = 0; L < c->ncell; L++) {
         fprintf(fp, "%d %.16E %d\n", L + 1, c->vol[L], c->face_off[L + 1] - c->face_off[L]);
         for (f = c->face_off[L]; f < c->face_off[L + 1]; f++) {
@@ -55,7 +58,7 @@ int nm_cells_write(const nm_cells *c, const char *boun_path, const char *dataid_
     }
     fprintf(fp, "total number of faces = %d\n", c->nface);
     fprintf(fp, "total vol. = %.16E\n", nm_cells_total_volume(c));
-    if (fclose(fp) != 0) return nm_fail(dataid_path, 0, "write failed (%s)", strerror(errno));
+    if (nm_out_commit(&of) != NM_OK) return NM_ERR;
     if (nvert_out) *nvert_out = c->nvert;
     if (nv_per_face) *nv_per_face = K;
     return NM_OK;

@@ -11,6 +11,7 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "control.h"
 #include "error.h"
@@ -663,6 +664,48 @@ void nm_model_support(nm_model *m, const nm_control *c)
     }
 }
 
+/* ---------------------------------------------------------------- distinct nodes */
+
+typedef struct { double x[3]; int body, i; } coor_key;
+
+static int cmp_coor_key(const void *a, const void *b)
+{
+    const coor_key *p = a, *q = b;
+    int k;
+    if (p->body != q->body) return p->body < q->body ? -1 : 1;
+    for (k = 0; k < 3; k++)
+        if (p->x[k] != q->x[k]) return p->x[k] < q->x[k] ? -1 : 1;
+    return (p->i > q->i) - (p->i < q->i);
+}
+
+/* Two nodes of one body at the same point have no Voronoi cell between them and make
+ * the RK functions of that point ambiguous, whatever gives the cells (the builder,
+ * boun.dat and data.id, or XVOL.dat): refused here for every path.  Nodes of two
+ * bodies may touch (contact). */
+static int check_distinct_nodes(const char *path, const nm_control *c, const nm_model *m)
+{
+    coor_key *k;
+    int i, rc = NM_OK;
+    if (m->n < 2) return NM_OK;
+    k = nm_alloc((size_t)m->n, sizeof *k, "coordinate sort");
+    for (i = 0; i < m->n; i++) {
+        memcpy(k[i].x, m->X + 3 * i, sizeof k[i].x);
+        k[i].body = m->body[i];
+        k[i].i = i;
+    }
+    qsort(k, (size_t)m->n, sizeof *k, cmp_coor_key);
+    for (i = 1; i < m->n; i++)
+        if (k[i].body == k[i - 1].body && k[i].x[0] == k[i - 1].x[0] && k[i].x[1] == k[i - 1].x[1] &&
+            k[i].x[2] == k[i - 1].x[2]) {
+            rc = nm_fail(path, 0, "nodes %d and %d of body %d have the same coordinates (%g, %g, %g): "
+                         "expected distinct nodes within a body (unmerged mesh nodes?)", k[i - 1].i + 1,
+                         k[i].i + 1, c->body[k[i].body].id, k[i].x[0], k[i].x[1], k[i].x[2]);
+            break;
+        }
+    nm_free(k);
+    return rc;
+}
+
 int nm_model_read(const nm_casefiles *f, const nm_control *c, nm_model *m)
 {
     int i;
@@ -679,7 +722,8 @@ int nm_model_read(const nm_casefiles *f, const nm_control *c, nm_model *m)
         for (i = 0; i < m->n; i++) memcpy(&m->dila[3 * i], c->dcjp, sizeof c->dcjp);
     }
     /* read_id checks the group node numbers against N first; read_initial relies on it */
-    if (read_id(f, c, m) || read_initial(f, c, m) || read_bound(f->bound, m) || read_nforce(f->nforce, m))
+    if (read_id(f, c, m) || check_distinct_nodes(f->coor, c, m) || read_initial(f, c, m) ||
+        read_bound(f->bound, m) || read_nforce(f->nforce, m))
         goto fail;
     if (f->xvol[0]) {
         if (read_xvol(f->xvol, m)) goto fail;

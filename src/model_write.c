@@ -7,6 +7,7 @@
 #include <string.h>
 #include "cells.h"
 #include "error.h"
+#include "platform.h"
 #include "mem.h"
 #include "model.h"
 #include "model_write.h"
@@ -163,18 +164,23 @@ int nm_assign_from_control(int n, const nm_control *c, nm_assign *a)
 
 /* ---------------------------------------------------------------- writers */
 
+/* Each model file is written as PATH.tmp, every write and the close checked, and
+ * renamed when complete (platform.h nm_out_*): a file is whole or absent, and never
+ * written through a symbolic link. */
 typedef struct {
     FILE *f;
     const char *path;
     int bad;       /* a non-finite number was met */
+    nm_outfile of;
 } out_file;
 
 static int out_open(out_file *o, const char *path)
 {
     o->path = path;
     o->bad = 0;
-    o->f = fopen(path, "w");
-    if (!o->f) return nm_fail(path, 0, "cannot open for writing");
+    o->f = NULL;
+    if (nm_out_open(&o->of, path) != NM_OK) return NM_ERR;
+    o->f = o->of.fp;
     return NM_OK;
 }
 
@@ -200,12 +206,12 @@ static void put_row3(out_file *o, int node, const double *v)
 
 static int out_close(out_file *o)
 {
-    int err = ferror(o->f);
-    if (fclose(o->f) != 0) err = 1;
     o->f = NULL;
-    if (err) return nm_fail(o->path, 0, "write failed (disk full?)");
-    if (o->bad) return nm_fail(o->path, 0, "a value to write is not a finite number");
-    return NM_OK;
+    if (o->bad) {
+        nm_out_abort(&o->of);
+        return nm_fail(o->path, 0, "a value to write is not a finite number; the file was not written");
+    }
+    return nm_out_commit(&o->of);
 }
 
 int nm_write_coor(const char *path, const nm_mesh *m, int nvert, int nvface)

@@ -37,11 +37,12 @@ void nm_prepro_usage(void)
 static int copy_control(const char *src, const char *dir)
 {
     char dst[1200];
-    FILE *f = fopen(src, "rb");
+    FILE *f = nm_open_read_regular(src);
+    nm_outfile of;
     char *buf = NULL;
     size_t n = 0, cap = 0, got;
     int rc;
-    if (!f) return nm_fail(src, 0, "cannot open for reading");
+    if (!f) return NM_ERR;
     do {
         if (n + 4096 > cap) {
             cap = cap ? 2 * cap : 65536;
@@ -57,16 +58,13 @@ static int copy_control(const char *src, const char *dir)
         return nm_fail(src, 0, "read failed");
     }
     snprintf(dst, sizeof dst, "%s/NMAP_Input.dat", dir);
-    f = fopen(dst, "wb");
-    if (!f) {
+    if (nm_out_open(&of, dst) != NM_OK) {
         nm_free(buf);
-        return nm_fail(dst, 0, "cannot open for writing");
+        return NM_ERR;
     }
-    rc = fwrite(buf, 1, n, f) != n;
-    if (fclose(f) != 0) rc = 1;
+    fwrite(buf, 1, n, of.fp);   /* checked by nm_out_commit (the stream's error flag) */
     nm_free(buf);
-    if (rc) return nm_fail(dst, 0, "write failed");
-    return NM_OK;
+    return nm_out_commit(&of);
 }
 
 static int is_shape_file(const char *path)
