@@ -187,15 +187,15 @@ int nm_out_open(nm_outfile *o, const char *path)
 #ifdef NM_HAVE_POSIX
     if (lstat(path, &st) == 0) {
         if (S_ISLNK(st.st_mode))
-            return io_fail(path, "refusing to write: %s; remove it (output files are never written "
+            return io_fail(path, "cannot write: %s, refused; remove it (output files are never written "
                            "through a link)", "the name is a symbolic link");
         if (!S_ISREG(st.st_mode))
-            return io_fail(path, "refusing to write: the name exists and is %s", file_kind(st.st_mode));
+            return io_fail(path, "cannot write: the name exists and is %s", file_kind(st.st_mode));
     }
     /* a temporary left by a killed run (or planted) is removed, never followed */
     if (lstat(o->tmp, &st) == 0) {
         if (S_ISDIR(st.st_mode))
-            return io_fail(o->tmp, "refusing to write: the temporary name is %s", "a directory");
+            return io_fail(o->tmp, "cannot write: the temporary name is %s", "a directory");
         if (unlink(o->tmp) != 0) return io_fail(o->tmp, "cannot remove an old temporary file (%s)", strerror(errno));
     }
     fd = open(o->tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW, 0666);

@@ -267,7 +267,7 @@ NM_TEST(robust_output_symlinks_are_refused)
     /* the final name a link: refused */
     nm_test_system("ln -s target.txt '%s/DISP_000.OUT'", dir);
     CHECK(nm_write_disp(dir, &f, 0) == NM_ERR, "wrote through a symlink");
-    CHECK(strstr(nm_errmsg(), "DISP_000.OUT: refusing to write: the name is a symbolic link"), "%s", nm_errmsg());
+    CHECK(strstr(nm_errmsg(), "DISP_000.OUT: cannot write: the name is a symbolic link, refused"), "%s", nm_errmsg());
     nm_clear_error();
     /* the temporary name a link: the link is removed, never followed */
     nm_test_system("ln -s target.txt '%s/SIGEP_000.OUT.tmp'", dir);
