@@ -9,6 +9,24 @@
 typedef union { size_t size; double align[2]; } nm_block_header;
 
 static size_t mem_current = 0, mem_peak = 0;
+static int limit_read = 0;
+static size_t mem_limit = 0;   /* NMAP_MEM_LIMIT: 0 = none */
+
+/* Counted bytes beyond NMAP_MEM_LIMIT (environment, bytes) fail as out of memory. */
+static int over_limit(size_t more)
+{
+    if (!limit_read) {
+        const char *s = getenv("NMAP_MEM_LIMIT");
+        char *end;
+        double v;
+        limit_read = 1;
+        if (s && *s) {
+            v = strtod(s, &end);
+            if (*end == '\0' && v >= 1.0 && v < 1e18) mem_limit = (size_t)v;
+        }
+    }
+    return mem_limit > 0 && (more > mem_limit || mem_current > mem_limit - more);
+}
 static const char *ctx_file = NULL;
 static const int *ctx_line = NULL;
 
@@ -40,6 +58,7 @@ void *nm_alloc(size_t count, size_t size, const char *what)
     nm_block_header *h;
     if (size != 0 && count > ((size_t)-1 - sizeof *h) / size) out_of_memory((size_t)-1, what);
     bytes = count * size;
+    if (over_limit(bytes)) out_of_memory(bytes, what);
     h = calloc(1, sizeof *h + (bytes ? bytes : 1));
     if (!h) out_of_memory(bytes, what);
     h->size = bytes;
@@ -57,6 +76,7 @@ void *nm_realloc(void *p, size_t count, size_t size, const char *what)
     bytes = count * size;
     h = (nm_block_header *)p - 1;
     old = h->size;
+    if (bytes > old && over_limit(bytes - old)) out_of_memory(bytes, what);
     nh = realloc(h, sizeof *nh + (bytes ? bytes : 1));
     if (!nh) out_of_memory(bytes, what);
     if (bytes > old) memset((char *)(nh + 1) + old, 0, bytes - old);

@@ -3,7 +3,9 @@
  * operating-system call.  Out of memory is fatal: the message names what was being
  * allocated and the size, and the file and line being read when the allocation was
  * asked for (nm_mem_context), and the program exits with status 6 (NM_EXIT_MEMORY in
- * error.h; never a crash). */
+ * error.h; never a crash).  The environment variable NMAP_MEM_LIMIT (bytes) caps the
+ * counted bytes: an allocation beyond it fails the same way (for shared machines, and
+ * for the tests of the out-of-memory path). */
 #ifndef NM_MEM_H
 #define NM_MEM_H
 #include <stddef.h>

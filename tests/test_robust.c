@@ -377,3 +377,22 @@ NM_TEST(robust_huge_counts_fail_fast)
           nm_wall_seconds() - t0, text ? text : "");
     free(text);
 }
+
+/* Out of memory names what was allocated and the file and line being read; exit 6.
+ * NMAP_MEM_LIMIT caps the counted bytes (mem.h), so the path runs without exhausting the
+ * machine: a type-1 group of 5e7 nodes needs 200 MB. */
+NM_TEST(robust_out_of_memory_names_file_and_line)
+{
+    char dir[600], args[3000], out[600], *text;
+    int rc;
+    bar20_copy(dir, sizeof dir, "oom", "group_50M");
+    nm_test_path(out, sizeof out, "oom.log");
+    snprintf(args, sizeof args, "NMAP_MEM_LIMIT=100000000 %s --quiet '%s' -o '%s/out' > '%s' 2>&1", nm_test_nmap,
+             dir, dir, out);
+    rc = nm_test_system("%s", args);
+    text = nm_test_read_file(out);
+    CHECK(rc == NM_EXIT_MEMORY, "exit %d: %s", rc, text ? text : "");
+    CHECK(text && strstr(text, "NMAP_Input.dat:24: out of memory allocating group nodes (200000000 bytes"),
+          "%s", text ? text : "");
+    free(text);
+}
