@@ -16,6 +16,7 @@
 #include "cells.h"
 #include "error.h"
 #include "materials/driver.h"
+#include "output.h"
 #include "parallel.h"
 #include "platform.h"
 #include "prepro.h"
@@ -157,11 +158,22 @@ static int parse_options(int argc, char **argv, nm_options *o)
     return 0;
 }
 
-/* Print the recorded error and return the exit status (NM_EXIT_*, error.h). */
+/* Print the recorded error and return the exit status (NM_EXIT_*, error.h): status is
+ * the default for an unmarked error; a marked I/O failure (nm_error_mark) gives
+ * NM_EXIT_IO whatever the default. */
 static int fail(const char *what, int status)
 {
     fprintf(stderr, "error: %s%s%s\n", what ? what : "", what ? ": " : "", nm_errmsg());
+    if (status != NM_EXIT_IO && nm_error_is_io()) return NM_EXIT_IO;
     return status;
+}
+
+/* Prolog failure: free what the case holds so the leak check stays clean. */
+static int fail_case(nm_case *cs, int status)
+{
+    int rc = fail(NULL, status);
+    nm_case_free(cs);
+    return rc;
 }
 
 static int write_cells_if_asked(const nm_options *o, nm_case *cs)
@@ -201,15 +213,21 @@ int main(int argc, char **argv)
     nm_par_init(&argc, &argv);
 
     /* prolog: read, check, discretize */
-    if (nm_case_load(o.case_dir, &cs) != NM_OK) return fail(NULL, NM_EXIT_INPUT);
+    if (nm_case_load(o.case_dir, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
     copt.want_rcond = o.check;
     copt.force_voronoi = o.force_voronoi;
     copt.integration = o.integration;
     copt.stabilize = o.stabilize;
     copt.stab_coef = o.stab_coef;
-    if (nm_case_discretize(&cs, &copt) != NM_OK) return fail(NULL, NM_EXIT_INPUT);
-    if (write_cells_if_asked(&o, &cs) != NM_OK) return fail(NULL, NM_EXIT_IO);
+    if (nm_case_discretize(&cs, &copt) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
+    if (!o.check && nm_output_prepare_dir(o.outdir, stdout) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
+    if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
     if (!(o.dt_safety > 0.0)) o.dt_safety = nm_default_dt_safety(&cs.ctl);
+    {   /* the step count must fit the int counter (refused before it is computed) */
+        double dt0 = o.dt_safety * cs.dt.dt_crit;
+        if (cs.ctl.tims[2] < dt0) dt0 = cs.ctl.tims[2];
+        if (nm_control_check_steps(&cs.ctl, dt0) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
+    }
     dt = nm_choose_timestep(stdout, &cs, o.dt_safety, &nstep);
     if (o.check) {
         nm_report_check(stdout, &cs, dt, nstep);
@@ -235,10 +253,9 @@ int main(int argc, char **argv)
     ropt.dt_safety = o.dt_safety;
     if (o.verify_bar) {
         char csv[1200];
-        if (nm_make_dir(o.outdir) != NM_OK) return fail(NULL, NM_EXIT_IO);
+        if (nm_make_dir(o.outdir) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
         snprintf(csv, sizeof csv, "%s/wavebar_history.csv", o.outdir);
-        if (nm_barcheck_init(&bar, &cs, csv) != NM_OK)
-            return fail(NULL, nm_error_is_io() ? NM_EXIT_IO : NM_EXIT_INPUT);
+        if (nm_barcheck_init(&bar, &cs, csv) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
         ropt.bar = &bar;
     }
     rc = nm_run(&cs, &ropt, &rep);
@@ -251,6 +268,6 @@ int main(int argc, char **argv)
     }
     nm_case_free(&cs);
     nm_par_finalize();
-    if (rc != NM_OK) return fail("run stopped", nm_error_is_io() ? NM_EXIT_IO : NM_EXIT_RUN);
+    if (rc != NM_OK) return fail("run stopped", NM_EXIT_RUN);
     return NM_EXIT_OK;
 }

@@ -19,16 +19,29 @@
 #define NM_EXIT_INPUT     2   /* bad input: unreadable, invalid or refused case/option/file */
 #define NM_EXIT_RUN       3   /* physical or numerical failure during the run (blow-up, ...) */
 #define NM_EXIT_IO        4   /* I/O failure: an output could not be written */
+#define NM_EXIT_MEMORY    6   /* out of memory (the message names what and where; mem.c) */
 
 /* Record an error; returns NM_ERR so callers can write `return nm_fail(...)`.
  * file may be NULL and line 0 when they do not apply.  A second nm_fail before
  * nm_clear_error keeps the first message and appends the new one as context. */
 int nm_fail(const char *file, int line, const char *fmt, ...);
 const char *nm_errmsg(void);      /* "" when no error is recorded */
-/* 1 when the recorded error is an output failure: every writer says "cannot write" or
- * "cannot create" (output_nmap.c, output_vtk.c, platform.c, run.c). */
+/* 1 when the recorded error is an output failure: marked NM_KIND_IO (below), or saying
+ * "cannot write" or "cannot create" as every writer does. */
 int nm_error_is_io(void);
 void nm_clear_error(void);
+
+/* What kind of failure the recorded error is, for the exit status.  The first mark
+ * after an nm_fail sticks (until nm_clear_error); unmarked errors take the caller's
+ * default (nm_exit_status). */
+enum { NM_KIND_NONE = 0, NM_KIND_INPUT, NM_KIND_RUN, NM_KIND_IO };
+void nm_error_mark(int kind);
+int nm_error_kind(void);
+
+/* The exit status for the recorded error: NM_EXIT_IO when an I/O failure was marked
+ * since the start (even if a caller re-recorded the message), else the status of the
+ * error's kind, or of default_kind when the error is not marked. */
+int nm_exit_status(int default_kind);
 
 /* Print "warning: FILE:LINE: ..." to stderr (unless quiet) and count it. */
 void nm_warn(const char *file, int line, const char *fmt, ...);

@@ -11,6 +11,7 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "control.h"
 #include "error.h"
@@ -160,6 +161,7 @@ static int read_coor(const char *path, nm_model *m)
     if (nm_text_open(&t, path)) return NM_ERR;
     if (need_line(&t, "the number of nodes N") || nm_tok_int(&t, 0, "number of nodes N", &n)) goto done;
     if (n < 1) { nm_fail(path, t.lineno, "number of nodes N: expected an integer >= 1, found %d", n); goto done; }
+    if (nm_text_check_count(&t, n, 8, NM_MAX_NODES, "number of nodes N")) goto done;
     check_columns(&t, 1, &warned);
     alloc_model(m, n);
     for (i = 0; i < n; i++)
@@ -185,7 +187,7 @@ static int read_coor(const char *path, nm_model *m)
     }
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -209,7 +211,7 @@ static int read_dila(const char *path, nm_model *m)
     if (expect_eof(&t, "the lines of the N nodes of input_coor.dat")) goto done;
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -353,7 +355,7 @@ static int read_id(const nm_casefiles *f, const nm_control *c, nm_model *m)
     if (expect_eof(&t, "the lines of the N nodes of input_coor.dat")) goto done;
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;
     nm_free(emat);
     nm_free(ebody);
     return rc;
@@ -471,7 +473,7 @@ static int read_initial(const nm_casefiles *f, const nm_control *c, nm_model *m)
         goto done;
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -571,7 +573,7 @@ static int read_bound(const char *path, nm_model *m)
     rc = NM_OK;
 done:
     nm_free(listed);
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -607,7 +609,7 @@ static int read_nforce(const char *path, nm_model *m)
     rc = NM_OK;
 done:
     nm_free(listed);
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -633,7 +635,7 @@ static int read_xvol(const char *path, nm_model *m)
     m->has_xvol = 1;
     rc = NM_OK;
 done:
-    nm_text_close(&t);
+    if (nm_text_close(&t) != NM_OK) rc = NM_ERR;   /* a NUL byte read as the end */
     return rc;
 }
 
@@ -662,6 +664,48 @@ void nm_model_support(nm_model *m, const nm_control *c)
     }
 }
 
+/* ---------------------------------------------------------------- distinct nodes */
+
+typedef struct { double x[3]; int body, i; } coor_key;
+
+static int cmp_coor_key(const void *a, const void *b)
+{
+    const coor_key *p = a, *q = b;
+    int k;
+    if (p->body != q->body) return p->body < q->body ? -1 : 1;
+    for (k = 0; k < 3; k++)
+        if (p->x[k] != q->x[k]) return p->x[k] < q->x[k] ? -1 : 1;
+    return (p->i > q->i) - (p->i < q->i);
+}
+
+/* Two nodes of one body at the same point have no Voronoi cell between them and make
+ * the RK functions of that point ambiguous, whatever gives the cells (the builder,
+ * boun.dat and data.id, or XVOL.dat): refused here for every path.  Nodes of two
+ * bodies may touch (contact). */
+static int check_distinct_nodes(const char *path, const nm_control *c, const nm_model *m)
+{
+    coor_key *k;
+    int i, rc = NM_OK;
+    if (m->n < 2) return NM_OK;
+    k = nm_alloc((size_t)m->n, sizeof *k, "coordinate sort");
+    for (i = 0; i < m->n; i++) {
+        memcpy(k[i].x, m->X + 3 * i, sizeof k[i].x);
+        k[i].body = m->body[i];
+        k[i].i = i;
+    }
+    qsort(k, (size_t)m->n, sizeof *k, cmp_coor_key);
+    for (i = 1; i < m->n; i++)
+        if (k[i].body == k[i - 1].body && k[i].x[0] == k[i - 1].x[0] && k[i].x[1] == k[i - 1].x[1] &&
+            k[i].x[2] == k[i - 1].x[2]) {
+            rc = nm_fail(path, 0, "nodes %d and %d of body %d have the same coordinates (%g, %g, %g): "
+                         "expected distinct nodes within a body (unmerged mesh nodes?)", k[i - 1].i + 1,
+                         k[i].i + 1, c->body[k[i].body].id, k[i].x[0], k[i].x[1], k[i].x[2]);
+            break;
+        }
+    nm_free(k);
+    return rc;
+}
+
 int nm_model_read(const nm_casefiles *f, const nm_control *c, nm_model *m)
 {
     int i;
@@ -678,7 +722,8 @@ int nm_model_read(const nm_casefiles *f, const nm_control *c, nm_model *m)
         for (i = 0; i < m->n; i++) memcpy(&m->dila[3 * i], c->dcjp, sizeof c->dcjp);
     }
     /* read_id checks the group node numbers against N first; read_initial relies on it */
-    if (read_id(f, c, m) || read_initial(f, c, m) || read_bound(f->bound, m) || read_nforce(f->nforce, m))
+    if (read_id(f, c, m) || check_distinct_nodes(f->coor, c, m) || read_initial(f, c, m) ||
+        read_bound(f->bound, m) || read_nforce(f->nforce, m))
         goto fail;
     if (f->xvol[0]) {
         if (read_xvol(f->xvol, m)) goto fail;

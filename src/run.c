@@ -12,7 +12,8 @@
 
 typedef struct {
     nm_vtk_series vtk;
-    FILE *history;
+    FILE *history;      /* = history_file.fp: history.csv.tmp until the run ends */
+    nm_outfile history_file;
     double *x;          /* [3n] current coordinates X + u^h */
     double *eps_p, *dmg_s, *dmg_t;   /* [n] history fields for output, NULL if none */
     int *body_id, *mat_id;
@@ -22,8 +23,8 @@ static int open_history(nm_outstate *o, const char *dir)
 {
     char path[1200];
     snprintf(path, sizeof path, "%s/history.csv", dir);
-    o->history = fopen(path, "w");
-    if (!o->history) return nm_fail(path, 0, "cannot write");
+    if (nm_out_open(&o->history_file, path) != NM_OK) return NM_ERR;
+    o->history = o->history_file.fp;
     fprintf(o->history, "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization\n");
     return NM_OK;
 }
@@ -122,10 +123,19 @@ static void init_outstate(nm_outstate *o, const nm_case *cs, const nm_solver *s,
     }
 }
 
+/* history.csv: every write and the close checked, renamed into place (complete or absent). */
+static int close_history(nm_outstate *o)
+{
+    int rc = NM_OK;
+    if (o->history) rc = nm_out_commit(&o->history_file);
+    o->history = NULL;
+    return rc;
+}
+
 static void free_outstate(nm_outstate *o)
 {
     nm_vtk_series_free(&o->vtk);
-    if (o->history) fclose(o->history);
+    if (o->history) nm_out_abort(&o->history_file);
     nm_free(o->x);
     nm_free(o->eps_p);
     nm_free(o->body_id);
@@ -283,6 +293,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         if (nm_order_measure(&cs->mdl, o.x, &rep->order) == NM_OK) rep->have_order = 1;
         else if (rc == NM_OK) rc = NM_ERR;
     }
+    if (close_history(&o) != NM_OK) rc = NM_ERR;   /* also after a failed run: the rows so far */
     free_outstate(&o);
     nm_solver_free(&s);
     return rc;

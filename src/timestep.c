@@ -121,24 +121,26 @@ static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const materi
 static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const material_state *ms, double tol,
                             int want_node, nm_dtinfo *info);
 
-int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
-                       const double *hist, const int *hist_off, nm_dtinfo *info)
+static int estimate_at(const nm_smooth *sm, const nm_model *m, const nm_material *mats, const double *hist,
+                       const int *hist_off, double tol, int want_node, nm_dtinfo *info)
 {
     material_state ms;
     ms.mats = mats;
     ms.hist = hist;
     ms.hist_off = hist_off;
-    return lanczos_estimate(sm, m, &ms, 1e-4, 1, info);
+    return lanczos_estimate(sm, m, &ms, tol, want_node, info);
+}
+
+int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                       const double *hist, const int *hist_off, nm_dtinfo *info)
+{
+    return estimate_at(sm, m, mats, hist, hist_off, 1e-4, 1, info);
 }
 
 int nm_stable_timestep_quick(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                              const double *hist, const int *hist_off, nm_dtinfo *info)
 {
-    material_state ms;
-    ms.mats = mats;
-    ms.hist = hist;
-    ms.hist_off = hist_off;
-    return lanczos_estimate(sm, m, &ms, 1e-3, 0, info);
+    return estimate_at(sm, m, mats, hist, hist_off, 1e-3, 0, info);
 }
 
 /* Number of eigenvalues of the symmetric tridiagonal (a[0..j-1], b[0..j-2]) below x

@@ -141,7 +141,7 @@ NM_TEST(compare_two_builds_of_the_wave_bar_identical)
     free(t);
 }
 
-/* Replays the afl++ corpus of tests/fuzz/corpus (10 min of tests/fuzz/run.sh: 265,731
+/* Replays the afl++ corpus of tests/fuzz/corpus (10 min of tests/fuzz/run_compare.sh: 265,731
  * executions, 158 inputs kept, no crash and no hang found) through the reader: each
  * input is accepted or refused with a message naming the file, never a crash (under
  * make sanitize: no memory error). */

@@ -1,6 +1,6 @@
 /* fuzz_compare.c - afl++ harness for nmap compare's reader (src/compare.c,
  * nm_table_parse): reads one input from stdin (or the file argv[1]) and parses it.
- * Build and run: sh tests/fuzz/run.sh [SECONDS]  (tests/fuzz/README). */
+ * Build and run: sh tests/fuzz/run_compare.sh [SECONDS]  (tests/fuzz/README). */
 #include <stdio.h>
 #include <stdlib.h>
 #include "compare.h"
