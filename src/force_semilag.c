@@ -77,22 +77,22 @@
 
 static void ensure_block(nm_semilag *sl, int need)
 {
-    int cap = sl->bcap > 0 ? sl->bcap : 1024;
-    if (!sl->boff) sl->boff = nm_alloc(SL_BLOCK + 1, sizeof(int), "semi-Lagrangian block rows");
-    if (!sl->bskip) sl->bskip = nm_alloc(SL_BLOCK, sizeof(unsigned char), "semi-Lagrangian skipped points");
-    if (sl->vci && !sl->bsurf) sl->bsurf = nm_alloc(SL_BLOCK, sizeof(unsigned char), "semi-Lagrangian surface points");
-    if (need <= sl->bcap) return;
+    int cap = sl->wk.bcap > 0 ? sl->wk.bcap : 1024;
+    if (!sl->wk.boff) sl->wk.boff = nm_alloc(SL_BLOCK + 1, sizeof(int), "semi-Lagrangian block rows");
+    if (!sl->wk.bskip) sl->wk.bskip = nm_alloc(SL_BLOCK, sizeof(unsigned char), "semi-Lagrangian skipped points");
+    if (sl->vci && !sl->wk.bsurf) sl->wk.bsurf = nm_alloc(SL_BLOCK, sizeof(unsigned char), "semi-Lagrangian surface points");
+    if (need <= sl->wk.bcap) return;
     while (cap < need) cap *= 2;
-    sl->bcap = cap;
-    sl->bnb = nm_realloc(sl->bnb, (size_t)cap, sizeof(int), "semi-Lagrangian block rows");
-    sl->bpsi = nm_realloc(sl->bpsi, (size_t)cap, sizeof(double), "semi-Lagrangian block values");
-    sl->bgrad = nm_realloc(sl->bgrad, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block gradients");
-    sl->bf = nm_realloc(sl->bf, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block forces");
-    if (sl->stab) sl->bq = nm_realloc(sl->bq, (size_t)sl->stab_dim * (size_t)cap, sizeof(double),
+    sl->wk.bcap = cap;
+    sl->wk.bnb = nm_realloc(sl->wk.bnb, (size_t)cap, sizeof(int), "semi-Lagrangian block rows");
+    sl->wk.bpsi = nm_realloc(sl->wk.bpsi, (size_t)cap, sizeof(double), "semi-Lagrangian block values");
+    sl->wk.bgrad = nm_realloc(sl->wk.bgrad, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block gradients");
+    sl->wk.bf = nm_realloc(sl->wk.bf, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block forces");
+    if (sl->stab) sl->wk.bq = nm_realloc(sl->wk.bq, (size_t)sl->stab_dim * (size_t)cap, sizeof(double),
                                       "semi-Lagrangian block stabilization operator");
     if (sl->ct) {
-        sl->keep = nm_realloc(sl->keep, (size_t)cap, sizeof(unsigned char), "contact selection");
-        sl->sel = nm_realloc(sl->sel, (size_t)cap, sizeof(int), "contact selection");
+        sl->wk.keep = nm_realloc(sl->wk.keep, (size_t)cap, sizeof(unsigned char), "contact selection");
+        sl->wk.sel = nm_realloc(sl->wk.sel, (size_t)cap, sizeof(int), "contact selection");
     }
 }
 
@@ -100,34 +100,34 @@ static void ensure_block(nm_semilag *sl, int need)
 static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int *nnb)
 {
     int rc;
-    const int *cand = sl->cand.rows.idx + sl->cand.rows.off[L];
-    int nc = sl->cand.rows.off[L + 1] - sl->cand.rows.off[L];
-    if (sl->ct && sl->mixed_row[L]) {
+    const int *cand = sl->st.cand.rows.idx + sl->st.cand.rows.off[L];
+    int nc = sl->st.cand.rows.off[L + 1] - sl->st.cand.rows.off[L];
+    if (sl->ct && sl->wk.mixed_row[L]) {
         int k, m = 0;
-        nm_contact_select(sl->ct, L, nc, cand, sl->x, s->v, sl->sig_prev, sl->keep);
+        nm_contact_select(sl->ct, L, nc, cand, sl->st.x, s->v, sl->wk.sig_prev, sl->wk.keep);
         for (k = 0; k < nc; k++)
-            if (sl->keep[k]) sl->sel[m++] = cand[k];
-        cand = sl->sel;
+            if (sl->wk.keep[k]) sl->wk.sel[m++] = cand[k];
+        cand = sl->wk.sel;
         nc = m;
     }
     if (sl->integ == NM_INTEG_NSNI)
-        rc = nm_nsni_row(sl->nws, sl->x + 3 * (size_t)L, sl->h[L], nc, cand, sl->x, sl->a, sl->ainv,
-                         sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o, sl->stab ? sl->bq + 6 * (size_t)o : NULL,
+        rc = nm_nsni_row(sl->wk.nws, sl->st.x + 3 * (size_t)L, sl->st.h[L], nc, cand, sl->st.x, sl->st.a, sl->st.ainv,
+                         sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o, sl->stab ? sl->wk.bq + 6 * (size_t)o : NULL,
                          nnb, NULL);
     else
-        rc = nm_snni_row(sl->ws, sl->x + 3 * (size_t)L, sl->h[L], nc, cand, sl->x, sl->a, sl->ainv,
-                         sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o, sl->stab ? sl->bq + 3 * (size_t)o : NULL,
+        rc = nm_snni_row(sl->wk.ws, sl->st.x + 3 * (size_t)L, sl->st.h[L], nc, cand, sl->st.x, sl->st.a, sl->st.ainv,
+                         sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o, sl->stab ? sl->wk.bq + 3 * (size_t)o : NULL,
                          nnb, NULL);
     if (rc == NM_OK && sl->vci) {   /* surface point: the window centroid lies off the point */
         double c[3];
-        nm_nsni_last_centroid(sl->nws, c);
-        sl->bsurf[o_blk] = (unsigned char)((sl->ct && sl->mixed_row[L])
-                                           || sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) > VCI_SURFACE * sl->h[L]);
+        nm_nsni_last_centroid(sl->wk.nws, c);
+        sl->wk.bsurf[o_blk] = (unsigned char)((sl->ct && sl->wk.mixed_row[L])
+                                           || sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) > VCI_SURFACE * sl->st.h[L]);
     }
     if (rc != NM_OK)
         return nm_fail(NULL, 0, "semi-Lagrangian %s at node %d (step %d, t = %.6g): %d candidates, cell side %g, "
-                       "support (%g, %g, %g)", sl->integ == NM_INTEG_NSNI ? "NSNI" : "SNNI", L + 1, s->step, s->t, nc, sl->h[L],
-                       sl->a[3 * L], sl->a[3 * L + 1], sl->a[3 * L + 2]);
+                       "support (%g, %g, %g)", sl->integ == NM_INTEG_NSNI ? "NSNI" : "SNNI", L + 1, s->step, s->t, nc, sl->st.h[L],
+                       sl->st.a[3 * L], sl->st.a[3 * L + 1], sl->st.a[3 * L + 2]);
     return NM_OK;
 }
 
@@ -141,7 +141,7 @@ static int contact_frame(const nm_semilag *sl, int L, int nnb, const int *nb, co
 {
     int k, bL, other = 0;
     double ws = 0.0, mu_min = HUGE_VAL;
-    if (!sl->ct || !sl->kinematic || !sl->mixed_row[L]) return 0;
+    if (!sl->ct || !sl->kinematic || !sl->wk.mixed_row[L]) return 0;
     bL = nm_contact_body(sl->ct, L);
     for (k = 0; k < nnb; k++) {
         int B = nm_contact_body(sl->ct, nb[k]);
@@ -168,7 +168,7 @@ static int contact_frame(const nm_semilag *sl, int L, int nnb, const int *nb, co
 static void node_increment(const nm_semilag *sl, int I, const double *d, int fr, int bL, const double n[3],
                            const double dbar[3], double beta, double du[3])
 {
-    const double *dI = d + 3 * (size_t)I, *pI = sl->dprev + 3 * (size_t)I;
+    const double *dI = d + 3 * (size_t)I, *pI = sl->st.dprev + 3 * (size_t)I;
     int i;
     for (i = 0; i < 3; i++) du[i] = dI[i] - pI[i];
     if (fr && nm_contact_body(sl->ct, I) != bL) {
@@ -203,7 +203,7 @@ static void contact_gradient(const nm_semilag *sl, int L, int nnb, const int *nb
 
 /* What the stabilization's tangent needs of a point's material step: the strain
  * increment, the context and the stress before the update (after the Hughes-Winget
- * rotation); the history before the update is in sl->tan_hist. */
+ * rotation); the history before the update is in sl->wk.tan_hist. */
 typedef struct {
     double deps[6], sig_rot[6];
     nm_matctx ctx;
@@ -236,16 +236,16 @@ static int strain_and_stress(nm_solver *s, nm_semilag *sl, int L, const double G
     nm_rotate_voigt(Q, sig);
     nm_rotate_voigt(Q, eps);
     for (k = 0; k < 6; k++) eps[k] += deps[k];
-    *Vnew = sl->vol[L] / detA;
+    *Vnew = sl->st.vol[L] / detA;
     ctx.dt = s->dt;
-    ctx.J = *Vnew / sl->vol0[L];
+    ctx.J = *Vnew / sl->st.vol0[L];
     ctx.h = cbrt(*Vnew);
     ctx.Q = Q;
     if (pre) {   /* kept for the stabilization's tangent (stabilization_increment) */
         memcpy(pre->deps, deps, sizeof pre->deps);
         memcpy(pre->sig_rot, sig, sizeof pre->sig_rot);
         pre->ctx = ctx;
-        if (pre->nh) memcpy(sl->tan_hist, hist, (size_t)pre->nh * sizeof(double));
+        if (pre->nh) memcpy(sl->wk.tan_hist, hist, (size_t)pre->nh * sizeof(double));
     }
     if (mat->cls->update(mat, &ctx, deps, sig, hist) != NM_OK)
         return nm_fail(NULL, 0, "material update failed at node %d (step %d, t = %.6g)", L + 1, s->step, s->t);
@@ -317,11 +317,11 @@ static double stick_fraction(nm_solver *s, nm_semilag *sl, int L, int nnb, const
 {
     double lo = 0.0, hi = 1.0, G[9], Q[9], F[3], Vnew;
     int it;
-    state_save(sl->trial, sig, eps, hist, nh);
+    state_save(sl->wk.trial, sig, eps, hist, nh);
     for (it = 0; it < 40 && hi - lo >= 1e-6; it++) {
         double b = it == 0 ? 1.0 : 0.5 * (lo + hi);
         int ok;
-        state_load(sl->trial, sig, eps, hist, nh);
+        state_load(sl->wk.trial, sig, eps, hist, nh);
         contact_gradient(sl, L, nnb, nb, grad, d, 1, n, dbar, b, G);
         ok = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q, NULL) == NM_OK;
         if (!ok) nm_clear_error();          /* a trial may fail: look lower */
@@ -333,7 +333,7 @@ static double stick_fraction(nm_solver *s, nm_semilag *sl, int L, int nnb, const
             hi = b;
         }
     }
-    state_load(sl->trial, sig, eps, hist, nh);
+    state_load(sl->wk.trial, sig, eps, hist, nh);
     return lo;
 }
 
@@ -441,7 +441,7 @@ static void current_tangent_apply(const nm_semilag *sl, const nm_material *mat, 
         dtrial[i] = pre->deps[i] + eta * e[i];
         strial[i] = pre->sig_rot[i];
     }
-    if (pre->nh) memcpy(hist_trial, sl->tan_hist, (size_t)pre->nh * sizeof(double));
+    if (pre->nh) memcpy(hist_trial, sl->wk.tan_hist, (size_t)pre->nh * sizeof(double));
     if (mat->cls->update(mat, &pre->ctx, dtrial, strial, pre->nh ? hist_trial : NULL) != NM_OK) {
         nm_clear_error();
         elastic_tangent_apply(mat, e, out);
@@ -461,10 +461,10 @@ static int stabilization_increment(nm_solver *s, nm_semilag *sl, const nm_materi
     int dir, i;
     if (sl->tangent == NM_TAN_POINTS) return stress_points_update(s, sl, mat, L, e, Q, pre);
     for (dir = 0; dir < 3; dir++) {
-        double *S = sl->sstab + 18 * (size_t)L + 6 * dir, ce[6];
+        double *S = sl->st.sstab + 18 * (size_t)L + 6 * dir, ce[6];
         nm_rotate_voigt(Q, S);
         if (sl->tangent == NM_TAN_ELASTIC) elastic_tangent_apply(mat, e[dir], ce);
-        else current_tangent_apply(sl, mat, pre, sig_new, sl->tan_hist + pre->nh, e[dir], ce);
+        else current_tangent_apply(sl, mat, pre, sig_new, sl->wk.tan_hist + pre->nh, e[dir], ce);
         for (i = 0; i < 6; i++) S[i] += sl->stab_coef * ce[i];
     }
     return NM_OK;
@@ -482,13 +482,13 @@ static int stabilization_increment(nm_solver *s, nm_semilag *sl, const nm_materi
 static int stress_points_update(nm_solver *s, nm_semilag *sl, const nm_material *mat, int L, double e[3][6],
                                 const double Q[9], const material_step *pre)
 {
-    double r = sl->h[L] / sqrt(12.0);
+    double r = sl->st.h[L] / sqrt(12.0);
     int dir, sg, i, nh = pre->nh;
     for (dir = 0; dir < 3; dir++) {
-        double *S = sl->sstab + 18 * (size_t)L + 6 * dir;
+        double *S = sl->st.sstab + 18 * (size_t)L + 6 * dir;
         for (sg = 0; sg < 2; sg++) {
-            double *sp = sl->spts + 36 * (size_t)L + 12 * dir + 6 * sg, de[6], sgn = sg ? 1.0 : -1.0;
-            double *hp = nh ? sl->sphist + 6 * (size_t)s->hist_off[L] + (size_t)(2 * dir + sg) * (size_t)nh : NULL;
+            double *sp = sl->st.spts + 36 * (size_t)L + 12 * dir + 6 * sg, de[6], sgn = sg ? 1.0 : -1.0;
+            double *hp = nh ? sl->st.sphist + 6 * (size_t)s->hist_off[L] + (size_t)(2 * dir + sg) * (size_t)nh : NULL;
             for (i = 0; i < 6; i++) de[i] = pre->deps[i] + sgn * r * e[dir][i];
             nm_rotate_voigt(Q, sp);
             if (mat->cls->update(mat, &pre->ctx, de, sp, hp) != NM_OK)
@@ -496,7 +496,7 @@ static int stress_points_update(nm_solver *s, nm_semilag *sl, const nm_material 
                                L + 1, s->step, s->t);
         }
         for (i = 0; i < 6; i++)
-            S[i] = sl->stab_coef * (sl->spts[36 * (size_t)L + 12 * dir + 6 + i] - sl->spts[36 * (size_t)L + 12 * dir + i])
+            S[i] = sl->stab_coef * (sl->st.spts[36 * (size_t)L + 12 * dir + 6 + i] - sl->st.spts[36 * (size_t)L + 12 * dir + i])
                  / (2.0 * r);
     }
     return NM_OK;
@@ -513,7 +513,7 @@ static int stabilized_here(const nm_semilag *sl, int L, int nnb, const int *nb, 
 {
     int k, bL;
     if (fr) return mu == 0.0;
-    if (!sl->ct || !sl->mixed_row[L]) return 1;
+    if (!sl->ct || !sl->wk.mixed_row[L]) return 1;
     bL = nm_contact_body(sl->ct, L);
     for (k = 0; k < nnb; k++)
         if (nm_contact_body(sl->ct, nb[k]) != bL) return 0;
@@ -525,9 +525,9 @@ static int stabilized_here(const nm_semilag *sl, int L, int nnb, const int *nb, 
 static void stabilization_reset(nm_semilag *sl, int L, const double *sig)
 {
     int m;
-    memset(sl->sstab + 18 * (size_t)L, 0, 18 * sizeof(double));
-    if (sl->spts)
-        for (m = 0; m < 6; m++) memcpy(sl->spts + 36 * (size_t)L + 6 * m, sig, 6 * sizeof(double));
+    memset(sl->st.sstab + 18 * (size_t)L, 0, 18 * sizeof(double));
+    if (sl->st.spts)
+        for (m = 0; m < 6; m++) memcpy(sl->st.spts + 36 * (size_t)L + 6 * m, sig, 6 * sizeof(double));
 }
 
 /* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume.  In a
@@ -549,7 +549,7 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
     if (fr) {   /* own-body increment at x_L: sum_own Psi_I du_I / sum_own Psi_I */
         int bL = nm_contact_body(sl->ct, L);
         for (k = 0; k < nnb; k++) {
-            const double *dI = d + 3 * (size_t)nb[k], *pI = sl->dprev + 3 * (size_t)nb[k];
+            const double *dI = d + 3 * (size_t)nb[k], *pI = sl->st.dprev + 3 * (size_t)nb[k];
             if (nm_contact_body(sl->ct, nb[k]) != bL) continue;
             for (i = 0; i < 3; i++) dbar[i] += psi[k] * (dI[i] - pI[i]) / wown;
         }
@@ -562,10 +562,10 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
         double F[3];
         other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);
         nm_contact_record_kinematic(sl->ct, F, n, beta, mu);
-        sl->beta[L] = beta;
+        sl->wk.beta[L] = beta;
     }
-    sl->vol[L] = Vnew;
-    sl->h[L] = cbrt(Vnew);
+    sl->st.vol[L] = Vnew;
+    sl->st.h[L] = cbrt(Vnew);
     if (sl->stab && !stabilized_here(sl, L, nnb, nb, fr, mu)) {
         stabilization_reset(sl, L, sig);
     } else if (sl->stab) {
@@ -575,7 +575,7 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
         if ((rc = stabilization_increment(s, sl, mat, L, e, Q, &pre, sig)) != NM_OK) return rc;
     }
     cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
-    if (cL > 0.0 && sl->h[L] / cL < sl->hc_min) sl->hc_min = sl->h[L] / cL;
+    if (cL > 0.0 && sl->st.h[L] / cL < sl->st.hc_min) sl->st.hc_min = sl->st.h[L] / cL;
     return NM_OK;
 }
 
@@ -592,8 +592,8 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
 static void stabilization_forces(nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
                                  const double *q, int fr, const double n[3], double wown, double beta, double *f)
 {
-    const double *T = sl->sstab + 18 * (size_t)L;
-    double V = sl->vol[L], w = V * sl->h[L] * sl->h[L] / 12.0, rest[3] = {0.0, 0.0, 0.0};
+    const double *T = sl->st.sstab + 18 * (size_t)L;
+    double V = sl->st.vol[L], w = V * sl->st.h[L] * sl->st.h[L] / 12.0, rest[3] = {0.0, 0.0, 0.0};
     int k, i, bL = fr ? nm_contact_body(sl->ct, L) : 0;
     for (k = 0; k < nnb; k++) {
         double st[3];
@@ -626,7 +626,7 @@ static void stabilization_forces(nm_semilag *sl, int L, int nnb, const int *nb, 
         }
         for (i = 0; i < 3; i++) {
             f[3 * k + i] += st[i];
-            sl->fstab[3 * (size_t)nb[k] + i] += st[i];
+            sl->st.fstab[3 * (size_t)nb[k] + i] += st[i];
         }
     }
     if (fr)
@@ -635,7 +635,7 @@ static void stabilization_forces(nm_semilag *sl, int L, int nnb, const int *nb, 
                 double wk = psi[k] / wown;
                 for (i = 0; i < 3; i++) {
                     f[3 * k + i] += wk * rest[i];
-                    sl->fstab[3 * (size_t)nb[k] + i] += wk * rest[i];
+                    sl->st.fstab[3 * (size_t)nb[k] + i] += wk * rest[i];
                 }
             }
 }
@@ -645,10 +645,10 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
                            const double *grad, const double *q, double *f, double *fint)
 {
     const double *S = s->sig + 6 * (size_t)L;
-    double V = sl->vol[L], n[3] = {0.0, 0.0, 0.0}, wown = 0.0, mu = 0.0, beta = 0.0;
+    double V = sl->st.vol[L], n[3] = {0.0, 0.0, 0.0}, wown = 0.0, mu = 0.0, beta = 0.0;
     int k, fr;
     fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown, &mu);
-    if (fr) beta = sl->beta[L];
+    if (fr) beta = sl->wk.beta[L];
     for (k = 0; k < nnb; k++) {
         const double *g = grad + 3 * k;
         double *fk = f + 3 * k;
@@ -685,7 +685,7 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
             }
     }
     if (sl->stab && stabilized_here(sl, L, nnb, nb, fr, mu)) stabilization_forces(sl, L, nnb, nb, psi, q, fr, n, wown, 0.0, f);
-    if (sl->ct && sl->mixed_row[L] && !fr) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
+    if (sl->ct && sl->wk.mixed_row[L] && !fr) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
         fI[0] += f[3 * k];
@@ -702,12 +702,12 @@ static int point_is_dormant(const nm_solver *s, const nm_semilag *sl, int L)
 {
     const double *sig = s->sig + 6 * (size_t)L;
     int k;
-    if (!sl->frozen_row || !sl->frozen_row[L]) return 0;
+    if (!sl->wk.frozen_row || !sl->wk.frozen_row[L]) return 0;
     for (k = 0; k < 6; k++)
         if (sig[k] != 0.0) return 0;
     if (sl->stab)
         for (k = 0; k < 18; k++)
-            if (sl->sstab[18 * (size_t)L + k] != 0.0) return 0;
+            if (sl->st.sstab[18 * (size_t)L + k] != 0.0) return 0;
     return 1;
 }
 
@@ -717,8 +717,8 @@ static void skip_point(const nm_solver *s, nm_semilag *sl, int L)
     const nm_material *mat = &s->mats[s->mdl->mat[L]];
     const double *hist = s->hist ? s->hist + s->hist_off[L] : NULL;
     double cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
-    if (cL > 0.0 && sl->h[L] / cL < sl->hc_min) sl->hc_min = sl->h[L] / cL;
-    sl->stat_skipped += 1.0;
+    if (cL > 0.0 && sl->st.h[L] / cL < sl->st.hc_min) sl->st.hc_min = sl->st.h[L] / cL;
+    sl->stats.skipped += 1.0;
 }
 
 /* Variationally consistent integration (VCI, Chen, Hillman and Rueter 2013, IJNME 95) of
@@ -737,17 +737,17 @@ static void vci_gather(nm_semilag *sl, const nm_solver *s, int L, int nnb, const
                        const double *grad, int surface)
 {
     const double *S = s->sig + 6 * (size_t)L;
-    double V = sl->vol[L];
+    double V = sl->st.vol[L];
     int k, i;
     for (k = 0; k < nnb; k++) {
         int I = nb[k];
         if (surface) {
-            sl->vci_bnd[I] = 1;
+            sl->wk.vci_bnd[I] = 1;
             continue;
         }
-        for (i = 0; i < 3; i++) sl->vci_S[3 * (size_t)I + i] += V * grad[3 * k + i];
-        sl->vci_W[I] += V * psi[k];
-        for (i = 0; i < 6; i++) sl->vci_P[6 * (size_t)I + i] += V * psi[k] * S[i];
+        for (i = 0; i < 3; i++) sl->wk.vci_S[3 * (size_t)I + i] += V * grad[3 * k + i];
+        sl->wk.vci_W[I] += V * psi[k];
+        for (i = 0; i < 6; i++) sl->wk.vci_P[6 * (size_t)I + i] += V * psi[k] * S[i];
     }
 }
 
@@ -755,12 +755,12 @@ static void vci_correct(nm_semilag *sl, int n, double *fint)
 {
     int I;
     for (I = 0; I < n; I++) {
-        const double *P = sl->vci_P + 6 * (size_t)I;
-        double xi[3], W = sl->vci_W[I];
-        if (sl->vci_bnd[I] || !(W > 0.0)) continue;
-        xi[0] = -sl->vci_S[3 * (size_t)I] / W;
-        xi[1] = -sl->vci_S[3 * (size_t)I + 1] / W;
-        xi[2] = -sl->vci_S[3 * (size_t)I + 2] / W;
+        const double *P = sl->wk.vci_P + 6 * (size_t)I;
+        double xi[3], W = sl->wk.vci_W[I];
+        if (sl->wk.vci_bnd[I] || !(W > 0.0)) continue;
+        xi[0] = -sl->wk.vci_S[3 * (size_t)I] / W;
+        xi[1] = -sl->wk.vci_S[3 * (size_t)I + 1] / W;
+        xi[2] = -sl->wk.vci_S[3 * (size_t)I + 2] / W;
         fint[3 * (size_t)I] += P[0] * xi[0] + P[3] * xi[1] + P[5] * xi[2];
         fint[3 * (size_t)I + 1] += P[3] * xi[0] + P[1] * xi[1] + P[4] * xi[2];
         fint[3 * (size_t)I + 2] += P[5] * xi[0] + P[4] * xi[1] + P[2] * xi[2];
@@ -774,88 +774,88 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
     int n = s->n, L0, i, rc = NM_OK;
     size_t rows_now = 0;
 
-    for (i = 0; i < 3 * n; i++) sl->x[i] = m->X[i] + d[i];
+    for (i = 0; i < 3 * n; i++) sl->st.x[i] = m->X[i] + d[i];
     if (nm_semilag_update_lists(sl, m, s->v, s->dt) != NM_OK)
         return nm_fail(NULL, 0, "semi-Lagrangian neighbour search at step %d (t = %.6g)", s->step, s->t);
     memset(fint, 0, 3 * (size_t)n * sizeof(double));
     if (sl->stab) {
-        double *t = sl->fstab_old;
-        sl->fstab_old = sl->fstab;
-        sl->fstab = t;
-        memset(sl->fstab, 0, 3 * (size_t)n * sizeof(double));
+        double *t = sl->st.fstab_old;
+        sl->st.fstab_old = sl->st.fstab;
+        sl->st.fstab = t;
+        memset(sl->st.fstab, 0, 3 * (size_t)n * sizeof(double));
     }
-    if (sl->spts && s->hist && !sl->sphist) {   /* the stress points start from the points' histories */
+    if (sl->st.spts && s->hist && !sl->st.sphist) {   /* the stress points start from the points' histories */
         int L, m;
-        sl->sphist = nm_alloc(6 * (size_t)s->hist_off[n] + 1, sizeof(double), "stress-point histories");
+        sl->st.sphist = nm_alloc(6 * (size_t)s->hist_off[n] + 1, sizeof(double), "stress-point histories");
         for (L = 0; L < n; L++) {
             int nh = s->hist_off[L + 1] - s->hist_off[L];
             for (m = 0; m < 6; m++)
-                if (nh) memcpy(sl->sphist + 6 * (size_t)s->hist_off[L] + (size_t)m * (size_t)nh, s->hist + s->hist_off[L],
+                if (nh) memcpy(sl->st.sphist + 6 * (size_t)s->hist_off[L] + (size_t)m * (size_t)nh, s->hist + s->hist_off[L],
                                (size_t)nh * sizeof(double));
         }
     }
     if (sl->vci) {
-        memset(sl->vci_S, 0, 3 * (size_t)n * sizeof(double));
-        memset(sl->vci_W, 0, (size_t)n * sizeof(double));
-        memset(sl->vci_P, 0, 6 * (size_t)n * sizeof(double));
-        memset(sl->vci_bnd, 0, (size_t)n);
+        memset(sl->wk.vci_S, 0, 3 * (size_t)n * sizeof(double));
+        memset(sl->wk.vci_W, 0, (size_t)n * sizeof(double));
+        memset(sl->wk.vci_P, 0, 6 * (size_t)n * sizeof(double));
+        memset(sl->wk.vci_bnd, 0, (size_t)n);
     }
     if (sl->ct) {
-        memcpy(sl->sig_prev, s->sig, 6 * (size_t)n * sizeof(double));
+        memcpy(sl->wk.sig_prev, s->sig, 6 * (size_t)n * sizeof(double));
         nm_contact_begin_step(sl->ct);
     }
-    sl->hc_min = HUGE_VAL;
-    if (sl->estimate_due) nm_semilag_capture_begin(sl);
+    sl->st.hc_min = HUGE_VAL;
+    if (sl->st.estimate_due) nm_semilag_capture_begin(sl);
     for (L0 = 0; L0 < n && rc == NM_OK; L0 += SL_BLOCK) {
         int L1 = L0 + SL_BLOCK < n ? L0 + SL_BLOCK : n, L;
-        ensure_block(sl, sl->cand.rows.off[L1] - sl->cand.rows.off[L0]);
+        ensure_block(sl, sl->st.cand.rows.off[L1] - sl->st.cand.rows.off[L0]);
         nm_timer_start(NM_T_SHAPE);
-        sl->boff[0] = 0;
+        sl->wk.boff[0] = 0;
         for (L = L0; L < L1; L++) {
             int nnb = 0;
-            sl->bskip[L - L0] = (unsigned char)point_is_dormant(s, sl, L);
-            if (!sl->bskip[L - L0] && (rc = build_row(s, sl, L, sl->boff[L - L0], L - L0, &nnb)) != NM_OK) break;
-            sl->boff[L - L0 + 1] = sl->boff[L - L0] + nnb;
+            sl->wk.bskip[L - L0] = (unsigned char)point_is_dormant(s, sl, L);
+            if (!sl->wk.bskip[L - L0] && (rc = build_row(s, sl, L, sl->wk.boff[L - L0], L - L0, &nnb)) != NM_OK) break;
+            sl->wk.boff[L - L0 + 1] = sl->wk.boff[L - L0] + nnb;
         }
-        sl->stat_rows += (double)sl->boff[L1 - L0];
-        rows_now += (size_t)sl->boff[L1 - L0];
+        sl->stats.rows += (double)sl->wk.boff[L1 - L0];
+        rows_now += (size_t)sl->wk.boff[L1 - L0];
         nm_timer_stop(NM_T_SHAPE);
         if (rc != NM_OK) break;
         nm_timer_start(NM_T_STRESS);
         for (L = L0; L < L1; L++) {
-            int o = sl->boff[L - L0];
-            if (sl->bskip[L - L0]) {
+            int o = sl->wk.boff[L - L0];
+            if (sl->wk.bskip[L - L0]) {
                 skip_point(s, sl, L);
                 continue;
             }
-            if ((rc = update_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
-                                   sl->stab ? sl->bq + (size_t)sl->stab_dim * (size_t)o : NULL, d)) != NM_OK)
+            if ((rc = update_point(s, sl, L, sl->wk.boff[L - L0 + 1] - o, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o,
+                                   sl->stab ? sl->wk.bq + (size_t)sl->stab_dim * (size_t)o : NULL, d)) != NM_OK)
                 break;
         }
         nm_timer_stop(NM_T_STRESS);
         if (rc != NM_OK) break;
         nm_timer_start(NM_T_FORCE);
         for (L = L0; L < L1; L++) {
-            int o = sl->boff[L - L0];
-            if (sl->estimate_due)
-                nm_semilag_capture_row(sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bgrad + 3 * (size_t)o,
-                                       sl->stab == NM_STAB_GRADIENT ? sl->bq + 6 * (size_t)o : NULL, sl->vol[L]);
-            if (sl->bskip[L - L0]) continue;
-            assemble_point(s, sl, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
-                           sl->stab ? sl->bq + (size_t)sl->stab_dim * (size_t)o : NULL, sl->bf + 3 * (size_t)o, fint);
+            int o = sl->wk.boff[L - L0];
+            if (sl->st.estimate_due)
+                nm_semilag_capture_row(sl, L, sl->wk.boff[L - L0 + 1] - o, sl->wk.bnb + o, sl->wk.bgrad + 3 * (size_t)o,
+                                       sl->stab == NM_STAB_GRADIENT ? sl->wk.bq + 6 * (size_t)o : NULL, sl->st.vol[L]);
+            if (sl->wk.bskip[L - L0]) continue;
+            assemble_point(s, sl, L, sl->wk.boff[L - L0 + 1] - o, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o,
+                           sl->stab ? sl->wk.bq + (size_t)sl->stab_dim * (size_t)o : NULL, sl->wk.bf + 3 * (size_t)o, fint);
             if (sl->vci)
-                vci_gather(sl, s, L, sl->boff[L - L0 + 1] - o, sl->bnb + o, sl->bpsi + o, sl->bgrad + 3 * (size_t)o,
-                           sl->bsurf[L - L0]);
+                vci_gather(sl, s, L, sl->wk.boff[L - L0 + 1] - o, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o,
+                           sl->wk.bsurf[L - L0]);
         }
         nm_timer_stop(NM_T_FORCE);
     }
     if (rc == NM_OK && sl->vci) vci_correct(sl, n, fint);
-    if (rc == NM_OK && sl->estimate_due) rc = nm_semilag_capture_estimate(sl, m, s->hist, s->hist_off);
-    sl->rows_last = rows_now;
+    if (rc == NM_OK && sl->st.estimate_due) rc = nm_semilag_capture_estimate(sl, m, s->hist, s->hist_off);
+    sl->stats.rows_last = rows_now;
     if (rc != NM_OK) return NM_ERR;
-    sl->stat_cands += (double)sl->cand.rows.off[n];
-    sl->stat_points += (double)n;
-    memcpy(sl->dprev, d, 3 * (size_t)n * sizeof(double));
-    sl->first = 0;
+    sl->stats.cands += (double)sl->st.cand.rows.off[n];
+    sl->stats.points += (double)n;
+    memcpy(sl->st.dprev, d, 3 * (size_t)n * sizeof(double));
+    sl->st.first = 0;
     return NM_OK;
 }

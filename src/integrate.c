@@ -235,8 +235,8 @@ static void account_work(nm_solver *s, const double *dold, const double *vold)
             double fe = s->fext ? 0.5 * (s->fext[k] + s->fext_old[k]) : 0.0;
             if (dd == 0.0) continue;
             s->en.internal += fi * dd;
-            if (s->sl && s->sl->fstab)
-                s->en.stabilization += 0.5 * (s->sl->fstab[k] + s->sl->fstab_old[k]) * dd;
+            if (s->sl && s->sl->st.fstab)
+                s->en.stabilization += 0.5 * (s->sl->st.fstab[k] + s->sl->st.fstab_old[k]) * dd;
             s->en.damping += c * m->mass[i] * 0.5 * (s->v[k] + vold[k]) * dd;
             if (m->dof[k] == NM_DOF_PRESCRIBED) {
                 /* The boundary imposes this motion: it supplies the force f_int + c m v - f_ext
@@ -312,8 +312,8 @@ int nm_solver_step(nm_solver *s)
     if (!s->sl && s->lag_dt_crit0 > 0.0 && s->step % 10 == 0) update_lagrangian_bound(s);
     if (s->variable_dt) {
         tnew = choose_variable_step(s);
-        if (s->sl && s->dt < s->sl->dt_min) s->sl->dt_min = s->dt;
-        if (s->sl && s->dt > s->sl->dt_max) s->sl->dt_max = s->dt;
+        if (s->sl && s->dt < s->sl->stats.dt_min) s->sl->stats.dt_min = s->dt;
+        if (s->sl && s->dt > s->sl->stats.dt_max) s->sl->stats.dt_max = s->dt;
     } else {
         tnew = s->ctl->tims[0] + (double)(s->step + 1) * s->dt;
     }

@@ -268,22 +268,22 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         rep->dt_min = s.dt_min < 1e300 ? s.dt_min : s.dt;
         rep->dt_max = s.dt_max > 0.0 ? s.dt_max : s.dt;
     } else {
-        rep->restimates = s.sl->restimates;
+        rep->restimates = s.sl->st.restimates;
     }
     if (s.sl) {
         rep->semilag = 1;
-        rep->searches = s.sl->cand.searches;
-        rep->early_searches = s.sl->early;
-        rep->dt_min = s.sl->dt_min < 1e300 ? s.sl->dt_min : s.dt;
-        rep->dt_max = s.sl->dt_max > 0.0 ? s.sl->dt_max : s.dt;
+        rep->searches = s.sl->st.cand.searches;
+        rep->early_searches = s.sl->stats.early;
+        rep->dt_min = s.sl->stats.dt_min < 1e300 ? s.sl->stats.dt_min : s.dt;
+        rep->dt_max = s.sl->stats.dt_max > 0.0 ? s.sl->stats.dt_max : s.dt;
         rep->integration = s.sl->integ;
         rep->stabilize = s.sl->stab ? s.sl->stab : NM_STAB_NONE;
         rep->tangent = s.sl->tangent;
-        if (s.sl->stat_points > 0.0) {
-            double built = s.sl->stat_points - s.sl->stat_skipped;
-            rep->mean_row = built > 0.0 ? s.sl->stat_rows / built : 0.0;
-            rep->skipped_fraction = s.sl->stat_skipped / s.sl->stat_points;
-            rep->mean_candidates = s.sl->stat_cands / s.sl->stat_points;
+        if (s.sl->stats.points > 0.0) {
+            double built = s.sl->stats.points - s.sl->stats.skipped;
+            rep->mean_row = built > 0.0 ? s.sl->stats.rows / built : 0.0;
+            rep->skipped_fraction = s.sl->stats.skipped / s.sl->stats.points;
+            rep->mean_candidates = s.sl->stats.cands / s.sl->stats.points;
         }
     }
     if (s.step > 0) {   /* particle order at the end (order.h), on the nodal positions */

@@ -172,30 +172,30 @@ static void local_spacing(const nm_slcand *c, const double *x, const int *body, 
 
 static int search_now(nm_semilag *sl, const nm_model *m, const double *v, double dt)
 {
-    double margin = nm_slcand_margin(sl->n, v, sl->h, dt, sl->iboxsw);
+    double margin = nm_slcand_margin(sl->n, v, sl->st.h, dt, sl->iboxsw);
     int i, d;
-    if (nm_slcand_search(&sl->cand, sl->n, &sl->rk.kern, sl->x, sl->a, sl->h, margin) != NM_OK) return NM_ERR;
+    if (nm_slcand_search(&sl->st.cand, sl->n, &sl->rk.kern, sl->st.x, sl->st.a, sl->st.h, margin) != NM_OK) return NM_ERR;
     if (!sl->lsupadj) return NM_OK;
-    if (!sl->ell0) {                     /* the first search fixes the reference spacing */
-        sl->ell0 = nm_alloc((size_t)sl->n, sizeof(double), "initial local spacing");
-        local_spacing(&sl->cand, sl->x, m->body, sl->ell0);
+    if (!sl->st.ell0) {                     /* the first search fixes the reference spacing */
+        sl->st.ell0 = nm_alloc((size_t)sl->n, sizeof(double), "initial local spacing");
+        local_spacing(&sl->st.cand, sl->st.x, m->body, sl->st.ell0);
         return NM_OK;
     } else {
         double *ell = nm_alloc((size_t)sl->n, sizeof(double), "local spacing");
-        local_spacing(&sl->cand, sl->x, m->body, ell);
+        local_spacing(&sl->st.cand, sl->st.x, m->body, ell);
         for (i = 0; i < sl->n; i++) {
-            double r = (sl->ell0[i] > 0.0 && ell[i] > 0.0) ? ell[i] / sl->ell0[i] : 1.0;
+            double r = (sl->st.ell0[i] > 0.0 && ell[i] > 0.0) ? ell[i] / sl->st.ell0[i] : 1.0;
             if (r < 0.5) r = 0.5;
             if (r > 2.0) r = 2.0;
             for (d = 0; d < 3; d++) {
-                sl->a[3 * i + d] = sl->a0[3 * i + d] * r;
-                sl->ainv[3 * i + d] = 1.0 / sl->a[3 * i + d];
+                sl->st.a[3 * i + d] = sl->st.a0[3 * i + d] * r;
+                sl->st.ainv[3 * i + d] = 1.0 / sl->st.a[3 * i + d];
             }
         }
         nm_free(ell);
         /* the candidates depend on the supports: search again with the new ones */
-        sl->cand.searches--;
-        return nm_slcand_search(&sl->cand, sl->n, &sl->rk.kern, sl->x, sl->a, sl->h, margin);
+        sl->st.cand.searches--;
+        return nm_slcand_search(&sl->st.cand, sl->n, &sl->rk.kern, sl->st.x, sl->st.a, sl->st.h, margin);
     }
 }
 
@@ -212,59 +212,59 @@ static int search_now(nm_semilag *sl, const nm_model *m, const double *v, double
  * stabilization, its second-derivative rows too). */
 static void capture_grow(nm_semilag *sl, size_t cap)
 {
-    sl->est.nb.idx = nm_realloc(sl->est.nb.idx, cap, sizeof(int), "stable-step operator row nodes");
-    sl->est.grad = nm_realloc(sl->est.grad, 3 * cap, sizeof(double), "stable-step operator gradients");
+    sl->wk.est.nb.idx = nm_realloc(sl->wk.est.nb.idx, cap, sizeof(int), "stable-step operator row nodes");
+    sl->wk.est.grad = nm_realloc(sl->wk.est.grad, 3 * cap, sizeof(double), "stable-step operator gradients");
     if (sl->stab == NM_STAB_GRADIENT)
-        sl->est.hess = nm_realloc(sl->est.hess, 6 * cap, sizeof(double), "stable-step operator stabilization rows");
-    sl->est_cap = cap;
+        sl->wk.est.hess = nm_realloc(sl->wk.est.hess, 6 * cap, sizeof(double), "stable-step operator stabilization rows");
+    sl->wk.est_cap = cap;
 }
 
 void nm_semilag_capture_begin(nm_semilag *sl)
 {
-    if (!sl->est.nb.off) {
-        sl->est.nb.off = nm_alloc((size_t)sl->n + 1, sizeof(int), "stable-step operator rows");
-        sl->est.vol = nm_alloc((size_t)sl->n, sizeof(double), "stable-step operator volumes");
+    if (!sl->wk.est.nb.off) {
+        sl->wk.est.nb.off = nm_alloc((size_t)sl->n + 1, sizeof(int), "stable-step operator rows");
+        sl->wk.est.vol = nm_alloc((size_t)sl->n, sizeof(double), "stable-step operator volumes");
     }
-    sl->est.nb.n = sl->n;
-    sl->est.nb.off[0] = 0;
+    sl->wk.est.nb.n = sl->n;
+    sl->wk.est.nb.off[0] = 0;
     /* one allocation of about the size the rows will need (they change little from one
      * step to the next), so that the capture does not double a large block */
-    if (sl->stab == NM_STAB_GRADIENT && !sl->est.stab_w)
-        sl->est.stab_w = nm_alloc((size_t)sl->n, sizeof(double), "stable-step stabilization weights");
-    if (sl->rows_last > sl->est_cap) capture_grow(sl, sl->rows_last + sl->rows_last / 16 + 4096);
+    if (sl->stab == NM_STAB_GRADIENT && !sl->wk.est.stab_w)
+        sl->wk.est.stab_w = nm_alloc((size_t)sl->n, sizeof(double), "stable-step stabilization weights");
+    if (sl->stats.rows_last > sl->wk.est_cap) capture_grow(sl, sl->stats.rows_last + sl->stats.rows_last / 16 + 4096);
 }
 
 void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, const double *hess,
                             double V)
 {
-    size_t o = (size_t)sl->est.nb.off[L], need = o + (size_t)nnb;
-    if (need > sl->est_cap) {
-        size_t cap = sl->est_cap > 0 ? sl->est_cap : 4096;
+    size_t o = (size_t)sl->wk.est.nb.off[L], need = o + (size_t)nnb;
+    if (need > sl->wk.est_cap) {
+        size_t cap = sl->wk.est_cap > 0 ? sl->wk.est_cap : 4096;
         while (cap < need) cap += cap / 4 + 4096;
         capture_grow(sl, cap);
     }
     if (nnb > 0) {
-        memcpy(sl->est.nb.idx + o, nb, (size_t)nnb * sizeof(int));
-        memcpy(sl->est.grad + 3 * o, grad, 3 * (size_t)nnb * sizeof(double));
-        if (sl->est.hess) memcpy(sl->est.hess + 6 * o, hess, 6 * (size_t)nnb * sizeof(double));
+        memcpy(sl->wk.est.nb.idx + o, nb, (size_t)nnb * sizeof(int));
+        memcpy(sl->wk.est.grad + 3 * o, grad, 3 * (size_t)nnb * sizeof(double));
+        if (sl->wk.est.hess) memcpy(sl->wk.est.hess + 6 * o, hess, 6 * (size_t)nnb * sizeof(double));
     }
-    sl->est.vol[L] = V;
-    if (sl->est.stab_w) sl->est.stab_w[L] = sl->stab_coef * V * sl->h[L] * sl->h[L] / 12.0;
-    sl->est.nb.off[L + 1] = (int)need;
+    sl->wk.est.vol[L] = V;
+    if (sl->wk.est.stab_w) sl->wk.est.stab_w[L] = sl->stab_coef * V * sl->st.h[L] * sl->st.h[L] / 12.0;
+    sl->wk.est.nb.off[L + 1] = (int)need;
 }
 
 int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m, const double *hist, const int *hist_off)
 {
     nm_dtinfo info;
     int rc;
-    sl->estimate_due = 0;
+    sl->st.estimate_due = 0;
     nm_timer_start(NM_T_TIMESTEP);
-    rc = nm_stable_timestep_quick(&sl->est, m, sl->mats, hist, hist_off, &info);
+    rc = nm_stable_timestep_quick(&sl->wk.est, m, sl->mats, hist, hist_off, &info);
     nm_timer_stop(NM_T_TIMESTEP);
     if (rc != NM_OK) return NM_ERR;
-    if (sl->hc_min > 0.0 && sl->hc_min < HUGE_VAL) sl->alpha = info.dt_crit / sl->hc_min;
-    sl->dt_crit_last = info.dt_crit;
-    sl->restimates++;
+    if (sl->st.hc_min > 0.0 && sl->st.hc_min < HUGE_VAL) sl->st.alpha = info.dt_crit / sl->st.hc_min;
+    sl->st.dt_crit_last = info.dt_crit;
+    sl->st.restimates++;
     return NM_OK;
 }
 
@@ -274,9 +274,9 @@ static void mark_mixed_rows(nm_semilag *sl, const nm_model *m)
     int L, k;
     for (L = 0; L < sl->n; L++) {
         int mixed = 0;
-        for (k = sl->cand.rows.off[L]; k < sl->cand.rows.off[L + 1] && !mixed; k++)
-            mixed = m->body[sl->cand.rows.idx[k]] != m->body[L];
-        sl->mixed_row[L] = (unsigned char)mixed;
+        for (k = sl->st.cand.rows.off[L]; k < sl->st.cand.rows.off[L + 1] && !mixed; k++)
+            mixed = m->body[sl->st.cand.rows.idx[k]] != m->body[L];
+        sl->wk.mixed_row[L] = (unsigned char)mixed;
     }
 }
 
@@ -286,9 +286,9 @@ static void mark_frozen_rows(nm_semilag *sl)
     int L, k;
     for (L = 0; L < sl->n; L++) {
         int all = 1;
-        for (k = sl->cand.rows.off[L]; k < sl->cand.rows.off[L + 1] && all; k++)
-            all = sl->frozen_node[sl->cand.rows.idx[k]];
-        sl->frozen_row[L] = (unsigned char)all;
+        for (k = sl->st.cand.rows.off[L]; k < sl->st.cand.rows.off[L + 1] && all; k++)
+            all = sl->wk.frozen_node[sl->st.cand.rows.idx[k]];
+        sl->wk.frozen_row[L] = (unsigned char)all;
     }
 }
 
@@ -296,30 +296,30 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
 {
     int due, rc = NM_OK;
     nm_timer_start(NM_T_NEIGHBOR);
-    due = sl->first || sl->since >= sl->iboxsw;
-    if (!due && nm_slcand_drift(&sl->cand, sl->x, sl->h) > sl->cand.margin) {
+    due = sl->st.first || sl->st.since >= sl->iboxsw;
+    if (!due && nm_slcand_drift(&sl->st.cand, sl->st.x, sl->st.h) > sl->st.cand.margin) {
         due = 1;
-        sl->early++;
-        if (sl->early == 1)
+        sl->stats.early++;
+        if (sl->stats.early == 1)
             nm_warn(NULL, 0, "semi-Lagrangian: particles moved more than the search margin %g within %d steps "
                              "of the last neighbour search; the lists are rebuilt early (counted in the summary)",
-                    sl->cand.margin, sl->since);
+                    sl->st.cand.margin, sl->st.since);
     }
     if (due) {
         rc = search_now(sl, m, v, dt);
-        sl->since = 0;
-        if (rc == NM_OK && sl->frozen_node) mark_frozen_rows(sl);
-        if (rc == NM_OK && sl->mixed_row) mark_mixed_rows(sl, m);
+        sl->st.since = 0;
+        if (rc == NM_OK && sl->wk.frozen_node) mark_frozen_rows(sl);
+        if (rc == NM_OK && sl->wk.mixed_row) mark_mixed_rows(sl, m);
         /* at every search, early ones included: in an impact the early searches mark the
          * fast rearrangement of the particles, exactly when the step must follow (the
          * coarse Taylor bar goes unstable when the estimate is kept for IBOXSW steps) */
-        if (rc == NM_OK && sl->adaptive && !sl->first) {
-            sl->estimate_due = 1;
-            sl->since_estimate = 0;
+        if (rc == NM_OK && sl->adaptive && !sl->st.first) {
+            sl->st.estimate_due = 1;
+            sl->st.since_estimate = 0;
         }
     }
-    sl->since++;
-    sl->since_estimate++;
+    sl->st.since++;
+    sl->st.since_estimate++;
     nm_timer_stop(NM_T_NEIGHBOR);
     return rc;
 }
@@ -327,7 +327,7 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
 double nm_semilag_stable_dt(const nm_semilag *sl)
 {
     if (!sl->adaptive) return 0.0;
-    return sl->safety * sl->alpha * sl->hc_min;
+    return sl->safety * sl->st.alpha * sl->st.hc_min;
 }
 
 int nm_semilag_resolve_options(nm_semilag_options *o)
@@ -386,38 +386,38 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
     }
     sl->iboxsw = c->iboxsw > 0 ? c->iboxsw : 1;
     sl->lsupadj = c->lsupadj == 1;
-    sl->first = 1;
-    sl->x = nm_alloc(n3, sizeof(double), "particle positions");
-    sl->a = nm_alloc(n3, sizeof(double), "current supports");
-    sl->ainv = nm_alloc(n3, sizeof(double), "inverse supports");
-    sl->dprev = nm_alloc(n3, sizeof(double), "previous coefficients");
-    sl->vol = nm_alloc((size_t)n, sizeof(double), "cell volumes");
-    sl->vol0 = nm_alloc((size_t)n, sizeof(double), "initial cell volumes");
-    sl->h = nm_alloc((size_t)n, sizeof(double), "cell sides");
+    sl->st.first = 1;
+    sl->st.x = nm_alloc(n3, sizeof(double), "particle positions");
+    sl->st.a = nm_alloc(n3, sizeof(double), "current supports");
+    sl->st.ainv = nm_alloc(n3, sizeof(double), "inverse supports");
+    sl->st.dprev = nm_alloc(n3, sizeof(double), "previous coefficients");
+    sl->st.vol = nm_alloc((size_t)n, sizeof(double), "cell volumes");
+    sl->st.vol0 = nm_alloc((size_t)n, sizeof(double), "initial cell volumes");
+    sl->st.h = nm_alloc((size_t)n, sizeof(double), "cell sides");
     for (i = 0; i < (int)n3; i++) {
-        sl->x[i] = m->X[i] + m->u0[i];
-        sl->dprev[i] = m->u0[i];
-        sl->a[i] = m->a[i];
+        sl->st.x[i] = m->X[i] + m->u0[i];
+        sl->st.dprev[i] = m->u0[i];
+        sl->st.a[i] = m->a[i];
         if (!(m->a[i] > 0.0)) {
             nm_semilag_destroy(sl);
             return nm_fail(NULL, 0, "node %d: support half-width %g, expected > 0", i / 3 + 1, m->a[i]);
         }
-        sl->ainv[i] = 1.0 / m->a[i];
+        sl->st.ainv[i] = 1.0 / m->a[i];
     }
     if (sl->lsupadj) {
-        sl->a0 = nm_alloc(n3, sizeof(double), "initial supports");
-        memcpy(sl->a0, m->a, n3 * sizeof(double));
+        sl->st.a0 = nm_alloc(n3, sizeof(double), "initial supports");
+        memcpy(sl->st.a0, m->a, n3 * sizeof(double));
     }
-    sl->hc_min = HUGE_VAL;
+    sl->st.hc_min = HUGE_VAL;
     for (i = 0; i < n; i++) {
         double cL = mats[m->mat[i]].c_dil;
         if (!(m->vol[i] > 0.0)) {
             nm_semilag_destroy(sl);
             return nm_fail(NULL, 0, "node %d: volume %g (XVOL.dat), expected > 0", i + 1, m->vol[i]);
         }
-        sl->vol[i] = sl->vol0[i] = m->vol[i];
-        sl->h[i] = cbrt(m->vol[i]);
-        if (cL > 0.0 && sl->h[i] / cL < sl->hc_min) sl->hc_min = sl->h[i] / cL;
+        sl->st.vol[i] = sl->st.vol0[i] = m->vol[i];
+        sl->st.h[i] = cbrt(m->vol[i]);
+        if (cL > 0.0 && sl->st.h[i] / cL < sl->st.hc_min) sl->st.hc_min = sl->st.h[i] / cL;
     }
     {
         nm_semilag_options o;
@@ -431,24 +431,24 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
         sl->tangent = o.tangent;
         if (o.integration == NM_INTEG_NSNI && o.vci) {
             sl->vci = 1;
-            sl->vci_S = nm_alloc(n3, sizeof(double), "integration correction sums");
-            sl->vci_W = nm_alloc((size_t)n, sizeof(double), "integration correction weights");
-            sl->vci_P = nm_alloc(6 * (size_t)n, sizeof(double), "integration correction stresses");
-            sl->vci_bnd = nm_alloc((size_t)n, sizeof(unsigned char), "integration correction boundary flags");
+            sl->wk.vci_S = nm_alloc(n3, sizeof(double), "integration correction sums");
+            sl->wk.vci_W = nm_alloc((size_t)n, sizeof(double), "integration correction weights");
+            sl->wk.vci_P = nm_alloc(6 * (size_t)n, sizeof(double), "integration correction stresses");
+            sl->wk.vci_bnd = nm_alloc((size_t)n, sizeof(unsigned char), "integration correction boundary flags");
         }
         sl->stab_coef = o.stab_coef;
         if (o.stabilize != NM_STAB_NONE) {
             int hmax = 0;
             sl->stab = o.stabilize;
             sl->stab_dim = o.stabilize == NM_STAB_GRADIENT ? 6 : 3;
-            sl->sstab = nm_alloc(18 * (size_t)n, sizeof(double), "stabilization stresses");
-            sl->fstab = nm_alloc(n3, sizeof(double), "stabilization forces");
-            sl->fstab_old = nm_alloc(n3, sizeof(double), "previous stabilization forces");
+            sl->st.sstab = nm_alloc(18 * (size_t)n, sizeof(double), "stabilization stresses");
+            sl->st.fstab = nm_alloc(n3, sizeof(double), "stabilization forces");
+            sl->st.fstab_old = nm_alloc(n3, sizeof(double), "previous stabilization forces");
             for (i = 0; i < n; i++)
                 if (mats[m->mat[i]].cls->nhist > hmax) hmax = mats[m->mat[i]].cls->nhist;
-            sl->tan_hist = nm_alloc(2 * (size_t)hmax + 1, sizeof(double), "stabilization tangent scratch");
+            sl->wk.tan_hist = nm_alloc(2 * (size_t)hmax + 1, sizeof(double), "stabilization tangent scratch");
             if (o.tangent == NM_TAN_POINTS)
-                sl->spts = nm_alloc(36 * (size_t)n, sizeof(double), "stabilization stress points");
+                sl->st.spts = nm_alloc(36 * (size_t)n, sizeof(double), "stabilization stress points");
         }
     }
     sl->mats = mats;
@@ -457,41 +457,41 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
         for (i = 0; i < n; i++)
             nf += m->dof[3 * i] == NM_DOF_FIXED && m->dof[3 * i + 1] == NM_DOF_FIXED && m->dof[3 * i + 2] == NM_DOF_FIXED;
         if (nf > 0) {
-            sl->frozen_node = nm_alloc((size_t)n, sizeof(unsigned char), "frozen nodes");
-            sl->frozen_row = nm_alloc((size_t)n, sizeof(unsigned char), "frozen rows");
+            sl->wk.frozen_node = nm_alloc((size_t)n, sizeof(unsigned char), "frozen nodes");
+            sl->wk.frozen_row = nm_alloc((size_t)n, sizeof(unsigned char), "frozen rows");
             for (i = 0; i < n; i++)
-                sl->frozen_node[i] = m->dof[3 * i] == NM_DOF_FIXED && m->dof[3 * i + 1] == NM_DOF_FIXED
+                sl->wk.frozen_node[i] = m->dof[3 * i] == NM_DOF_FIXED && m->dof[3 * i + 1] == NM_DOF_FIXED
                                   && m->dof[3 * i + 2] == NM_DOF_FIXED;
         }
     }
-    if (opt && opt->dt_safety > 0.0 && opt->dt_crit0 > 0.0 && sl->hc_min < HUGE_VAL) {
+    if (opt && opt->dt_safety > 0.0 && opt->dt_crit0 > 0.0 && sl->st.hc_min < HUGE_VAL) {
         sl->adaptive = 1;
         sl->safety = opt->dt_safety;
-        sl->alpha = opt->dt_crit0 / sl->hc_min;
+        sl->st.alpha = opt->dt_crit0 / sl->st.hc_min;
     }
-    sl->dt_min = HUGE_VAL;
-    sl->dt_max = 0.0;
+    sl->stats.dt_min = HUGE_VAL;
+    sl->stats.dt_max = 0.0;
     if (nm_contact_create(c, m, &sl->ct) != NM_OK) {
         nm_semilag_destroy(sl);
         return NM_ERR;
     }
     if (sl->ct) {
-        nm_contact_set_positions(sl->ct, sl->x);
-        sl->sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
-        sl->mixed_row = nm_alloc((size_t)n, sizeof(unsigned char), "rows meeting another body");
+        nm_contact_set_positions(sl->ct, sl->st.x);
+        sl->wk.sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
+        sl->wk.mixed_row = nm_alloc((size_t)n, sizeof(unsigned char), "rows meeting another body");
         /* ICONTACT 2, 3: projected kinematics with a Coulomb stick fraction (force_semilag.c) */
         sl->kinematic = nm_contact_kind(sl->ct) >= 2;
         if (sl->kinematic) {
             int hmax = 0;
             for (i = 0; i < n; i++)
                 if (mats[m->mat[i]].cls->nhist > hmax) hmax = mats[m->mat[i]].cls->nhist;
-            sl->beta = nm_alloc((size_t)n, sizeof(double), "contact stick fractions");
-            sl->trial = nm_alloc(12 + (size_t)hmax, sizeof(double), "contact friction scratch");
+            sl->wk.beta = nm_alloc((size_t)n, sizeof(double), "contact stick fractions");
+            sl->wk.trial = nm_alloc(12 + (size_t)hmax, sizeof(double), "contact friction scratch");
         }
     }
-    if (sl->integ == NM_INTEG_NSNI) sl->nws = nm_nsni_ws_create(&sl->rk, 256);
-    else sl->ws = nm_snni_ws_create(&sl->rk, 256);
-    if (!sl->ws && !sl->nws) {
+    if (sl->integ == NM_INTEG_NSNI) sl->wk.nws = nm_nsni_ws_create(&sl->rk, 256);
+    else sl->wk.ws = nm_snni_ws_create(&sl->rk, 256);
+    if (!sl->wk.ws && !sl->wk.nws) {
         nm_semilag_destroy(sl);
         return NM_ERR;
     }
@@ -503,18 +503,18 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
 void nm_semilag_destroy(nm_semilag *sl)
 {
     if (!sl) return;
-    nm_free(sl->x); nm_free(sl->a); nm_free(sl->ainv); nm_free(sl->a0); nm_free(sl->ell0);
-    nm_free(sl->vol); nm_free(sl->vol0); nm_free(sl->h); nm_free(sl->dprev);
-    nm_free(sl->frozen_node); nm_free(sl->frozen_row); nm_free(sl->mixed_row);
-    nm_csr_free(&sl->est.nb); nm_free(sl->est.grad); nm_free(sl->est.vol); nm_free(sl->est.hess); nm_free(sl->est.stab_w);
-    nm_slcand_free(&sl->cand);
-    nm_free(sl->sstab); nm_free(sl->fstab); nm_free(sl->fstab_old); nm_free(sl->tan_hist);
-    nm_free(sl->spts); nm_free(sl->sphist);
-    nm_free(sl->vci_S); nm_free(sl->vci_W); nm_free(sl->vci_P); nm_free(sl->vci_bnd); nm_free(sl->bsurf);
+    nm_free(sl->st.x); nm_free(sl->st.a); nm_free(sl->st.ainv); nm_free(sl->st.a0); nm_free(sl->st.ell0);
+    nm_free(sl->st.vol); nm_free(sl->st.vol0); nm_free(sl->st.h); nm_free(sl->st.dprev);
+    nm_free(sl->wk.frozen_node); nm_free(sl->wk.frozen_row); nm_free(sl->wk.mixed_row);
+    nm_csr_free(&sl->wk.est.nb); nm_free(sl->wk.est.grad); nm_free(sl->wk.est.vol); nm_free(sl->wk.est.hess); nm_free(sl->wk.est.stab_w);
+    nm_slcand_free(&sl->st.cand);
+    nm_free(sl->st.sstab); nm_free(sl->st.fstab); nm_free(sl->st.fstab_old); nm_free(sl->wk.tan_hist);
+    nm_free(sl->st.spts); nm_free(sl->st.sphist);
+    nm_free(sl->wk.vci_S); nm_free(sl->wk.vci_W); nm_free(sl->wk.vci_P); nm_free(sl->wk.vci_bnd); nm_free(sl->wk.bsurf);
     if (sl->ct) nm_contact_destroy(sl->ct);
-    nm_free(sl->sig_prev); nm_free(sl->keep); nm_free(sl->sel); nm_free(sl->beta); nm_free(sl->trial);
-    nm_snni_ws_destroy(sl->ws);
-    nm_nsni_ws_destroy(sl->nws);
-    nm_free(sl->boff); nm_free(sl->bskip); nm_free(sl->bnb); nm_free(sl->bpsi); nm_free(sl->bgrad); nm_free(sl->bq); nm_free(sl->bf);
+    nm_free(sl->wk.sig_prev); nm_free(sl->wk.keep); nm_free(sl->wk.sel); nm_free(sl->wk.beta); nm_free(sl->wk.trial);
+    nm_snni_ws_destroy(sl->wk.ws);
+    nm_nsni_ws_destroy(sl->wk.nws);
+    nm_free(sl->wk.boff); nm_free(sl->wk.bskip); nm_free(sl->wk.bnb); nm_free(sl->wk.bpsi); nm_free(sl->wk.bgrad); nm_free(sl->wk.bq); nm_free(sl->wk.bf);
     nm_free(sl);
 }

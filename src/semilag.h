@@ -98,11 +98,14 @@ double nm_slcand_drift(const nm_slcand *c, const double *x, const double *h);
 double nm_slcand_margin(int n, const double *v, const double *h, double dt, int iboxsw);
 void nm_slcand_free(nm_slcand *c);
 
-typedef struct nm_semilag {
-    int n;
-    nm_rk rk;
-    int iboxsw;
-    int lsupadj;
+/* The semi-Lagrangian path's data in three parts, so that what a restart must carry is
+ * one struct (docs/notes/restart_plan.md):
+ *   nm_semilag_state  everything that decides the next step's bits;
+ *   nm_semilag_stats  counters for the run summary only (they decide no number);
+ *   nm_semilag_work   scratch and arrays re-derived from the state (rows of the current
+ *                     block, the captured operator, marks set again at each search).
+ * The configuration (from the case and the resolved options) sits in nm_semilag itself. */
+typedef struct nm_semilag_state {
     double *x;          /* [3n] current positions X + d */
     double *a, *ainv;   /* [3n] current support half-widths and their inverses */
     double *a0;         /* [3n] initial supports (LSUPADJ) or NULL */
@@ -110,52 +113,47 @@ typedef struct nm_semilag {
     double *vol, *vol0; /* [n] current and initial cell volumes */
     double *h;          /* [n] cell sides vol^(1/3) */
     double *dprev;      /* [3n] coefficients at the previous force evaluation */
-    nm_slcand cand;
+    nm_slcand cand;     /* candidate lists (their order decides the sums) */
     int since;          /* steps since the last search */
-    int early;          /* searches forced by the drift bound */
     int first;          /* no force evaluated yet */
-    double stat_rows, stat_cands, stat_points;   /* sums for the mean row and candidate counts */
-    size_t rows_last;   /* row entries of the last force evaluation (sizes the capture) */
+    double *sstab;      /* [18n] stabilization stresses, 3 directions x Voigt 6 (incremental) */
+    double *spts;       /* NM_TAN_POINTS: [36n] stresses of the 6 stress points, 12 k + 6 (0 -, 1 +) */
+    double *sphist;     /* NM_TAN_POINTS: their histories, 6 per point's history (from the first evaluation) */
+    double *fstab, *fstab_old;   /* [3n] stabilization part of f_int (energy ledger) */
+    /* adaptive time step */
+    int restimates;            /* stable-step re-estimates done */
+    int since_estimate;        /* steps since the last re-estimate */
+    int estimate_due;          /* capture this evaluation's rows and re-estimate after it */
+    double dt_crit_last;       /* 2/omega_max of the operator at the last re-estimate */
+    double alpha;              /* dt_crit = alpha min h/c, calibrated at each re-estimate */
+    double hc_min;             /* min_L h_L / c_L at the last force evaluation */
+} nm_semilag_state;
+
+typedef struct nm_semilag_stats {
+    double rows, cands, points;   /* sums for the mean row and candidate counts */
+    double skipped;               /* point evaluations skipped (frozen rows) */
+    size_t rows_last;             /* row entries of the last force evaluation (sizes the capture) */
+    int early;                    /* searches forced by the drift bound */
+    double dt_min, dt_max;        /* smallest and largest step taken */
+} nm_semilag_stats;
+
+typedef struct nm_semilag_work {
     /* frozen rows: a point whose candidates are all fully fixed nodes (NM_DOF_FIXED on
      * x, y, z) and whose stress is zero has G = 0 and contributes nothing: it is skipped */
     unsigned char *frozen_node;  /* [n] node fixed in all three directions */
     unsigned char *frozen_row;   /* [n] every candidate of L frozen (set at each search) */
-    double stat_skipped;         /* point evaluations skipped */
     unsigned char *mixed_row;    /* [n] with contact: L has candidates of another body
                                   * (set at each search); the contact code runs only there */
-    /* integration and stabilization (nm_semilag_options, resolved) */
-    int integ;          /* NM_INTEG_NSNI or NM_INTEG_SNNI7 */
     nm_nsni_ws *nws;    /* one-point rows (NSNI) */
-    int stab;           /* 0 (none), NM_STAB_SUBCELL or NM_STAB_GRADIENT */
-    int stab_dim;       /* numbers per row entry of the stabilization operator: 3 (sub-cell q) or 6 (d G) */
-    int tangent;        /* NM_TAN_CURRENT or NM_TAN_ELASTIC */
-    double stab_coef;
-    double *sstab;      /* [18n] stabilization stresses, 3 directions x Voigt 6 */
     double *tan_hist;   /* [max history] scratch of the tangent's directional derivative */
-    double *spts;       /* NM_TAN_POINTS: [36n] stresses of the 6 stress points, 12 k + 6 (0 -, 1 +) */
-    double *sphist;     /* NM_TAN_POINTS: their histories, 6 per point's history (from the first evaluation) */
     /* NSNI's variationally consistent correction of interior test functions (force_semilag.c) */
-    int vci;
     double *vci_S, *vci_W, *vci_P;   /* [3n], [n], [6n]: sum_L V b_I, sum_L V Psi_I, sum_L V Psi_I sigma_L */
     unsigned char *vci_bnd;          /* [n] node's support meets a surface or contact point */
     unsigned char *bsurf;            /* [SL_BLOCK] surface points of the block */
-    double *fstab, *fstab_old;   /* [3n] stabilization part of f_int (energy ledger) */
-    /* adaptive time step */
-    const nm_material *mats;   /* for the re-estimate of the stable step at each search */
-    int restimates;            /* stable-step re-estimates done */
-    int since_estimate;        /* steps since the last re-estimate */
-    int estimate_due;          /* capture this evaluation's rows and re-estimate after it */
-    nm_smooth est;             /* the captured SNNI operator (rows, gradients, volumes) */
+    nm_smooth est;             /* the captured operator of the stable-step re-estimate */
     size_t est_cap;            /* capacity of est's row arrays */
-    double dt_crit_last;       /* 2/omega_max of the operator at the last re-estimate */
-    int adaptive;
-    double alpha, safety;
-    double hc_min;      /* min_L h_L / c_L at the last force evaluation */
-    double dt_min, dt_max;
-    /* contact (NULL without) */
-    nm_contact *ct;
+    /* contact */
     double *sig_prev;   /* [6n] stresses at the start of the step (contact only) */
-    int kinematic;      /* ICONTACT 2, 3: kernel contact by projection of the kinematics */
     double *beta;       /* [n] stick fraction of the point's contact this step (0: slip
                          * without friction, 1: stick), force_semilag.c */
     double *trial;      /* saved point state of the friction bisection: 6 + 6 + history */
@@ -168,6 +166,28 @@ typedef struct nm_semilag {
     int *boff, *bnb;
     unsigned char *bskip;   /* [SL_BLOCK] dormant points of the block */
     double *bpsi, *bgrad, *bq, *bf;
+} nm_semilag_work;
+
+typedef struct nm_semilag {
+    /* configuration: from the model, the control cards and the resolved options */
+    int n;
+    nm_rk rk;
+    int iboxsw;
+    int lsupadj;
+    int integ;          /* NM_INTEG_NSNI or NM_INTEG_SNNI7 */
+    int stab;           /* 0 (none), NM_STAB_SUBCELL or NM_STAB_GRADIENT */
+    int stab_dim;       /* numbers per row entry of the stabilization operator: 3 (sub-cell q) or 6 (d G) */
+    int tangent;        /* NM_TAN_CURRENT, NM_TAN_ELASTIC or NM_TAN_POINTS */
+    double stab_coef;
+    int vci;            /* NSNI's interior integration correction on */
+    const nm_material *mats;   /* for the re-estimate of the stable step at each search */
+    int adaptive;
+    double safety;
+    nm_contact *ct;     /* contact (NULL without) */
+    int kinematic;      /* ICONTACT 2, 3: kernel contact by projection of the kinematics */
+    nm_semilag_state st;
+    nm_semilag_stats stats;
+    nm_semilag_work wk;
 } nm_semilag;
 
 /* Allocate the state for the model; positions X + u0. opt may be NULL (defaults: no

@@ -82,19 +82,19 @@ static double interior_support_ratio(int lsupadj, double *spread)
     for (k = 0; !nm_solver_done(&s) && k < 100000; k++)
         if (nm_solver_step(&s) != NM_OK) { CHECK(0, "step %d: %s", k, nm_errmsg()); break; }
     /* one more search at the final configuration re-levels the supports there */
-    s.sl->since = s.sl->iboxsw;
+    s.sl->st.since = s.sl->iboxsw;
     CHECK(nm_semilag_update_lists(s.sl, &cs.mdl, s.v, s.dt) == NM_OK, "%s", nm_errmsg());
     {   /* every support follows the rule exactly (LSUPADJ = 1) or is unchanged (0) */
         int bad = 0;
         for (i = 0; i < s.n; i++) {
             double r = 1.0;
             if (lsupadj) {
-                r = six_nearest(s.sl->x, s.n, i) / six_nearest(cs.mdl.X, s.n, i);
+                r = six_nearest(s.sl->st.x, s.n, i) / six_nearest(cs.mdl.X, s.n, i);
                 if (r < 0.5) r = 0.5;
                 if (r > 2.0) r = 2.0;
             }
             for (d = 0; d < 3; d++)
-                if (fabs(s.sl->a[3 * i + d] - r * cs.mdl.a[3 * i + d]) > 1e-12 * cs.mdl.a[3 * i + d]) bad++;
+                if (fabs(s.sl->st.a[3 * i + d] - r * cs.mdl.a[3 * i + d]) > 1e-12 * cs.mdl.a[3 * i + d]) bad++;
         }
         CHECK(bad == 0, "LSUPADJ = %d: %d supports differ from a0 * clamp(l/l0)", lsupadj, bad);
     }
@@ -104,7 +104,7 @@ static double interior_support_ratio(int lsupadj, double *spread)
         for (d = 0; d < 3; d++) interior &= X[d] > 0.15 && X[d] < 0.35;
         if (!interior) continue;
         for (d = 0; d < 3; d++) {
-            double r = s.sl->a[3 * i + d] / cs.mdl.a[3 * i + d];
+            double r = s.sl->st.a[3 * i + d] / cs.mdl.a[3 * i + d];
             if (r < rmin) rmin = r;
             if (r > rmax) rmax = r;
             sum += r;

@@ -249,7 +249,7 @@ NM_TEST(nsni_linear_patch_test_on_jittered_block)
         for (L = 0; L < n; L++)
             for (k = 0; k < 6; k++) sig_err = fmax(sig_err, fabs(s.sig[6 * L + k] - sigbar[k]) / smax);
         fex = malloc(3 * (size_t)n * sizeof(double));
-        traction_forces(&s.sl->rk, n, s.sl->x, s.sl->a, 1.1, 11, sigbar, fex);
+        traction_forces(&s.sl->rk, n, s.sl->st.x, s.sl->st.a, 1.1, 11, sigbar, fex);
         fmax_ex = 0.0;
         for (k = 0; k < 3 * n; k++) fmax_ex = fmax(fmax_ex, fabs(fex[k]));
         {   /* the reference itself: sum_I f_I (x) x_I = int_Gamma sigma n (x) x = sigma |Omega| */
@@ -258,7 +258,7 @@ NM_TEST(nsni_linear_patch_test_on_jittered_block)
             for (r = 0; r < 3; r++)
                 for (c = 0; c < 3; c++) {
                     double m = 0.0;
-                    for (I = 0; I < n; I++) m += fex[3 * I + r] * s.sl->x[3 * I + c];
+                    for (I = 0; I < n; I++) m += fex[3 * I + r] * s.sl->st.x[3 * I + c];
                     ref_err = fmax(ref_err, fabs(m - sigbar[vo[r][c]] * 1.331) / (smax * 1.331));
                 }
         }
@@ -269,10 +269,10 @@ NM_TEST(nsni_linear_patch_test_on_jittered_block)
                 double dmin = 1e300, e = 0.0;
                 for (k = 0; k < 3; k++) dmin = fmin(dmin, fmin(X[k], 1.1 - X[k]));
                 for (k = 0; k < 3; k++) e = fmax(e, fabs(s.fint[3 * I + k] - fex[3 * I + k]));
-                if (dmin > s.sl->a[3 * I] + 0.1) {
+                if (dmin > s.sl->st.a[3 * I] + 0.1) {
                     ninterior++;
                     err_int[pass] = fmax(err_int[pass], e / (smax * 0.01));
-                    if (pass == 1) CHECK(s.sl->vci_bnd[I] == 0, "interior node %d not corrected", I + 1);
+                    if (pass == 1) CHECK(s.sl->wk.vci_bnd[I] == 0, "interior node %d not corrected", I + 1);
                 } else {
                     err_bnd[pass] = fmax(err_bnd[pass], e / fmax_ex);
                 }

@@ -220,16 +220,16 @@ NM_TEST(semilag_solver_searches_early_after_jump)
     CHECK(nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, 1.0e-6, NM_BC_COEFFICIENT, &o) == NM_OK,
           "%s", nm_errmsg());
     sl = s.sl;
-    CHECK(sl != NULL && sl->early == 0, "semilag state");
+    CHECK(sl != NULL && sl->stats.early == 0, "semilag state");
     s.d[3 * 100] += 0.2;                       /* two spacings */
     CHECK(nm_force_semilag(&s, s.d, s.fint) == NM_OK, "%s", nm_errmsg());
-    CHECK(sl->early == 1, "early searches %d, expected 1", sl->early);
+    CHECK(sl->stats.early == 1, "early searches %d, expected 1", sl->stats.early);
     ref = malloc((size_t)cs.mdl.n * sizeof(int));
     for (L = 0; L < cs.mdl.n; L++) {
-        int nref = brute_row(&sl->rk.kern, sl->n, sl->x, sl->a, sl->ainv, sl->x + 3 * L, sl->h[L], ref), k, j;
+        int nref = brute_row(&sl->rk.kern, sl->n, sl->st.x, sl->st.a, sl->st.ainv, sl->st.x + 3 * L, sl->st.h[L], ref), k, j;
         for (k = 0; k < nref; k++) {
             int found = 0;
-            for (j = sl->cand.rows.off[L]; j < sl->cand.rows.off[L + 1]; j++) found |= sl->cand.rows.idx[j] == ref[k];
+            for (j = sl->st.cand.rows.off[L]; j < sl->st.cand.rows.off[L + 1]; j++) found |= sl->st.cand.rows.idx[j] == ref[k];
             missing += !found;
         }
     }
@@ -349,17 +349,17 @@ NM_TEST(semilag_volume_follows_det_of_incremental_deformation)
     n = s.n;
     for (L = 0; L < 3 * n; L++) s.d[L] = (lam1 - 1.0) * cs.mdl.X[L];
     CHECK(nm_force_semilag(&s, s.d, s.fint) == NM_OK, "%s", nm_errmsg());
-    for (L = 0; L < n; L++) err1 = fmax(err1, fabs(s.sl->vol[L] / (s.sl->vol0[L] * lam1 * lam1 * lam1) - 1.0));
+    for (L = 0; L < n; L++) err1 = fmax(err1, fabs(s.sl->st.vol[L] / (s.sl->st.vol0[L] * lam1 * lam1 * lam1) - 1.0));
     for (L = 0; L < 3 * n; L++) s.d[L] = (lam1 * lam2 - 1.0) * cs.mdl.X[L];
     CHECK(nm_force_semilag(&s, s.d, s.fint) == NM_OK, "%s", nm_errmsg());
     for (L = 0; L < n; L++)
-        err2 = fmax(err2, fabs(s.sl->vol[L] / (s.sl->vol0[L] * pow(lam1 * lam2, 3.0)) - 1.0));
+        err2 = fmax(err2, fabs(s.sl->st.vol[L] / (s.sl->st.vol0[L] * pow(lam1 * lam2, 3.0)) - 1.0));
     for (L = 0; L < n; L++) s.d[3 * L] += 0.02 * (s.d[3 * L + 1] + cs.mdl.X[3 * L + 1]);  /* x += 0.02 y */
     {
         double *before = malloc((size_t)n * sizeof(double));
-        memcpy(before, s.sl->vol, (size_t)n * sizeof(double));
+        memcpy(before, s.sl->st.vol, (size_t)n * sizeof(double));
         CHECK(nm_force_semilag(&s, s.d, s.fint) == NM_OK, "%s", nm_errmsg());
-        for (L = 0; L < n; L++) err3 = fmax(err3, fabs(s.sl->vol[L] / before[L] - 1.0));
+        for (L = 0; L < n; L++) err3 = fmax(err3, fabs(s.sl->st.vol[L] / before[L] - 1.0));
         free(before);
     }
     fprintf(stderr, "  volume update: expansion %.3g, compounded %.3g, shear %.3g (relative)\n", err1, err2, err3);
