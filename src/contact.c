@@ -20,17 +20,30 @@
  * bodies come within 0.2 h of each other after the rebound).  Nodes of L's own body are
  * always kept.
  *
- * nm_contact_adjust (frictional kernel contact, ICONTACT = 2, 3).  The contribution f_k
- * that L adds to node k is an internal force (m a = f_ext - f_int).  For every other body
- * B present in L's list, with the outward normal n of L's body:
- *     F_c = sum_{k in B} f_k,   F_n = (F_c.n) n,   F_t = F_c - F_n
- *     F_c.n >= 0 (tension across the interface, or nothing): F_c' = 0   (release)
- *     else F_c' = F_n + F_t min(1, mu |F_n| / |F_t|)                    (Coulomb cap)
- *     dF = F_c' - F_c  is added to B's nodes with weights w_k / sum_B w, and subtracted
- *     from L's own-body nodes with weights w_k / sum_own w,  w_k = |grad_k| (> 0 for every
- *     node of the list, which holds the nodes with a non-zero smoothed gradient),
- * so the sum of L's contributions is unchanged (momentum conserved exactly up to round-off).
- * mu = mean of the two bodies' FRIC_COEFF (manual ch. 3); mu = 0 is frictionless.
+ * Kinematic contact (ICONTACT = 2, 3; docs/notes/taylor_sl.md, docs/notes/contact.md).
+ * At a point L whose row holds other-body nodes, with n the contact normal (outward from
+ * L's body, below) and dbar = sum_own Psi_I du_I / sum_own Psi_I the increment of L's own
+ * body at x_L (nm_contact_own_increment), each other-body node J enters L's strain with
+ *     du_J' = dbar + n (n.(du_J - dbar)) + beta P_t (du_J - dbar),   P_t = I - n (x) n
+ * (nm_contact_node_increment: its own normal motion, and beta times its tangential motion
+ * relative to L's body), and the forces are the exact conjugates (nm_contact_project_forces)
+ *     own I:   f_I = V sigma b_I + (Psi_I / sum_own Psi) (1 - beta) P_t V sigma g_o,
+ *     other J: f_J = (n (x) n + beta P_t) V sigma b_J,        g_o = sum_J b_J,
+ * so sum f = 0 (momentum exact) and sum f . du = V sigma : G (the contact does exactly the
+ * work the strain records).  The stabilization's forces take the same projection
+ * (nm_contact_project_share, nm_contact_share_rest).  beta = 0 for mu = 0 (frictionless);
+ * for mu > 0 beta is the stick fraction (nm_contact_stick_fraction) that keeps the
+ * transmitted tangential force beta |P_t F| within mu |n.F|, F = V sigma(beta) g_o: 1 if
+ * that holds, else bisection of [lo, hi] to 1e-6, lo admissible (lo = 0 always is),
+ * hi not, each trial a material update by the caller's callback from the saved state.
+ * (A false-position search was tried: the ratio is not monotone in beta under plastic
+ * flow and it settled on smaller admissible values; the sliding block then felt 0.62 of
+ * mu times the normal impulse instead of 0.98.)  mu = mean of the two bodies'
+ * FRIC_COEFF (manual ch. 3), the smallest over the row's other bodies.
+ * A frame needs a defined normal and a positive own-body share sum_own Psi_I(x_L); a
+ * point of ICONTACT 2, 3 without one keeps its raw forces (natural kernel contact) and is
+ * counted in stats.skipped (nm_contact_record_raw).
+ *
  * Normals:
  *   ICONTACT 2, level set (eqs. 35-37): phi = sum_k psi_k C_k, C = +1 for L's body and -1
  *     for any other; n = -grad phi/|grad phi| with the smoothed gradient grad phi =
@@ -39,15 +52,12 @@
  *     list of |psi_k| (x_k - x_L)/|x_k - x_L| (the kernel-weighted mean direction from L
  *     to the other body; equal weights if every psi_k is 0; coincident nodes skipped).
  *     Needs the positions (nm_contact_set_positions).
- *   Each falls back to the other when undefined (counted in stats.fallbacks); with neither,
- *   f is left unchanged (stats.skipped).
- * ICONTACT = 1 changes nothing; adjust only records the normal force (level-set normal)
- * for the statistics, and no friction ratio.
+ *   Each falls back to the other when undefined (counted in stats.fallbacks).
+ * ICONTACT = 1 changes nothing: nm_contact_record_raw records the normal and tangential
+ * force sent to each other body (level-set normal) for the statistics.
  *
- * Statistics per step (after the adjustment, recomputed from the adjusted f): sum of
- * |F_n|, sum of |F_t|, and the largest |F_t| / (mu |F_n| + 1e-12 (|F_c| + |F_c'|)), the
- * small term being a round-off allowance so that a released pair (both zero up to
- * round-off) and a frictionless pair (F_t = 0 up to round-off) count as <= 1.
+ * Statistics per step: sum of |F_n| and of |F_t| transmitted; for kinematic points the
+ * largest beta |P_t F| / (mu |n.F| + 1e-12 |F|), the small term a round-off allowance.
  *
  * Calls mem.c and error.c only.
  */
@@ -285,22 +295,6 @@ static void body_sums(const nm_contact *ct, int B, int nnb, const int *nb, const
     }
 }
 
-/* f_k += scale * w_k * dF for the nodes of body B (w_k = |grad_k|, or 1 when every weight
- * of B is zero: then scale is 1/count). */
-static void spread(const nm_contact *ct, int B, int nnb, const int *nb, const double *grad,
-                   int equal, double scale, const double dF[3], double *f)
-{
-    int k;
-    for (k = 0; k < nnb; k++) {
-        double w;
-        if (ct->body[nb[k]] != B) continue;
-        w = scale * (equal ? 1.0 : norm3(grad + 3 * k));
-        f[3 * k] += w * dF[0];
-        f[3 * k + 1] += w * dF[1];
-        f[3 * k + 2] += w * dF[2];
-    }
-}
-
 /* Normal and tangential parts of F along n. */
 static double split(const double F[3], const double n[3], double Ft[3])
 {
@@ -311,81 +305,42 @@ static double split(const double F[3], const double n[3], double Ft[3])
     return fn;
 }
 
-/* Contact of L with the nodes of body B in its list: split, release or cap, put back. */
-static void adjust_pair(nm_contact *ct, int bL, int B, int nnb, const int *nb, const double *grad,
-                        const double n[3], double wown, int nown, double *f)
-{
-    double Fc[3], Ft[3], Fnew[3], dF[3], wB, fn, ftn, ratio, mu, big, a;
-    int nB, d;
-    body_sums(ct, B, nnb, nb, grad, f, Fc, &wB, &nB);
-    fn = split(Fc, n, Ft);
-    ct->st.pairs++;
-    if (ct->icontact == 1) {            /* natural contact: statistics only */
-        ct->st.fn_sum += fabs(fn);
-        ct->st.ft_sum += norm3(Ft);
-        return;
-    }
-    mu = ct->mu[bL * ct->nbody + B];
-    if (fn >= 0.0) {                    /* tension across the interface: release */
-        if (fn > 0.0) ct->st.tension++;
-        Fnew[0] = Fnew[1] = Fnew[2] = 0.0;
-    } else {
-        double cap = mu * (-fn), ftm = norm3(Ft), s = 1.0;
-        if (ftm > cap) {                /* slip: Coulomb cap */
-            s = ftm > 0.0 ? cap / ftm : 0.0;
-            ct->st.slip++;
-        }
-        for (d = 0; d < 3; d++) Fnew[d] = fn * n[d] + s * Ft[d];
-    }
-    for (d = 0; d < 3; d++) dF[d] = Fnew[d] - Fc[d];
-    spread(ct, B, nnb, nb, grad, !(wB > 0.0), wB > 0.0 ? 1.0 / wB : 1.0 / nB, dF, f);
-    for (d = 0; d < 3; d++) dF[d] = -dF[d];
-    spread(ct, bL, nnb, nb, grad, !(wown > 0.0), wown > 0.0 ? 1.0 / wown : 1.0 / nown, dF, f);
-
-    /* statistics from the adjusted contributions */
-    big = norm3(Fc) + norm3(Fnew);
-    body_sums(ct, B, nnb, nb, grad, f, Fnew, &wB, &nB);
-    fn = split(Fnew, n, Ft);
-    ftn = norm3(Ft);
-    ct->st.fn_sum += fabs(fn);
-    ct->st.ft_sum += ftn;
-    a = mu * fabs(fn) + 1e-12 * big;
-    ratio = ftn > 0.0 ? (a > 0.0 ? ftn / a : HUGE_VAL) : 0.0;
-    if (ratio > ct->st.ratio_max) ct->st.ratio_max = ratio;
-}
-
-void nm_contact_adjust(nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
-                       const double *grad, const double *v, double *f)
+/* A point whose row meets another body but is not projected (ICONTACT 1, or ICONTACT 2,
+ * 3 without a frame): its forces stay the raw ones of natural kernel contact.  ICONTACT 1
+ * records the normal and tangential parts of the force sent to each other body; an
+ * undefined frame counts as skipped. */
+void nm_contact_record_raw(nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
+                           const double *grad, const double *f)
 {
     int bL = ct->body[L], k, j, nown = 0, other = 0, ok, fallback;
-    double n[3], wown = 0.0;
-    (void)v;
+    double n[3];
     for (k = 0; k < nnb; k++) {
-        if (ct->body[nb[k]] == bL) {
-            nown++;
-            wown += norm3(grad + 3 * k);
-        } else {
-            other = 1;
-        }
+        if (ct->body[nb[k]] == bL) nown++;
+        else other = 1;
     }
     if (!other) return;
     ct->st.points++;
     ok = pick_normal(ct, L, nnb, nb, psi, grad, n, &fallback);
     ct->st.fallbacks += fallback;
-    if (!ok || nown == 0) {    /* no direction, or nowhere to put the reaction */
+    if (!ok || nown == 0 || ct->icontact != 1) {
         ct->st.skipped++;
         return;
     }
-    /* each other body once, in order of first appearance in the list */
-    for (k = 0; k < nnb; k++) {
-        int B = ct->body[nb[k]], seen = 0;
+    for (k = 0; k < nnb; k++) {   /* each other body once, in order of first appearance */
+        int B = ct->body[nb[k]], seen = 0, cnt;
+        double Fc[3], Ft[3], wB, fn;
         if (B == bL) continue;
         for (j = 0; j < k; j++)
             if (ct->body[nb[j]] == B) {
                 seen = 1;
                 break;
             }
-        if (!seen) adjust_pair(ct, bL, B, nnb, nb, grad, n, wown, nown, f);
+        if (seen) continue;
+        body_sums(ct, B, nnb, nb, grad, f, Fc, &wB, &cnt);
+        fn = split(Fc, n, Ft);
+        ct->st.pairs++;
+        ct->st.fn_sum += fabs(fn);
+        ct->st.ft_sum += norm3(Ft);
     }
 }
 
@@ -425,4 +380,176 @@ void nm_contact_get_stats(const nm_contact *ct, nm_contact_stats *st)
         *st = ct->st;
     else
         memset(st, 0, sizeof *st);
+}
+
+
+/* ---- kinematic contact (ICONTACT 2, 3) ------------------------------------------------ */
+
+int nm_contact_frame_at(const nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
+                        const double *grad, nm_contact_frame *fr)
+{
+    int k, bL = ct->body[L], other = 0;
+    double ws = 0.0, mu_min = HUGE_VAL;
+    for (k = 0; k < nnb; k++) {
+        int B = ct->body[nb[k]];
+        if (B == bL) {
+            ws += psi[k];
+        } else {
+            double m = ct->mu[bL * ct->nbody + B];
+            other = 1;
+            if (m < mu_min) mu_min = m;
+        }
+    }
+    if (!other || !(ws > 0.0)) return 0;
+    if (!nm_contact_normal(ct, L, nnb, nb, psi, grad, fr->n)) return 0;
+    fr->bL = bL;
+    fr->wown = ws;
+    fr->mu = mu_min;
+    fr->dbar[0] = fr->dbar[1] = fr->dbar[2] = 0.0;
+    return 1;
+}
+
+void nm_contact_own_increment(const nm_contact *ct, nm_contact_frame *fr, int nnb, const int *nb,
+                              const double *psi, const double *d, const double *dprev)
+{
+    int k, i;
+    fr->dbar[0] = fr->dbar[1] = fr->dbar[2] = 0.0;
+    for (k = 0; k < nnb; k++) {
+        const double *dI = d + 3 * (size_t)nb[k], *pI = dprev + 3 * (size_t)nb[k];
+        if (ct->body[nb[k]] != fr->bL) continue;
+        for (i = 0; i < 3; i++) fr->dbar[i] += psi[k] * (dI[i] - pI[i]) / fr->wown;
+    }
+}
+
+void nm_contact_node_increment(const nm_contact *ct, const nm_contact_frame *fr, double beta, int I,
+                               const double *d, const double *dprev, double du[3])
+{
+    const double *dI = d + 3 * (size_t)I, *pI = dprev + 3 * (size_t)I;
+    int i;
+    for (i = 0; i < 3; i++) du[i] = dI[i] - pI[i];
+    if (fr && ct->body[I] != fr->bL) {
+        const double *n = fr->n, *dbar = fr->dbar;
+        double rel[3], r;
+        for (i = 0; i < 3; i++) rel[i] = du[i] - dbar[i];
+        r = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
+        if (beta > 0.0)
+            for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i] + beta * (rel[i] - r * n[i]);
+        else
+            for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i];
+    }
+}
+
+void nm_contact_gradient(const nm_contact *ct, const nm_contact_frame *fr, double beta, int nnb, const int *nb,
+                         const double *grad, const double *d, const double *dprev, double G[9])
+{
+    int k, i;
+    memset(G, 0, 9 * sizeof(double));
+    for (k = 0; k < nnb; k++) {
+        const double *g = grad + 3 * k;
+        double du[3];
+        nm_contact_node_increment(ct, fr, beta, nb[k], d, dprev, du);
+        for (i = 0; i < 3; i++) {
+            G[3 * i + 0] += du[i] * g[0];
+            G[3 * i + 1] += du[i] * g[1];
+            G[3 * i + 2] += du[i] * g[2];
+        }
+    }
+}
+
+/* sigma g for a Voigt stress S (xx yy zz xy yz xz), times V. */
+static void stress_times(const double *S, double V, const double g[3], double out[3])
+{
+    out[0] = V * (S[0] * g[0] + S[3] * g[1] + S[5] * g[2]);
+    out[1] = V * (S[3] * g[0] + S[1] * g[1] + S[4] * g[2]);
+    out[2] = V * (S[5] * g[0] + S[4] * g[1] + S[2] * g[2]);
+}
+
+void nm_contact_other_force(const nm_contact *ct, int bL, int nnb, const int *nb, const double *grad,
+                            const double *S, double V, double F[3])
+{
+    double go[3] = {0.0, 0.0, 0.0};
+    int k;
+    for (k = 0; k < nnb; k++)
+        if (ct->body[nb[k]] != bL) {
+            go[0] += grad[3 * k];
+            go[1] += grad[3 * k + 1];
+            go[2] += grad[3 * k + 2];
+        }
+    stress_times(S, V, go, F);
+}
+
+double nm_contact_coulomb_ratio(const double F[3], const double n[3], double beta, double mu)
+{
+    double fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2], t[3], tm;
+    int i;
+    for (i = 0; i < 3; i++) t[i] = F[i] - fn * n[i];
+    tm = beta * sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    if (tm == 0.0) return 0.0;
+    if (!(fn < 0.0)) return HUGE_VAL;
+    return tm / (mu * (-fn));
+}
+
+double nm_contact_stick_fraction(const nm_contact *ct, const nm_contact_frame *fr, int nnb, const int *nb,
+                                 const double *grad, const double *d, const double *dprev,
+                                 nm_contact_trial_fn trial, nm_contact_trial *t)
+{
+    double lo = 0.0, hi = 1.0, G[9], F[3], sig[6], V;
+    int it;
+    for (it = 0; it < 40 && hi - lo >= 1e-6; it++) {
+        double b = it == 0 ? 1.0 : 0.5 * (lo + hi);
+        int ok;
+        nm_contact_gradient(ct, fr, b, nnb, nb, grad, d, dprev, G);
+        ok = trial(t, G, sig, &V) == NM_OK;
+        if (!ok) nm_clear_error();          /* a trial may fail: look lower */
+        if (ok) nm_contact_other_force(ct, fr->bL, nnb, nb, grad, sig, V, F);
+        if (ok && nm_contact_coulomb_ratio(F, fr->n, b, fr->mu) <= 1.0) {
+            lo = b;
+            if (it == 0) break;             /* stick */
+        } else {
+            hi = b;
+        }
+    }
+    return lo;
+}
+
+void nm_contact_project_share(const nm_contact *ct, const nm_contact_frame *fr, double beta, int J,
+                              double st[3], double rest[3])
+{
+    const double *n = fr->n;
+    double sn;
+    int i;
+    if (ct->body[J] == fr->bL) return;
+    sn = st[0] * n[0] + st[1] * n[1] + st[2] * n[2];
+    for (i = 0; i < 3; i++) {
+        double t = st[i] - sn * n[i];
+        if (rest) rest[i] += (1.0 - beta) * t;
+        st[i] = sn * n[i] + beta * t;
+    }
+}
+
+void nm_contact_share_rest(const nm_contact *ct, const nm_contact_frame *fr, int nnb, const int *nb,
+                           const double *psi, const double rest[3], double *f, double *acc)
+{
+    int k, i;
+    for (k = 0; k < nnb; k++)
+        if (ct->body[nb[k]] == fr->bL) {
+            double w = psi[k] / fr->wown;
+            for (i = 0; i < 3; i++) {
+                f[3 * k + i] += w * rest[i];
+                if (acc) acc[3 * (size_t)nb[k] + i] += w * rest[i];
+            }
+        }
+}
+
+void nm_contact_project_forces(const nm_contact *ct, const nm_contact_frame *fr, double beta, int nnb,
+                               const int *nb, const double *psi, const double *grad, const double *S, double V,
+                               double *f)
+{
+    double t[3], tn;
+    int k;
+    for (k = 0; k < nnb; k++) nm_contact_project_share(ct, fr, beta, nb[k], f + 3 * k, NULL);
+    nm_contact_other_force(ct, fr->bL, nnb, nb, grad, S, V, t);
+    tn = t[0] * fr->n[0] + t[1] * fr->n[1] + t[2] * fr->n[2];
+    for (k = 0; k < 3; k++) t[k] = (1.0 - beta) * (t[k] - tn * fr->n[k]);   /* (1 - beta) P_t V sigma g_o */
+    nm_contact_share_rest(ct, fr, nnb, nb, psi, t, f, NULL);
 }

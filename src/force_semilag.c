@@ -26,27 +26,16 @@
  * consistent-mass structure that the lumped explicit scheme does not carry.  The energy
  * ledger therefore holds without an N-work column.  See docs/notes/semilag.md.
  *
- * Contact (contact.h): when the scene has a contact object, nm_contact_select decides
- * which cross-body candidates join L's list before its shape functions are built.
- * ICONTACT 2, 3 act in the KINEMATICS (docs/notes/taylor_sl.md, docs/notes/contact.md): at
- * a point L whose row holds other-body nodes, with n the contact normal (nm_contact_normal,
- * outward from L's body) and dbar = sum_own Psi_I du_I / sum_own Psi_I the increment of
- * L's own body at x_L, each other-body node J enters G with
- *     du_J' = dbar + n (n.(du_J - dbar)) + beta P_t (du_J - dbar),   P_t = I - n (x) n
- * (its own normal motion, and beta times its tangential motion relative to L's body), and
- * the forces are the exact conjugates
- *     own I:   f_I = V sigma b_I + (Psi_I / sum_own Psi) (1 - beta) P_t V sigma g_o,
- *     other J: f_J = (n (x) n + beta P_t) V sigma b_J,        g_o = sum_J b_J,
- * (sum f = 0: momentum exact; sum f . du = V sigma : G: the contact does exactly the work
- * the strain records).  beta = 0 for mu = 0 (frictionless: no tangential strain across the
- * interface); for mu > 0 beta is the stick fraction that keeps the transmitted tangential
- * force beta |P_t F| within mu |n.F|, F = V sigma g_o (update_point: 1 if that holds,
- * else bisection).  The earlier treatment projected only the forces: the strain still saw
- * the tangential slip (a plastic shear layer that acts as friction) and the modified forces
- * were not conjugate to it, so they did work the strain energy did not record; the Taylor
- * bar blew up at its flaring rim.  nm_contact_adjust now runs only for ICONTACT 1 (force
- * statistics) and for points whose contact normal is undefined.  Without a contact object
- * no contact code runs.
+ * Contact (contact.h, contact.c): when the scene has a contact object, nm_contact_select
+ * decides which cross-body candidates join L's list before its shape functions are built.
+ * ICONTACT 2, 3 act in the KINEMATICS: at a point L with a contact frame
+ * (nm_contact_frame_at) the other body's nodes enter G with their projected motion
+ * (nm_contact_gradient, the Coulomb stick fraction of nm_contact_stick_fraction, whose
+ * trial material updates are this file's trial_update), and the forces are the exact
+ * conjugates (nm_contact_project_forces; the stabilization's with
+ * nm_contact_project_share).  A point whose row meets another body without a frame, and
+ * every such point of ICONTACT 1, keeps its raw forces (nm_contact_record_raw).  Without a
+ * contact object no contact code runs.
  *
  * Stabilization (optional, NM_STAB_SUBCELL; physics.md 5.3, after the modified nodal
  * integration of Puso, Chen, Zywicki and Elmer 2008): each cube is split into two halves
@@ -131,74 +120,13 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int 
     return NM_OK;
 }
 
-/* Kernel contact frame of point L (ICONTACT 2, 3; see the header): 1 when L's row holds
- * nodes of another body, the contact normal n (outward normal of L's body) is defined and
- * L's own-body nodes carry a positive share *wown = sum_own Psi_I(x_L) of the partition
- * of unity.  *mu: the smallest friction coefficient of L's body with the other bodies of
- * the row. */
-static int contact_frame(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
-                         const double *grad, double n[3], double *wown, double *mu)
+/* The contact frame of point L (contact.h), or NULL when L has none: no contact
+ * object, ICONTACT 1, a row of L's own body only, or no frame defined. */
+static const nm_contact_frame *point_frame(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                                           const double *grad, nm_contact_frame *fr)
 {
-    int k, bL, other = 0;
-    double ws = 0.0, mu_min = HUGE_VAL;
-    if (!sl->ct || !sl->kinematic || !sl->wk.mixed_row[L]) return 0;
-    bL = nm_contact_body(sl->ct, L);
-    for (k = 0; k < nnb; k++) {
-        int B = nm_contact_body(sl->ct, nb[k]);
-        if (B == bL) {
-            ws += psi[k];
-        } else {
-            double m = nm_contact_mu(sl->ct, bL, B);
-            other = 1;
-            if (m < mu_min) mu_min = m;
-        }
-    }
-    if (!other || !(ws > 0.0)) return 0;
-    if (!nm_contact_normal(sl->ct, L, nnb, nb, psi, grad, n)) return 0;
-    *wown = ws;
-    *mu = mu_min;
-    return 1;
-}
-
-/* The increment du_I = d_I - dprev_I of row node I as L's approximation sees it.  In a
- * contact frame (fr, L's body bL) a node J of another body enters as
- *     du_J' = dbar + n (n.(du_J - dbar)) + beta P_t (du_J - dbar),
- * its own normal motion and beta times its tangential motion relative to L's body
- * (beta = 0 frictionless, 1 stick). */
-static void node_increment(const nm_semilag *sl, int I, const double *d, int fr, int bL, const double n[3],
-                           const double dbar[3], double beta, double du[3])
-{
-    const double *dI = d + 3 * (size_t)I, *pI = sl->st.dprev + 3 * (size_t)I;
-    int i;
-    for (i = 0; i < 3; i++) du[i] = dI[i] - pI[i];
-    if (fr && nm_contact_body(sl->ct, I) != bL) {
-        double rel[3], r;
-        for (i = 0; i < 3; i++) rel[i] = du[i] - dbar[i];
-        r = n[0] * rel[0] + n[1] * rel[1] + n[2] * rel[2];
-        if (beta > 0.0)
-            for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i] + beta * (rel[i] - r * n[i]);
-        else
-            for (i = 0; i < 3; i++) du[i] = dbar[i] + r * n[i];
-    }
-}
-
-/* G = sum_I du_I (x) b_I(x_L) with the increments of node_increment. */
-static void contact_gradient(const nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
-                             const double *d, int fr, const double n[3], const double dbar[3], double beta,
-                             double G[9])
-{
-    int k, i, bL = fr ? nm_contact_body(sl->ct, L) : 0;
-    memset(G, 0, 9 * sizeof(double));
-    for (k = 0; k < nnb; k++) {
-        const double *g = grad + 3 * k;
-        double du[3];
-        node_increment(sl, nb[k], d, fr, bL, n, dbar, beta, du);
-        for (i = 0; i < 3; i++) {
-            G[3 * i + 0] += du[i] * g[0];
-            G[3 * i + 1] += du[i] * g[1];
-            G[3 * i + 2] += du[i] * g[2];
-        }
-    }
+    if (!sl->ct || !sl->kinematic || !sl->wk.mixed_row[L]) return NULL;
+    return nm_contact_frame_at(sl->ct, L, nnb, nb, psi, grad, fr) ? fr : NULL;
 }
 
 /* What the stabilization's tangent needs of a point's material step: the strain
@@ -257,37 +185,6 @@ static int strain_and_stress(nm_solver *s, nm_semilag *sl, int L, const double G
     return NM_OK;
 }
 
-/* F = V sigma g_o, g_o = sum of the other bodies' smoothed gradients in L's row: the
- * force L's integration sends to the other bodies before the projection. */
-static void other_body_force(const nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
-                             const double *S, double V, double F[3])
-{
-    double go[3] = {0.0, 0.0, 0.0};
-    int k, bL = nm_contact_body(sl->ct, L);
-    for (k = 0; k < nnb; k++)
-        if (nm_contact_body(sl->ct, nb[k]) != bL) {
-            go[0] += grad[3 * k];
-            go[1] += grad[3 * k + 1];
-            go[2] += grad[3 * k + 2];
-        }
-    F[0] = V * (S[0] * go[0] + S[3] * go[1] + S[5] * go[2]);
-    F[1] = V * (S[3] * go[0] + S[1] * go[1] + S[4] * go[2]);
-    F[2] = V * (S[5] * go[0] + S[4] * go[1] + S[2] * go[2]);
-}
-
-/* Coulomb measure of the transmitted force: beta |P_t F| / (mu |n.F|) for a compressive
- * interface (n.F < 0), and +inf for a tensile one with beta > 0 (no friction in tension). */
-static double coulomb_ratio(const double F[3], const double n[3], double beta, double mu)
-{
-    double fn = F[0] * n[0] + F[1] * n[1] + F[2] * n[2], t[3], tm;
-    int i;
-    for (i = 0; i < 3; i++) t[i] = F[i] - fn * n[i];
-    tm = beta * sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
-    if (tm == 0.0) return 0.0;
-    if (!(fn < 0.0)) return HUGE_VAL;
-    return tm / (mu * (-fn));
-}
-
 /* A point's material state (stress, strain, history of nh doubles) into / out of buf. */
 static void state_save(double *buf, const double *sig, const double *eps, const double *hist, int nh)
 {
@@ -303,38 +200,44 @@ static void state_load(const double *buf, double *sig, double *eps, double *hist
     if (nh) memcpy(hist, buf + 12, (size_t)nh * sizeof(double));
 }
 
-/* Frictional contact (mu > 0) at point L: the stick fraction beta, the largest in [0, 1]
- * found whose updated stress keeps the transmitted tangential force within Coulomb's
- * cone, beta |P_t F| <= mu |n.F| with F = V sigma(beta) g_o.  beta = 1 (stick) if that
- * holds; else bisection of [lo, hi] to 1e-6, lo admissible (lo = 0 always is: nothing
- * tangential is transmitted), hi not, each trial a material update restarted from the
- * saved state.  (A false-position search was tried: the ratio is not monotone in beta
- * under plastic flow and it settled on smaller admissible values; the sliding block then
- * felt 0.62 of mu times the normal impulse instead of 0.98.)  The state is left as found. */
-static double stick_fraction(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
-                             const double *d, const double n[3], const double dbar[3], double mu,
-                             double *sig, double *eps, double *hist, int nh)
+/* The trial of nm_contact_stick_fraction (contact.h): point L's material update from
+ * its saved state. */
+struct nm_contact_trial {
+    nm_solver *s;
+    nm_semilag *sl;
+    int L, nh;
+    double *sig, *eps, *hist;
+};
+
+static int trial_update(nm_contact_trial *t, const double G[9], double sig[6], double *V)
 {
-    double lo = 0.0, hi = 1.0, G[9], Q[9], F[3], Vnew;
-    int it;
+    double Q[9];
+    int rc;
+    state_load(t->sl->wk.trial, t->sig, t->eps, t->hist, t->nh);
+    rc = strain_and_stress(t->s, t->sl, t->L, G, t->sig, t->eps, t->hist, V, Q, NULL);
+    memcpy(sig, t->sig, 6 * sizeof(double));
+    return rc;
+}
+
+/* Frictional contact (mu > 0) at point L: the stick fraction beta (contact.c), each trial
+ * restarted from the saved state; the state is left as found. */
+static double stick_fraction(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *grad,
+                             const double *d, const nm_contact_frame *fr, double *sig, double *eps, double *hist,
+                             int nh)
+{
+    nm_contact_trial t;
+    double beta;
+    t.s = s;
+    t.sl = sl;
+    t.L = L;
+    t.nh = nh;
+    t.sig = sig;
+    t.eps = eps;
+    t.hist = hist;
     state_save(sl->wk.trial, sig, eps, hist, nh);
-    for (it = 0; it < 40 && hi - lo >= 1e-6; it++) {
-        double b = it == 0 ? 1.0 : 0.5 * (lo + hi);
-        int ok;
-        state_load(sl->wk.trial, sig, eps, hist, nh);
-        contact_gradient(sl, L, nnb, nb, grad, d, 1, n, dbar, b, G);
-        ok = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q, NULL) == NM_OK;
-        if (!ok) nm_clear_error();          /* a trial may fail: look lower */
-        if (ok) other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);
-        if (ok && coulomb_ratio(F, n, b, mu) <= 1.0) {
-            lo = b;
-            if (it == 0) break;             /* stick */
-        } else {
-            hi = b;
-        }
-    }
+    beta = nm_contact_stick_fraction(sl->ct, fr, nnb, nb, grad, d, sl->st.dprev, trial_update, &t);
     state_load(sl->wk.trial, sig, eps, hist, nh);
-    return lo;
+    return beta;
 }
 
 /* Entry (k, j) of a symmetric 3x3 stored as (00, 11, 22, 01, 12, 02). */
@@ -347,14 +250,13 @@ static double sym_entry(const double *h, int k, int j)
 /* The stabilization strains of point L, one per direction k (Voigt, tensor shears):
  *   sub-cell (snni.h):  e_k = sym(dq_k (x) e_k),     dq_k = sum_I du_I q_Ik;
  *   gradient (nsni.h):  e_k = d_k deps = sym(sum_I du_I (x) d_k grad Psi_I),
- * the increment of the strain's gradient along k.  du as node_increment gives it (the
+ * the increment of the strain's gradient along k.  du as nm_contact_node_increment gives it (the
  * contact frame's projected motion at a contact point, so that a rigid motion of both
  * bodies, or a frictionless slide, strains nothing). */
-static void stabilization_strains(const nm_semilag *sl, int L, int nnb, const int *nb, const double *q,
-                                  const double *d, int fr, const double n[3], const double dbar[3], double beta,
-                                  double e[3][6])
+static void stabilization_strains(const nm_semilag *sl, int nnb, const int *nb, const double *q, const double *d,
+                                  const nm_contact_frame *fr, double beta, double e[3][6])
 {
-    int k, dir, i, j, bL = fr ? nm_contact_body(sl->ct, L) : 0;
+    int k, dir, i, j;
     memset(e, 0, 18 * sizeof(double));
     if (sl->stab == NM_STAB_SUBCELL) {
         double dq[3][3];   /* dq[dir][comp] = sum_k du_comp q_dir */
@@ -362,7 +264,7 @@ static void stabilization_strains(const nm_semilag *sl, int L, int nnb, const in
         for (k = 0; k < nnb; k++) {
             const double *qk = q + 3 * k;
             double du[3];
-            node_increment(sl, nb[k], d, fr, bL, n, dbar, beta, du);
+            nm_contact_node_increment(sl->ct, fr, beta, nb[k], d, sl->st.dprev, du);
             for (dir = 0; dir < 3; dir++) {
                 dq[dir][0] += du[0] * qk[dir];
                 dq[dir][1] += du[1] * qk[dir];
@@ -383,7 +285,7 @@ static void stabilization_strains(const nm_semilag *sl, int L, int nnb, const in
         for (k = 0; k < nnb; k++) {
             const double *hk = q + 6 * k;
             double du[3];
-            node_increment(sl, nb[k], d, fr, bL, n, dbar, beta, du);
+            nm_contact_node_increment(sl->ct, fr, beta, nb[k], d, sl->st.dprev, du);
             for (dir = 0; dir < 3; dir++)
                 for (j = 0; j < 3; j++) {
                     double hj = sym_entry(hk, dir, j);
@@ -503,16 +405,16 @@ static int stress_points_update(nm_solver *s, nm_semilag *sl, const nm_material 
 }
 
 /* Where the stabilization acts: at every point whose row holds nodes of its own body only,
- * and at frictionless contact points (fr, mu = 0), where it sees the projected motion and
+ * and at frictionless contact points (a frame with mu = 0), where it sees the projected motion and
  * transmits only normal force.  A point in a frictional contact (mu > 0) carries none: its
  * Coulomb bound (stick_fraction) is checked on the stress forces, and the stabilization's
  * share of the interface force would escape it (the sliding block felt 1.06 times mu
  * times the normal impulse with it, 0.16 when it carried only normal force); nor does a
  * point whose row meets another body without a contact frame. */
-static int stabilized_here(const nm_semilag *sl, int L, int nnb, const int *nb, int fr, double mu)
+static int stabilized_here(const nm_semilag *sl, int L, int nnb, const int *nb, const nm_contact_frame *fr)
 {
     int k, bL;
-    if (fr) return mu == 0.0;
+    if (fr) return fr->mu == 0.0;
     if (!sl->ct || !sl->wk.mixed_row[L]) return 1;
     bL = nm_contact_body(sl->ct, L);
     for (k = 0; k < nnb; k++)
@@ -532,7 +434,7 @@ static void stabilization_reset(nm_semilag *sl, int L, const double *sig)
 
 /* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume.  In a
  * contact frame the other body's nodes enter with the projected motion of
- * contact_gradient, beta = 0 frictionless or the stick fraction above; the forces of
+ * nm_contact_gradient, beta = 0 frictionless or the stick fraction above; the forces of
  * pass 2 are the conjugates of the same kinematics, so the contact does exactly the work
  * the strain records. */
 static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
@@ -542,36 +444,32 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
     double *sig = s->sig + 6 * (size_t)L, *eps = s->eps + 6 * (size_t)L;
     double *hist = s->hist ? s->hist + s->hist_off[L] : NULL;
     int nh = s->hist ? s->hist_off[L + 1] - s->hist_off[L] : 0;
-    double G[9], Q[9], Vnew, cL, n[3] = {0.0, 0.0, 0.0}, wown = 0.0, mu = 0.0, beta = 0.0, dbar[3] = {0.0, 0.0, 0.0};
+    double G[9], Q[9], Vnew, cL, beta = 0.0;
+    nm_contact_frame frame;
+    const nm_contact_frame *fr = point_frame(sl, L, nnb, nb, psi, grad, &frame);
     material_step pre;
-    int k, i, fr, rc;
-    fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown, &mu);
-    if (fr) {   /* own-body increment at x_L: sum_own Psi_I du_I / sum_own Psi_I */
-        int bL = nm_contact_body(sl->ct, L);
-        for (k = 0; k < nnb; k++) {
-            const double *dI = d + 3 * (size_t)nb[k], *pI = sl->st.dprev + 3 * (size_t)nb[k];
-            if (nm_contact_body(sl->ct, nb[k]) != bL) continue;
-            for (i = 0; i < 3; i++) dbar[i] += psi[k] * (dI[i] - pI[i]) / wown;
-        }
-        if (mu > 0.0) beta = stick_fraction(s, sl, L, nnb, nb, grad, d, n, dbar, mu, sig, eps, hist, nh);
+    int rc;
+    if (fr) {   /* own-body increment at x_L, then the stick fraction */
+        nm_contact_own_increment(sl->ct, &frame, nnb, nb, psi, d, sl->st.dprev);
+        if (fr->mu > 0.0) beta = stick_fraction(s, sl, L, nnb, nb, grad, d, fr, sig, eps, hist, nh);
     }
-    contact_gradient(sl, L, nnb, nb, grad, d, fr, n, dbar, beta, G);
+    nm_contact_gradient(sl->ct, fr, beta, nnb, nb, grad, d, sl->st.dprev, G);
     pre.nh = nh;
     if ((rc = strain_and_stress(s, sl, L, G, sig, eps, hist, &Vnew, Q, sl->stab ? &pre : NULL)) != NM_OK) return rc;
     if (fr) {
         double F[3];
-        other_body_force(sl, L, nnb, nb, grad, sig, Vnew, F);
-        nm_contact_record_kinematic(sl->ct, F, n, beta, mu);
+        nm_contact_other_force(sl->ct, fr->bL, nnb, nb, grad, sig, Vnew, F);
+        nm_contact_record_kinematic(sl->ct, F, fr->n, beta, fr->mu);
         sl->wk.beta[L] = beta;
     }
     sl->st.vol[L] = Vnew;
     sl->st.h[L] = cbrt(Vnew);
-    if (sl->stab && !stabilized_here(sl, L, nnb, nb, fr, mu)) {
+    if (sl->stab && !stabilized_here(sl, L, nnb, nb, fr)) {
         stabilization_reset(sl, L, sig);
     } else if (sl->stab) {
         double e[3][6];
         /* frictionless across a contact (beta 0): the stabilization transmits no shear */
-        stabilization_strains(sl, L, nnb, nb, q, d, fr, n, dbar, 0.0, e);
+        stabilization_strains(sl, nnb, nb, q, d, fr, 0.0, e);
         if ((rc = stabilization_increment(s, sl, mat, L, e, Q, &pre, sig)) != NM_OK) return rc;
     }
     cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
@@ -590,11 +488,11 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
  * stabilization transmits no shear across a contact (Coulomb's bound is checked on the
  * stress forces alone). */
 static void stabilization_forces(nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
-                                 const double *q, int fr, const double n[3], double wown, double beta, double *f)
+                                 const double *q, const nm_contact_frame *fr, double beta, double *f)
 {
     const double *T = sl->st.sstab + 18 * (size_t)L;
     double V = sl->st.vol[L], w = V * sl->st.h[L] * sl->st.h[L] / 12.0, rest[3] = {0.0, 0.0, 0.0};
-    int k, i, bL = fr ? nm_contact_body(sl->ct, L) : 0;
+    int k, i;
     for (k = 0; k < nnb; k++) {
         double st[3];
         if (sl->stab == NM_STAB_SUBCELL) {
@@ -616,28 +514,13 @@ static void stabilization_forces(nm_semilag *sl, int L, int nnb, const int *nb, 
             }
             for (i = 0; i < 3; i++) st[i] *= w;
         }
-        if (fr && nm_contact_body(sl->ct, nb[k]) != bL) {
-            double sn = st[0] * n[0] + st[1] * n[1] + st[2] * n[2];
-            for (i = 0; i < 3; i++) {
-                double t = st[i] - sn * n[i];
-                rest[i] += (1.0 - beta) * t;
-                st[i] = sn * n[i] + beta * t;
-            }
-        }
+        if (fr) nm_contact_project_share(sl->ct, fr, beta, nb[k], st, rest);
         for (i = 0; i < 3; i++) {
             f[3 * k + i] += st[i];
             sl->st.fstab[3 * (size_t)nb[k] + i] += st[i];
         }
     }
-    if (fr)
-        for (k = 0; k < nnb; k++)
-            if (nm_contact_body(sl->ct, nb[k]) == bL) {
-                double wk = psi[k] / wown;
-                for (i = 0; i < 3; i++) {
-                    f[3 * k + i] += wk * rest[i];
-                    sl->st.fstab[3 * (size_t)nb[k] + i] += wk * rest[i];
-                }
-            }
+    if (fr) nm_contact_share_rest(sl->ct, fr, nnb, nb, psi, rest, f, sl->st.fstab);
 }
 
 /* Pass 2 at point L: contributions V sigma b (+ stabilization), contact, scatter. */
@@ -645,10 +528,10 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
                            const double *grad, const double *q, double *f, double *fint)
 {
     const double *S = s->sig + 6 * (size_t)L;
-    double V = sl->st.vol[L], n[3] = {0.0, 0.0, 0.0}, wown = 0.0, mu = 0.0, beta = 0.0;
-    int k, fr;
-    fr = contact_frame(sl, L, nnb, nb, psi, grad, n, &wown, &mu);
-    if (fr) beta = sl->wk.beta[L];
+    double V = sl->st.vol[L];
+    nm_contact_frame frame;
+    const nm_contact_frame *fr = point_frame(sl, L, nnb, nb, psi, grad, &frame);
+    int k;
     for (k = 0; k < nnb; k++) {
         const double *g = grad + 3 * k;
         double *fk = f + 3 * k;
@@ -656,36 +539,10 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
         fk[1] = V * (S[3] * g[0] + S[1] * g[1] + S[4] * g[2]);
         fk[2] = V * (S[5] * g[0] + S[4] * g[1] + S[2] * g[2]);
     }
-    if (fr) {   /* forces conjugate to the projected kinematics of update_point */
-        int bL = nm_contact_body(sl->ct, L);
-        double go[3] = {0.0, 0.0, 0.0}, t[3], tn;
-        for (k = 0; k < nnb; k++)
-            if (nm_contact_body(sl->ct, nb[k]) != bL) {
-                const double *g = grad + 3 * k;
-                double *fk = f + 3 * k, fn = fk[0] * n[0] + fk[1] * n[1] + fk[2] * n[2];
-                go[0] += g[0];
-                go[1] += g[1];
-                go[2] += g[2];
-                /* other body: the normal part, and beta times the tangential part */
-                fk[0] = fn * n[0] + beta * (fk[0] - fn * n[0]);
-                fk[1] = fn * n[1] + beta * (fk[1] - fn * n[1]);
-                fk[2] = fn * n[2] + beta * (fk[2] - fn * n[2]);
-            }
-        t[0] = V * (S[0] * go[0] + S[3] * go[1] + S[5] * go[2]);
-        t[1] = V * (S[3] * go[0] + S[1] * go[1] + S[4] * go[2]);
-        t[2] = V * (S[5] * go[0] + S[4] * go[1] + S[2] * go[2]);
-        tn = t[0] * n[0] + t[1] * n[1] + t[2] * n[2];
-        for (k = 0; k < 3; k++) t[k] = (1.0 - beta) * (t[k] - tn * n[k]);   /* (1 - beta) P_t V sigma g_o */
-        for (k = 0; k < nnb; k++)
-            if (nm_contact_body(sl->ct, nb[k]) == bL) {
-                double w = psi[k] / wown;
-                f[3 * k] += w * t[0];
-                f[3 * k + 1] += w * t[1];
-                f[3 * k + 2] += w * t[2];
-            }
-    }
-    if (sl->stab && stabilized_here(sl, L, nnb, nb, fr, mu)) stabilization_forces(sl, L, nnb, nb, psi, q, fr, n, wown, 0.0, f);
-    if (sl->ct && sl->wk.mixed_row[L] && !fr) nm_contact_adjust(sl->ct, L, nnb, nb, psi, grad, s->v, f);
+    /* forces conjugate to the projected kinematics of update_point */
+    if (fr) nm_contact_project_forces(sl->ct, fr, sl->wk.beta[L], nnb, nb, psi, grad, S, V, f);
+    if (sl->stab && stabilized_here(sl, L, nnb, nb, fr)) stabilization_forces(sl, L, nnb, nb, psi, q, fr, 0.0, f);
+    if (sl->ct && sl->wk.mixed_row[L] && !fr) nm_contact_record_raw(sl->ct, L, nnb, nb, psi, grad, f);
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
         fI[0] += f[3 * k];

@@ -236,29 +236,6 @@ static void synth_build(synth *y, double fn, double ft)
             y->f[3 * k + d] += (fn * y->n[d] + ft * y->t[d] - noise[d]) / 5.0;
 }
 
-static void sum_over(const synth *y, int lo, int hi, double F[3])
-{
-    int k;
-    F[0] = F[1] = F[2] = 0.0;
-    for (k = lo; k < hi; k++) {
-        F[0] += y->f[3 * k];
-        F[1] += y->f[3 * k + 1];
-        F[2] += y->f[3 * k + 2];
-    }
-}
-
-/* normal and tangential magnitude of the other body's total */
-static double other_parts(const synth *y, double *ftm, double Ft[3])
-{
-    double F[3], fn;
-    int d;
-    sum_over(y, 5, 10, F);
-    fn = dot3(F, y->n);
-    for (d = 0; d < 3; d++) Ft[d] = F[d] - fn * y->n[d];
-    *ftm = nrm3(Ft);
-    return fn;
-}
-
 static nm_contact *synth_contact(scene *s, int icontact, double mu)
 {
     nm_contact *ct = NULL;
@@ -272,122 +249,193 @@ static nm_contact *synth_contact(scene *s, int icontact, double mu)
     return ct;
 }
 
-NM_TEST(contact_adjust_conserves_momentum_and_removes_tangential_part)
+/* V S g for a Voigt stress S */
+static void stress_g(const double S[6], double V, const double *g, double out[3])
+{
+    out[0] = V * (S[0] * g[0] + S[3] * g[1] + S[5] * g[2]);
+    out[1] = V * (S[3] * g[0] + S[1] * g[1] + S[4] * g[2]);
+    out[2] = V * (S[5] * g[0] + S[4] * g[1] + S[2] * g[2]);
+}
+
+/* The kinematic frame on the synthetic list, and the conjugate forces: for every beta the
+ * row's forces still sum to zero (momentum) and the other body receives n (n.F) + beta P_t F
+ * of F = V sigma g_o.  For beta = 0 (frictionless) and 1 (stick), sum_k f_k . du_k' =
+ * V sigma : G with G and du' of the projected kinematics: the contact does exactly the work
+ * the strain records.  For 0 < beta < 1 (slip) the forces do less by
+ *     beta (1 - beta) sum_J P_t (du_J - dbar) . V sigma b_J
+ * ((n n + beta P_t) du_J' differs from du_J' by (1 - beta) times its tangential part; the
+ * own-body share returns only the dbar part of it): checked to that term. */
+NM_TEST(contact_projected_forces_conserve_momentum_and_do_the_strain_work)
 {
     scene s;
     synth y;
     nm_contact *ct = synth_contact(&s, 2, 0.0);
-    double before[3], after[3], ftm, Ft[3], fn0, fn1, n[3], scale;
-    int trial, d;
+    nm_contact_frame fr;
+    double S[6], d[30], dp[30], f[30], G[9], F[3], Fo[3], sum[3], V = 1.7;
+    const double betas[3] = {0.0, 0.4, 1.0};
+    int k, i, b;
     CHECK(ct != NULL, "create");
     if (!ct) return;
-    for (trial = 0; trial < 20; trial++) {
-        synth_build(&y, -3.0, 2.0 + trial);
-        sum_over(&y, 0, 10, before);
-        fn0 = other_parts(&y, &ftm, Ft);
-        CHECK(nm_contact_normal(ct, 0, 10, y.nb, y.psi, y.grad, n) == 1, "normal defined");
-        for (d = 0; d < 3; d++) CHECK_NEAR(n[d], y.n[d], 1e-14);
-        nm_contact_begin_step(ct);
-        nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
-        sum_over(&y, 0, 10, after);
-        scale = 0.0;
-        for (d = 0; d < 3; d++) scale += fabs(before[d]) + 10.0;   /* |f_k| ~ 1..10 */
-        for (d = 0; d < 3; d++)
-            CHECK(fabs(after[d] - before[d]) <= 1e-14 * scale, "momentum: component %d changed by %g",
-                  d, after[d] - before[d]);
-        fn1 = other_parts(&y, &ftm, Ft);
-        CHECK(ftm <= 1e-13 * (2.0 + trial), "frictionless: tangential part left %g", ftm);
-        CHECK_NEAR(fn1, fn0, 1e-13);
-        CHECK(nm_contact_max_friction_ratio(ct) <= 1.0, "ratio %g", nm_contact_max_friction_ratio(ct));
-        CHECK_NEAR(nm_contact_normal_force(ct), 3.0, 1e-13);
+    synth_build(&y, -3.0, 2.0);
+    CHECK(nm_contact_frame_at(ct, 0, 10, y.nb, y.psi, y.grad, &fr) == 1, "frame defined");
+    for (i = 0; i < 3; i++) CHECK_NEAR(fr.n[i], y.n[i], 1e-14);
+    CHECK_NEAR(fr.wown, 0.5, 1e-15);
+    CHECK(fr.bL == 0 && fr.mu == 0.0, "frame body %d mu %g", fr.bL, fr.mu);
+    for (i = 0; i < 6; i++) S[i] = urand() - 0.5;
+    for (i = 0; i < 30; i++) {
+        d[i] = urand();
+        dp[i] = urand();
+    }
+    nm_contact_own_increment(ct, &fr, 10, y.nb, y.psi, d, dp);
+    for (b = 0; b < 3; b++) {
+        double work = 0.0, sg, Fn, scale = 0.0;
+        for (k = 0; k < 10; k++) stress_g(S, V, y.grad + 3 * k, f + 3 * k);
+        for (k = 0; k < 30; k++) scale += fabs(f[k]);
+        nm_contact_project_forces(ct, &fr, betas[b], 10, y.nb, y.psi, y.grad, S, V, f);
+        sum[0] = sum[1] = sum[2] = 0.0;
+        for (k = 0; k < 10; k++)
+            for (i = 0; i < 3; i++) sum[i] += f[3 * k + i];
+        for (i = 0; i < 3; i++) CHECK(fabs(sum[i]) <= 1e-14 * scale, "beta %g: momentum %g", betas[b], sum[i]);
+        nm_contact_other_force(ct, 0, 10, y.nb, y.grad, S, V, F);
+        Fn = dot3(F, fr.n);
+        Fo[0] = Fo[1] = Fo[2] = 0.0;
+        for (k = 5; k < 10; k++)
+            for (i = 0; i < 3; i++) Fo[i] += f[3 * k + i];
+        for (i = 0; i < 3; i++)
+            CHECK_NEAR(Fo[i], Fn * fr.n[i] + betas[b] * (F[i] - Fn * fr.n[i]), 1e-13 * scale);
+        nm_contact_gradient(ct, &fr, betas[b], 10, y.nb, y.grad, d, dp, G);
+        for (k = 0; k < 10; k++) {
+            double du[3];
+            nm_contact_node_increment(ct, &fr, betas[b], y.nb[k], d, dp, du);
+            work += dot3(f + 3 * k, du);
+        }
+        sg = V * (S[0] * G[0] + S[1] * G[4] + S[2] * G[8] + S[3] * (G[1] + G[3]) + S[4] * (G[5] + G[7])
+                  + S[5] * (G[2] + G[6]));
+        for (k = 5; k < 10; k++) {   /* the slip term of the header */
+            double rel[3], r, sb[3];
+            for (i = 0; i < 3; i++) rel[i] = d[3 * k + i] - dp[3 * k + i] - fr.dbar[i];
+            r = dot3(rel, fr.n);
+            for (i = 0; i < 3; i++) rel[i] -= r * fr.n[i];
+            stress_g(S, V, y.grad + 3 * k, sb);
+            sg -= betas[b] * (1.0 - betas[b]) * dot3(rel, sb);
+        }
+        CHECK_NEAR(work, sg, 1e-12 * scale);
     }
     nm_contact_destroy(ct);
 }
 
-NM_TEST(contact_adjust_coulomb_cap_stick_and_slip)
+/* The trial "material" of the stick-fraction tests: sigma = -p I + 2 G_mod sym(G), or a
+ * failing update when fail is set. */
+struct nm_contact_trial {
+    double p, gmod;
+    int fail, calls;
+};
+
+static int fake_trial(nm_contact_trial *t, const double G[9], double sig[6], double *V)
+{
+    t->calls++;
+    if (t->fail) return nm_fail(NULL, 0, "fake trial failure");
+    sig[0] = -t->p + 2.0 * t->gmod * G[0];
+    sig[1] = -t->p + 2.0 * t->gmod * G[4];
+    sig[2] = -t->p + 2.0 * t->gmod * G[8];
+    sig[3] = t->gmod * (G[1] + G[3]);
+    sig[4] = t->gmod * (G[5] + G[7]);
+    sig[5] = t->gmod * (G[2] + G[6]);
+    *V = 1.0;
+    return NM_OK;
+}
+
+static double fake_ratio(const nm_contact *ct, nm_contact_trial *t, const nm_contact_frame *fr, const synth *y,
+                         const double *d, const double *dp, double beta)
+{
+    double G[9], sig[6], V, F[3];
+    nm_contact_gradient(ct, fr, beta, 10, y->nb, y->grad, d, dp, G);
+    fake_trial(t, G, sig, &V);
+    nm_contact_other_force(ct, fr->bL, 10, y->nb, y->grad, sig, V, F);
+    return nm_contact_coulomb_ratio(F, fr->n, beta, fr->mu);
+}
+
+/* Stick (a small tangential motion: beta = 1, one trial) and slip (a large one: beta is
+ * the edge of the admissible set, Coulomb holds at beta and fails 1e-5 above it); a trial
+ * that always fails gives beta = 0. */
+NM_TEST(contact_stick_fraction_stick_slip_and_failed_trials)
 {
     scene s;
     synth y;
     nm_contact *ct = synth_contact(&s, 2, 0.3);
-    double f0[30], ftm, Ft[3], Ft0[3], ftm0, fn, before[3], after[3];
-    nm_contact_stats st;
-    int k, d;
+    nm_contact_frame fr;
+    nm_contact_trial t = {1.0, 10.0, 0, 0};
+    double d[30], dp[30], beta, amp;
+    int k, i, pass, calls;
     CHECK(ct != NULL, "create");
     if (!ct) return;
-    CHECK_NEAR(nm_contact_mu(ct, 0, 1), 0.3, 1e-15);
-    /* stick: |F_t| = 0.5 < 0.3 * 2: nothing changes */
     synth_build(&y, -2.0, 0.5);
-    memcpy(f0, y.f, sizeof f0);
-    nm_contact_begin_step(ct);
-    nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
-    for (k = 0; k < 30; k++) CHECK(y.f[k] == f0[k], "stick changed f[%d] by %g", k, y.f[k] - f0[k]);
-    fn = other_parts(&y, &ftm, Ft);
-    CHECK(ftm <= 0.3 * fabs(fn), "stick: |Ft| %g > mu |Fn| %g", ftm, 0.3 * fabs(fn));
-    nm_contact_get_stats(ct, &st);
-    CHECK(st.slip == 0 && st.tension == 0 && st.points == 1 && st.pairs == 1, "stick stats");
-    CHECK_NEAR(nm_contact_max_friction_ratio(ct), 0.5 / 0.6, 1e-10);   /* round-off allowance 1e-12 |F| */
-    /* slip: |F_t| = 5 > 0.3 * 2: capped to 0.6 along the same direction, F_n unchanged */
-    synth_build(&y, -2.0, 5.0);
-    sum_over(&y, 0, 10, before);
-    other_parts(&y, &ftm0, Ft0);
-    nm_contact_begin_step(ct);
-    nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
-    fn = other_parts(&y, &ftm, Ft);
-    CHECK_NEAR(fn, -2.0, 1e-13);
-    CHECK(ftm <= 0.3 * fabs(fn) * (1.0 + 1e-12), "slip: |Ft| %.17g > mu |Fn| %.17g", ftm, 0.3 * fabs(fn));
-    CHECK_NEAR(ftm, 0.6, 1e-13);
-    for (d = 0; d < 3; d++) CHECK_NEAR(Ft[d] / ftm, Ft0[d] / ftm0, 1e-12);
-    sum_over(&y, 0, 10, after);
-    for (d = 0; d < 3; d++) CHECK(fabs(after[d] - before[d]) <= 1e-13, "slip momentum %g", after[d] - before[d]);
-    nm_contact_get_stats(ct, &st);
-    CHECK(st.slip == 1, "slip counted (%d)", st.slip);
-    CHECK(nm_contact_max_friction_ratio(ct) <= 1.0 && nm_contact_max_friction_ratio(ct) > 0.999,
-          "slip ratio %.17g", nm_contact_max_friction_ratio(ct));
-    CHECK_NEAR(st.fn_sum, 2.0, 1e-12);
-    CHECK_NEAR(st.ft_sum, 0.6, 1e-12);
+    CHECK(nm_contact_frame_at(ct, 0, 10, y.nb, y.psi, y.grad, &fr) == 1, "frame defined");
+    CHECK_NEAR(fr.mu, 0.3, 1e-15);
+    for (pass = 0; pass < 2; pass++) {
+        amp = pass == 0 ? 1e-4 : 0.2;   /* tangential motion of the other body */
+        memset(dp, 0, sizeof dp);
+        memset(d, 0, sizeof d);
+        for (k = 5; k < 10; k++)
+            for (i = 0; i < 3; i++) d[3 * k + i] = amp * y.t[i] * (1.0 + 0.1 * k);
+        nm_contact_own_increment(ct, &fr, 10, y.nb, y.psi, d, dp);
+        t.calls = 0;
+        beta = nm_contact_stick_fraction(ct, &fr, 10, y.nb, y.grad, d, dp, fake_trial, &t);
+        calls = t.calls;
+        CHECK(beta >= 0.0 && beta <= 1.0, "beta %g", beta);
+        CHECK(fake_ratio(ct, &t, &fr, &y, d, dp, beta) <= 1.0, "amp %g: Coulomb fails at beta %g", amp, beta);
+        if (pass == 0) {
+            CHECK(beta == 1.0 && calls == 1, "stick: beta %g after %d trials", beta, calls);
+        } else {
+            CHECK(beta < 1.0 && beta > 0.0, "slip: beta %g", beta);
+            CHECK(fake_ratio(ct, &t, &fr, &y, d, dp, beta + 1e-5) > 1.0, "slip: beta %g is not the edge", beta);
+        }
+    }
+    t.fail = 1;
+    beta = nm_contact_stick_fraction(ct, &fr, 10, y.nb, y.grad, d, dp, fake_trial, &t);
+    CHECK(beta == 0.0, "failing trials: beta %g", beta);
     nm_contact_destroy(ct);
 }
 
-NM_TEST(contact_adjust_drops_tensile_normal_force)
+/* Coulomb measure: beta |P_t F| / (mu |n.F|) in compression, +inf in tension, 0 without
+ * a transmitted tangential part. */
+NM_TEST(contact_coulomb_ratio_compression_tension_and_nothing)
+{
+    const double n[3] = {0.0, 0.0, 1.0};
+    const double Fc[3] = {3.0, 4.0, -2.0}, Ft[3] = {3.0, 4.0, 2.0};
+    CHECK_NEAR(nm_contact_coulomb_ratio(Fc, n, 0.5, 0.3), 0.5 * 5.0 / (0.3 * 2.0), 1e-14);
+    CHECK(nm_contact_coulomb_ratio(Ft, n, 0.5, 0.3) == HUGE_VAL, "tension with beta > 0 must be inadmissible");
+    CHECK(nm_contact_coulomb_ratio(Ft, n, 0.0, 0.3) == 0.0, "beta 0 transmits nothing tangential");
+    CHECK(nm_contact_coulomb_ratio(Fc, n, 0.0, 0.0) == 0.0, "frictionless, beta 0");
+}
+
+/* Unprojected points: ICONTACT 1 records the force sent to the other body (normal part 2);
+ * an ICONTACT 2 point without a frame is counted as skipped and records no force. */
+NM_TEST(contact_raw_points_record_statistics_only)
 {
     scene s;
     synth y;
-    nm_contact *ct = synth_contact(&s, 3, 0.3);   /* ICONTACT 3 without positions: level set */
-    double F[3], before[3], after[3];
     nm_contact_stats st;
-    int d;
-    CHECK(ct != NULL, "create");
-    if (!ct) return;
-    synth_build(&y, +2.0, 1.0);    /* F_c.n > 0: tension across the interface */
-    sum_over(&y, 0, 10, before);
-    nm_contact_begin_step(ct);
-    nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
-    sum_over(&y, 5, 10, F);
-    CHECK(nrm3(F) <= 1e-13, "tensile pair: other body still receives %g", nrm3(F));
-    sum_over(&y, 0, 10, after);
-    for (d = 0; d < 3; d++) CHECK(fabs(after[d] - before[d]) <= 1e-13, "momentum %g", after[d] - before[d]);
-    nm_contact_get_stats(ct, &st);
-    CHECK(st.tension == 1 && st.fallbacks == 1, "tension %d fallbacks %d", st.tension, st.fallbacks);
-    CHECK(st.fn_sum <= 1e-13 && nm_contact_max_friction_ratio(ct) <= 1.0, "stats after release");
-    nm_contact_destroy(ct);
-}
-
-NM_TEST(contact_adjust_natural_contact_changes_nothing)
-{
-    scene s;
-    synth y;
-    nm_contact *ct = synth_contact(&s, 1, 0.3);
-    double f0[30];
-    int k;
-    CHECK(ct != NULL, "create");
-    if (!ct) return;
-    synth_build(&y, -2.0, 5.0);
-    memcpy(f0, y.f, sizeof f0);
-    nm_contact_begin_step(ct);
-    nm_contact_adjust(ct, 0, 10, y.nb, y.psi, y.grad, NULL, y.f);
-    for (k = 0; k < 30; k++) CHECK(y.f[k] == f0[k], "ICONTACT 1 changed f[%d]", k);
-    CHECK_NEAR(nm_contact_normal_force(ct), 2.0, 1e-12);
-    nm_contact_destroy(ct);
+    int icontact;
+    for (icontact = 1; icontact <= 2; icontact++) {
+        nm_contact *ct = synth_contact(&s, icontact, 0.3);
+        CHECK(ct != NULL, "create");
+        if (!ct) return;
+        synth_build(&y, -2.0, 5.0);
+        nm_contact_begin_step(ct);
+        nm_contact_record_raw(ct, 0, 10, y.nb, y.psi, y.grad, y.f);
+        nm_contact_get_stats(ct, &st);
+        CHECK(st.points == 1, "ICONTACT %d: points %d", icontact, st.points);
+        if (icontact == 1) {
+            CHECK_NEAR(nm_contact_normal_force(ct), 2.0, 1e-12);
+            CHECK_NEAR(st.ft_sum, 5.0, 1e-12);
+            CHECK(st.pairs == 1 && st.skipped == 0, "pairs %d skipped %d", st.pairs, st.skipped);
+        } else {
+            CHECK(st.skipped == 1 && st.pairs == 0 && st.fn_sum == 0.0, "skipped %d pairs %d fn %g",
+                  st.skipped, st.pairs, st.fn_sum);
+        }
+        nm_contact_destroy(ct);
+    }
 }
 
 /* ---- normals on a lattice split by a plane ------------------------------------------ */
@@ -528,8 +576,8 @@ NM_TEST(contact_orientation_normal_of_two_half_spaces)
     normal_case(3, pt, ctilt, 6.0, "orientation, tilted plane (1,2,2)/3");
 }
 
-/* Frictionless adjustment on the split lattice: the force the other body receives is
- * along the plane normal afterwards (the normal, used end to end through adjust). */
+/* Frictionless projected forces on the split lattice: the force the other body receives
+ * is along the plane normal (the normal, used end to end through the frame). */
 NM_TEST(contact_frictionless_lattice_force_along_plane_normal)
 {
     lattice *lt = calloc(1, sizeof *lt);
@@ -556,7 +604,11 @@ NM_TEST(contact_frictionless_lattice_force_along_plane_normal)
             f[3 * k + 1] = sig[3] * g[0] + sig[1] * g[1] + sig[4] * g[2];
             f[3 * k + 2] = sig[5] * g[0] + sig[4] * g[1] + sig[2] * g[2];
         }
-        nm_contact_adjust(ct, L, nnb, nb, psi, grad, NULL, f);
+        {
+            nm_contact_frame fr;
+            CHECK(nm_contact_frame_at(ct, L, nnb, nb, psi, grad, &fr) == 1, "frame at point %d", L);
+            nm_contact_project_forces(ct, &fr, 0.0, nnb, nb, psi, grad, sig, 1.0, f);
+        }
         F[0] = F[1] = F[2] = 0.0;
         for (k = 0; k < nnb; k++)
             if (lt->s.body[nb[k]] == 1)
