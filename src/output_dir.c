@@ -10,7 +10,7 @@
  * fewer output steps than the earlier one would leave the earlier run's later DISP and
  * SIGEP files beside its own, indistinguishable from them.  A result name that is a
  * symbolic link is refused (the run stops before writing, naming it), never followed.
- * Calls: platform (nm_make_dir, nm_dir_each, nm_remove_file), error.  Never prints
+ * Calls: platform (nm_make_dir, nm_list_dir, nm_remove_file), error.  Never prints
  * except the one note on the log stream it is given. */
 #include <ctype.h>
 #include <stdio.h>
@@ -51,7 +51,7 @@ typedef struct {
     char first[256];
 } sweep;
 
-static void remove_if_result(const char *name, void *arg)
+static void remove_if_result(void *arg, const char *name)
 {
     sweep *s = arg;
     int k;
@@ -73,7 +73,10 @@ int nm_output_prepare_dir(const char *dir, FILE *log)
     }
     memset(&s, 0, sizeof s);
     s.dir = dir;
-    nm_dir_each(dir, remove_if_result, &s);
+    if (nm_list_dir(dir, remove_if_result, &s) != NM_OK) {   /* made, but unreadable */
+        nm_error_mark(NM_KIND_IO);
+        return NM_ERR;
+    }
     if (s.refused) return NM_ERR;
     if (s.removed > 0 && log)
         fprintf(log, "output: %s held %d result file%s of an earlier run (e.g. %s); removed, so that no "

@@ -271,22 +271,6 @@ int nm_remove_file(const char *dir, const char *name)
 #endif
 }
 
-int nm_dir_each(const char *dir, void (*fn)(const char *name, void *arg), void *arg)
-{
-#ifdef NM_HAVE_POSIX
-    DIR *d = opendir(dir);
-    struct dirent *e;
-    if (!d) return 0;
-    while ((e = readdir(d)) != NULL)
-        if (strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0) fn(e->d_name, arg);
-    closedir(d);
-    return 1;
-#else
-    (void)dir, (void)fn, (void)arg;
-    return 0;
-#endif
-}
-
 int nm_list_dir(const char *dir, nm_dir_visit visit, void *ctx)
 {
 #ifdef NM_HAVE_POSIX

@@ -12,7 +12,8 @@
 int nm_find_file_ci(const char *dir, const char *name, char *out, size_t cap);
 
 /* Call visit(ctx, name) for every entry of dir not starting with '.', in the order the
- * system returns them; NM_ERR naming dir when it cannot be read. */
+ * system returns them (no fixed order); NM_ERR naming dir when it cannot be read.  The
+ * one directory lister: compare.c, output_dir.c and the tests use it. */
 typedef void (*nm_dir_visit)(void *ctx, const char *name);
 int nm_list_dir(const char *dir, nm_dir_visit visit, void *ctx);
 
@@ -46,10 +47,6 @@ void nm_out_abort(nm_outfile *o);
  * regular file (left alone), -1 when it is a symbolic link: refused, never followed
  * nor removed, with the error recorded (an I/O error naming the path). */
 int nm_remove_file(const char *dir, const char *name);
-
-/* Call fn(name, arg) for every entry of dir (not "." or ".."), in no fixed order; 0 when
- * the directory cannot be read. */
-int nm_dir_each(const char *dir, void (*fn)(const char *name, void *arg), void *arg);
 
 /* Test hook: after nbytes more bytes have been committed, nm_out_commit fails as a full
  * disk would (ENOSPC).  A negative value turns the limit off (the default). */
