@@ -112,7 +112,7 @@ static int parse_options(int argc, char **argv, nm_options *o)
     int i;
     memset(o, 0, sizeof *o);
     o->vtk = 1;
-    o->dt_safety = 0.0;   /* 0: the path's default, nm_default_dt_safety() */
+    o->dt_safety = 0.0;   /* 0: the path's default, nm_dt_safety() */
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) { usage(stdout); exit(0); }
@@ -222,12 +222,10 @@ int main(int argc, char **argv)
     if (nm_case_discretize(&cs, &copt) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
     if (!o.check && nm_output_prepare_dir(o.outdir, stdout) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
-    if (!(o.dt_safety > 0.0)) o.dt_safety = nm_default_dt_safety(&cs.ctl);
-    {   /* the step count must fit the int counter (refused before it is computed) */
-        double dt0 = o.dt_safety * cs.dt.dt_crit;
-        if (cs.ctl.tims[2] < dt0) dt0 = cs.ctl.tims[2];
-        if (nm_control_check_steps(&cs.ctl, dt0) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
-    }
+    o.dt_safety = nm_dt_safety(o.dt_safety, cs.ctl.lsemi);
+    /* the step count must fit the int counter (refused before it is computed) */
+    if (nm_control_check_steps(&cs.ctl, nm_dt_first(cs.ctl.tims[2], o.dt_safety, cs.dt.dt_crit)) != NM_OK)
+        return fail_case(&cs, NM_EXIT_INPUT);
     dt = nm_choose_timestep(stdout, &cs, o.dt_safety, &nstep);
     if (o.check) {
         nm_report_check(stdout, &cs, dt, nstep);

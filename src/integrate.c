@@ -26,6 +26,7 @@
 #include "mem.h"
 #include "semilag.h"
 #include "solver.h"
+#include "timestep.h"
 #include "timers.h"
 
 static int scene_has_external_force(const nm_control *c, const nm_model *m)
@@ -271,8 +272,7 @@ static void update_lagrangian_bound(nm_solver *s)
         r = nm_smallest_singular_value(F) / sqrt(J);
         if (r < worst) worst = r;
     }
-    if (worst > 1.0) worst = 1.0;
-    s->lag_dt_bound = 0.95 * s->lag_safety * s->lag_dt_crit0 * worst;
+    s->lag_dt_bound = nm_dt_lagrangian(s->lag_safety, s->lag_dt_crit0, worst);   /* timestep.h */
     if (!s->variable_dt && s->lag_dt_bound < s->dt) {
         s->variable_dt = 1;
         s->variable_from = s->step;
@@ -285,15 +285,10 @@ static void update_lagrangian_bound(nm_solver *s)
  * never above TIMS(3), cut to end at TIMS(2); returns the time at the end of the step. */
 static double choose_variable_step(nm_solver *s)
 {
-    double dt = s->sl ? nm_semilag_stable_dt(s->sl) : s->lag_dt_bound, left = s->ctl->tims[1] - s->t;
-    if (!(dt > 0.0) || !isfinite(dt)) dt = s->dt;
-    if (dt > s->ctl->tims[2]) dt = s->ctl->tims[2];
-    if (dt >= left || left - dt < 1e-6 * dt) {
-        s->dt = left;
-        return s->ctl->tims[1];
-    }
-    s->dt = dt;
-    return s->t + dt;
+    int last;
+    s->dt = nm_dt_variable(s->sl ? nm_semilag_stable_dt(s->sl) : s->lag_dt_bound, s->dt, s->ctl->tims[2], s->t,
+                           s->ctl->tims[1], &last);   /* the policy: timestep.h */
+    return last ? s->ctl->tims[1] : s->t + s->dt;
 }
 
 int nm_solver_done(const nm_solver *s)

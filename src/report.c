@@ -88,19 +88,15 @@ double nm_choose_timestep(FILE *log, const nm_case *cs, double safety, int *nste
 {
     const nm_control *c = &cs->ctl;
     double span = c->tims[1] - c->tims[0];
-    double dt = c->tims[2], dt_stable = safety * cs->dt.dt_crit;
-    if (dt > dt_stable) {
-        int k = (int)ceil(span / dt_stable);
-        double reduced = span / k;
+    double dt_stable = safety * cs->dt.dt_crit, dt;
+    int reduced;
+    dt = nm_dt_fixed(span, c->tims[2], safety, cs->dt.dt_crit, nstep, &reduced);   /* the policy: timestep.h */
+    if (reduced)
         fprintf(log, "time step: TIMS increment %.6g exceeds the stable step %.6g (%.2f x 2/omega_max, mode "
-                     "largest at node %d); using %.6g\n", dt, dt_stable, safety, cs->dt.node + 1, reduced);
-        dt = reduced;
-    } else if (dt < 0.1 * dt_stable) {
+                     "largest at node %d); using %.6g\n", c->tims[2], dt_stable, safety, cs->dt.node + 1, dt);
+    else if (dt < 0.1 * dt_stable)
         fprintf(log, "time step: TIMS increment %.6g is %.0f times below the stable step %.6g; it is kept\n",
                 dt, dt_stable / dt, dt_stable);
-    }
-    *nstep = (int)floor(span / dt + 0.5);
-    if (*nstep < 1) *nstep = 1;
     return dt;
 }
 

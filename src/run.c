@@ -177,11 +177,6 @@ int nm_run_fastest_node(const nm_solver *s, double *speed)
     return best;
 }
 
-double nm_default_dt_safety(const nm_control *c)
-{
-    return c->lsemi == 1 ? 0.5 : 0.9;
-}
-
 int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
 {
     nm_solver s;
@@ -197,7 +192,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     slo.tangent = opt->tangent;
     slo.vci = opt->vci;
     slo.stab_coef = opt->stab_coef;
-    slo.dt_safety = opt->dt_safety > 0.0 ? opt->dt_safety : nm_default_dt_safety(&cs->ctl);
+    slo.dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi);
     slo.dt_crit0 = cs->dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode, &slo) != NM_OK)
         return NM_ERR;

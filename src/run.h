@@ -24,7 +24,7 @@ typedef struct {
     int tangent;            /* NM_TAN_* (semilag.h; 0: the default) */
     int vci;                /* NSNI: the interior integration correction (semilag.h) */
     double stab_coef;       /* its coefficient c (0: the default 1) */
-    double dt_safety;       /* dt = safety * alpha * min h/c each step (0: nm_default_dt_safety) */
+    double dt_safety;       /* dt = safety * alpha * min h/c each step (0: the default, nm_dt_safety) */
 } nm_run_options;
 
 typedef struct {
@@ -60,13 +60,5 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep);
  * speed: what an energy blow-up message names. */
 int nm_run_fastest_node(const nm_solver *s, double *speed);
 
-/* The stable-step safety factor when none is given (opt->dt_safety = 0): 0.9 of
- * 2/omega_max for the Lagrangian path; 0.5 for the semi-Lagrangian one, whose estimate
- * (the SNNI operator of the rows actually used, re-estimated after every neighbour
- * search) leaves out the kernel-contact projection and the stabilization: at 0.9 the
- * Taylor bar blows up at its rim next to the plate (NR 5 at scale 2.0, 29 us; NR 3 with
- * the sub-cell stabilization at 20 us), at 0.5 it runs (VALIDATION.md 4b).  Guan et al.
- * (2011) show the contact's stability depends on the velocity gradient across it. */
-double nm_default_dt_safety(const nm_control *c);
 
 #endif

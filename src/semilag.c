@@ -262,7 +262,7 @@ int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m, const double 
     rc = nm_stable_timestep_quick(&sl->wk.est, m, sl->mats, hist, hist_off, &info);
     nm_timer_stop(NM_T_TIMESTEP);
     if (rc != NM_OK) return NM_ERR;
-    if (sl->st.hc_min > 0.0 && sl->st.hc_min < HUGE_VAL) sl->st.alpha = info.dt_crit / sl->st.hc_min;
+    nm_dt_calibrate(info.dt_crit, sl->st.hc_min, &sl->st.alpha);   /* the policy: timestep.h */
     sl->st.dt_crit_last = info.dt_crit;
     sl->st.restimates++;
     return NM_OK;
@@ -327,7 +327,7 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
 double nm_semilag_stable_dt(const nm_semilag *sl)
 {
     if (!sl->adaptive) return 0.0;
-    return sl->safety * sl->st.alpha * sl->st.hc_min;
+    return nm_dt_semilag(sl->safety, sl->st.alpha, sl->st.hc_min);
 }
 
 int nm_semilag_resolve_options(nm_semilag_options *o)
@@ -464,10 +464,9 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
                                   && m->dof[3 * i + 2] == NM_DOF_FIXED;
         }
     }
-    if (opt && opt->dt_safety > 0.0 && opt->dt_crit0 > 0.0 && sl->st.hc_min < HUGE_VAL) {
-        sl->adaptive = 1;
+    if (opt && opt->dt_safety > 0.0 && opt->dt_crit0 > 0.0 && nm_dt_calibrate(opt->dt_crit0, sl->st.hc_min, &sl->st.alpha)) {
+        sl->adaptive = 1;   /* the step policy: timestep.h */
         sl->safety = opt->dt_safety;
-        sl->st.alpha = opt->dt_crit0 / sl->st.hc_min;
     }
     sl->stats.dt_min = HUGE_VAL;
     sl->stats.dt_max = 0.0;

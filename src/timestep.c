@@ -317,3 +317,62 @@ static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const materi
     return NM_OK;
 }
 
+
+/* ---- the stable-step policy (timestep.h) ---- */
+
+double nm_dt_default_safety(int lsemi)
+{
+    return lsemi == 1 ? 0.5 : 0.9;
+}
+
+double nm_dt_safety(double requested, int lsemi)
+{
+    return requested > 0.0 ? requested : nm_dt_default_safety(lsemi);
+}
+
+double nm_dt_first(double tims_inc, double safety, double dt_crit0)
+{
+    double dt0 = safety * dt_crit0;
+    return tims_inc < dt0 ? tims_inc : dt0;
+}
+
+double nm_dt_fixed(double span, double tims_inc, double safety, double dt_crit0, int *nstep, int *reduced)
+{
+    double dt = tims_inc, dt_stable = safety * dt_crit0;
+    *reduced = 0;
+    if (dt > dt_stable) {
+        int k = (int)ceil(span / dt_stable);
+        dt = span / k;
+        *reduced = 1;
+    }
+    *nstep = (int)floor(span / dt + 0.5);
+    if (*nstep < 1) *nstep = 1;
+    return dt;
+}
+
+int nm_dt_calibrate(double dt_crit, double hc_min, double *alpha)
+{
+    if (!(hc_min > 0.0 && hc_min < HUGE_VAL)) return 0;
+    *alpha = dt_crit / hc_min;
+    return 1;
+}
+
+double nm_dt_semilag(double safety, double alpha, double hc_min)
+{
+    return safety * alpha * hc_min;
+}
+
+double nm_dt_lagrangian(double safety, double dt_crit0, double worst)
+{
+    if (worst > 1.0) worst = 1.0;
+    return 0.95 * safety * dt_crit0 * worst;
+}
+
+double nm_dt_variable(double estimate, double dt_prev, double tims_inc, double t, double t_end, int *last)
+{
+    double dt = estimate, left = t_end - t;
+    if (!(dt > 0.0) || !isfinite(dt)) dt = dt_prev;
+    if (dt > tims_inc) dt = tims_inc;
+    *last = dt >= left || left - dt < 1e-6 * dt;
+    return *last ? left : dt;
+}

@@ -31,4 +31,48 @@ int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material
 int nm_stable_timestep_quick(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                              const double *hist, const int *hist_off, nm_dtinfo *info);
 
+/* ---- The stable-step policy: which step the run takes (the one owner; timestep.c) ----
+ *
+ * 1. Safety.  The step is safety x an estimate of 2/omega_max.  Default 0.9 on the
+ *    Lagrangian path and 0.5 with LSEMI = 1, whose estimate (the SNNI operator of the rows
+ *    actually used, re-estimated after every neighbour search) leaves out the
+ *    kernel-contact projection and the stabilization: at 0.9 the Taylor bar blows up at
+ *    its rim next to the plate (NR 5 at scale 2.0, 29 us; NR 3 with the sub-cell
+ *    stabilization at 20 us), at 0.5 it runs (VALIDATION.md 4b; Guan et al. 2011 show the
+ *    contact's stability depends on the velocity gradient across it).  --dt-safety
+ *    overrides (nm_dt_safety).
+ * 2. Initial estimate.  dt_crit0 = 2/omega_max of the case's operator on the initial
+ *    configuration (case.c calls nm_stable_timestep).
+ * 3. Fixed step (every run starts with one).  TIMS(3), or, when TIMS(3) exceeds
+ *    safety x dt_crit0, the span TIMS(2) - TIMS(1) divided into ceil(span / (safety x
+ *    dt_crit0)) equal steps (nm_dt_fixed); the step count is that of the step taken.
+ *    nm_dt_first gives min(TIMS(3), safety x dt_crit0) for the step-count check of input.
+ * 4. Semi-Lagrangian (adaptive): dt = safety x alpha x min_L h_L/c_L (nm_dt_semilag),
+ *    alpha = dt_crit / min h/c calibrated at the start from dt_crit0 and again after every
+ *    re-estimate on the current configuration (nm_dt_calibrate; semilag.c captures the
+ *    operator, nm_stable_timestep_quick estimates it); between estimates the step
+ *    follows min h/c.
+ * 5. Lagrangian: dt <= 0.95 x safety x dt_crit0 x min(1, min_L sigma_min(F_L)/sqrt(J_L))
+ *    (nm_dt_lagrangian: the gradients are b0 F^-1 and the volumes J V0, so omega_max grows
+ *    at most like sqrt(J)/sigma_min(F); 5 % margin since integrate.c re-evaluates it every
+ *    10 steps).  The run switches to a variable step once the bound falls below the step.
+ * 6. Variable step (nm_dt_variable): the estimate of 4 or 5 (the previous step if it is
+ *    not a positive finite number), never above TIMS(3), cut to end exactly at TIMS(2)
+ *    (a remainder below 1e-6 of the step is absorbed). */
+double nm_dt_default_safety(int lsemi);
+/* requested when > 0, else the default of the path */
+double nm_dt_safety(double requested, int lsemi);
+/* min(TIMS(3), safety dt_crit0) */
+double nm_dt_first(double tims_inc, double safety, double dt_crit0);
+/* The fixed step of 3 over span; *nstep its step count (>= 1), *reduced 1 when TIMS(3)
+ * was cut to the stable step. */
+double nm_dt_fixed(double span, double tims_inc, double safety, double dt_crit0, int *nstep, int *reduced);
+/* alpha = dt_crit / hc_min when 0 < hc_min < inf (returns 1), else alpha left (0). */
+int nm_dt_calibrate(double dt_crit, double hc_min, double *alpha);
+double nm_dt_semilag(double safety, double alpha, double hc_min);
+/* worst = min_L sigma_min(F_L)/sqrt(J_L) */
+double nm_dt_lagrangian(double safety, double dt_crit0, double worst);
+/* The step of 6 from time t; *last = 1 when it ends the run at t_end. */
+double nm_dt_variable(double estimate, double dt_prev, double tims_inc, double t, double t_end, int *last);
+
 #endif

@@ -113,7 +113,7 @@ static int run_loaded(nm_case *cs, const char *outdir, double dt_safety, int sch
     if (nm_make_dir(outdir) != NM_OK) return NM_ERR;
     snprintf(lp, sizeof lp, "%s/timestep.log", outdir);
     log = fopen(lp, "w");
-    if (!(dt_safety > 0.0)) dt_safety = nm_default_dt_safety(&cs->ctl);
+    dt_safety = nm_dt_safety(dt_safety, cs->ctl.lsemi);
     ro.dt = nm_choose_timestep(log, cs, dt_safety, &nstep);
     if (log) fclose(log);
     ro.bc_mode = NM_BC_COEFFICIENT;
@@ -331,9 +331,9 @@ static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
         load_case(dir, &cs) != NM_OK)
         return NM_ERR;
     memset(&so, 0, sizeof so);
-    so.dt_safety = lsemi ? 0.5 : 0.9;
+    so.dt_safety = nm_dt_default_safety(lsemi ? 1 : 0);
     so.dt_crit0 = cs.dt.dt_crit;
-    dt = cs.ctl.tims[2] < so.dt_safety * cs.dt.dt_crit ? cs.ctl.tims[2] : so.dt_safety * cs.dt.dt_crit;
+    dt = nm_dt_first(cs.ctl.tims[2], so.dt_safety, cs.dt.dt_crit);
     if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT, &so) != NM_OK) {
         nm_case_free(&cs);
         return NM_ERR;
