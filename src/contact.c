@@ -1,6 +1,7 @@
 /* contact.c - kernel contact between bodies (manual ch. 5, eqs. 32-37; physics.md 5.4).
  *
- * Two hooks called by the semi-Lagrangian force assembly at every integration point L:
+ * Called by the semi-Lagrangian force assembly (force_semilag.c) at the integration points L
+ * whose rows meet another body: the selection, then the kinematic contact or the record.
  *
  * nm_contact_select (natural kernel contact, eq. 34).  A candidate node J of another body
  * joins L's neighbour set when the pair is in contact, judged from the state at the start
@@ -59,7 +60,8 @@
  * Statistics per step: sum of |F_n| and of |F_t| transmitted; for kinematic points the
  * largest beta |P_t F| / (mu |n.F| + 1e-12 |F|), the small term a round-off allowance.
  *
- * Calls mem.c and error.c only.
+ * Calls mem.c and error.c only (never a material model: the trial updates of the
+ * stick-fraction search are the caller's callback).
  */
 #include <math.h>
 #include <string.h>
