@@ -33,7 +33,7 @@ typedef struct {
     const char *case_dir;
     char outdir[1024];
     int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps, integration, stabilize, tangent, vci;
-    double dt_safety, stab_coef;
+    double dt_safety, stab_coef, hourglass;
 } nm_options;
 
 static void usage(FILE *f)
@@ -75,6 +75,9 @@ static void usage(FILE *f)
         "  --vci             with nsni: correct the interior test functions so that the\n"
         "                    linear patch test holds on any particle arrangement (off by\n"
         "                    default: the correction is not momentum-conserving)\n"
+        "  --hourglass C     with nsni: the particle-mode control, a penalty on each particle's\n"
+        "                    departure from the RK interpolant of its neighbours, stiffness\n"
+        "                    C (lambda + 2G) V / h^2 (default 0.05; 0 turns it off)\n"
         "  --no-vtk          do not write .vtu/.pvd files\n"
         "  --quiet           no progress line\n"
         "  --help, --version\n"
@@ -134,6 +137,12 @@ static int parse_options(int argc, char **argv, nm_options *o)
         }
         else if (strcmp(a, "--quiet") == 0) o->quiet = 1;
         else if (strcmp(a, "--vci") == 0) o->vci = 1;
+        else if (strcmp(a, "--hourglass") == 0 && i + 1 < argc) {
+            char *end;
+            double v = strtod(argv[++i], &end);
+            if (*end || !(v >= 0.0 && v <= 100.0)) { fprintf(stderr, "error: --hourglass: expected a number from 0 (off) to 100, found '%s'\n", argv[i]); return 2; }
+            o->hourglass = v > 0.0 ? v : -1.0;
+        }
         else if (strcmp(a, "--max-steps") == 0 && i + 1 < argc) {
             char *end;
             long v = strtol(argv[++i], &end, 10);
@@ -248,6 +257,7 @@ int main(int argc, char **argv)
     ropt.tangent = o.tangent;
     ropt.vci = o.vci;
     ropt.stab_coef = o.stab_coef;
+    ropt.hourglass = o.hourglass;
     ropt.dt_safety = o.dt_safety;
     if (o.verify_bar) {
         char csv[1200];

@@ -432,6 +432,48 @@ static void stabilization_reset(nm_semilag *sl, int L, const double *sig)
         for (m = 0; m < 6; m++) memcpy(sl->st.spts + 36 * (size_t)L + 6 * m, sig, 6 * sizeof(double));
 }
 
+/* Particle-mode control at point L (hourglass.h): H_L <- Q H_L + k_L delta_L with the
+ * row's increments as L's approximation sees them (the contact projection of the other
+ * body's nodes with beta = 0, as for the stabilization: no shear across a contact) and
+ * k_L = c rho c_L^2 V_L / h_L^2, rho c_L^2 = lambda + 2 G from the material's current
+ * wave speed. */
+static void hourglass_increment(const nm_solver *s, nm_semilag *sl, const nm_material *mat, const double *hist, int L,
+                                int nnb, const int *nb, const double *psi, const double *d,
+                                const nm_contact_frame *fr, const double Q[9])
+{
+    double duL[3], cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil, k;
+    int j, i;
+    (void)s;
+    if (nnb > sl->wk.hg_cap) {
+        sl->wk.hg_cap = nnb + nnb / 2 + 16;
+        sl->wk.hg_du = nm_realloc(sl->wk.hg_du, 3 * (size_t)sl->wk.hg_cap, sizeof(double), "particle-mode increments");
+    }
+    for (j = 0; j < nnb; j++) nm_contact_node_increment(sl->ct, fr, 0.0, nb[j], d, sl->st.dprev, sl->wk.hg_du + 3 * j);
+    for (i = 0; i < 3; i++) duL[i] = d[3 * (size_t)L + i] - sl->st.dprev[3 * (size_t)L + i];
+    k = nm_hourglass_stiffness(sl->hg_coef, mat->rho * cL * cL, sl->st.vol[L], sl->st.h[L]);
+    nm_hourglass_increment(sl->st.hg + 3 * (size_t)L, Q, k, duL, nnb, psi, sl->wk.hg_du);
+}
+
+/* Its forces, the conjugates of delta_L, added to the row's contributions f and recorded
+ * in fhg (energy ledger); at a contact point projected like the stabilization's. */
+static void hourglass_forces(nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                             const nm_contact_frame *fr, double *f)
+{
+    const double *H = sl->st.hg + 3 * (size_t)L;
+    double rest[3] = {0.0, 0.0, 0.0};
+    int k, i;
+    for (k = 0; k < nnb; k++) {
+        double st[3];
+        nm_hourglass_share(H, L, nb[k], psi[k], st);
+        if (fr) nm_contact_project_share(sl->ct, fr, 0.0, nb[k], st, rest);
+        for (i = 0; i < 3; i++) {
+            f[3 * k + i] += st[i];
+            sl->st.fhg[3 * (size_t)nb[k] + i] += st[i];
+        }
+    }
+    if (fr) nm_contact_share_rest(sl->ct, fr, nnb, nb, psi, rest, f, sl->st.fhg);
+}
+
 /* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume.  In a
  * contact frame the other body's nodes enter with the projected motion of
  * nm_contact_gradient, beta = 0 frictionless or the stick fraction above; the forces of
@@ -472,6 +514,7 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
         stabilization_strains(sl, nnb, nb, q, d, fr, 0.0, e);
         if ((rc = stabilization_increment(s, sl, mat, L, e, Q, &pre, sig)) != NM_OK) return rc;
     }
+    if (sl->hg_coef > 0.0) hourglass_increment(s, sl, mat, hist, L, nnb, nb, psi, d, fr, Q);
     cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
     if (cL > 0.0 && sl->st.h[L] / cL < sl->st.hc_min) sl->st.hc_min = sl->st.h[L] / cL;
     return NM_OK;
@@ -542,6 +585,7 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
     /* forces conjugate to the projected kinematics of update_point */
     if (fr) nm_contact_project_forces(sl->ct, fr, sl->wk.beta[L], nnb, nb, psi, grad, S, V, f);
     if (sl->stab && stabilized_here(sl, L, nnb, nb, fr)) stabilization_forces(sl, L, nnb, nb, psi, q, fr, 0.0, f);
+    if (sl->hg_coef > 0.0) hourglass_forces(sl, L, nnb, nb, psi, fr, f);
     if (sl->ct && sl->wk.mixed_row[L] && !fr) nm_contact_record_raw(sl->ct, L, nnb, nb, psi, grad, f);
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
@@ -565,6 +609,9 @@ static int point_is_dormant(const nm_solver *s, const nm_semilag *sl, int L)
     if (sl->stab)
         for (k = 0; k < 18; k++)
             if (sl->st.sstab[18 * (size_t)L + k] != 0.0) return 0;
+    if (sl->st.hg)
+        for (k = 0; k < 3; k++)
+            if (sl->st.hg[3 * (size_t)L + k] != 0.0) return 0;
     return 1;
 }
 
@@ -640,6 +687,12 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
         sl->st.fstab_old = sl->st.fstab;
         sl->st.fstab = t;
         memset(sl->st.fstab, 0, 3 * (size_t)n * sizeof(double));
+    }
+    if (sl->st.fhg) {
+        double *t = sl->st.fhg_old;
+        sl->st.fhg_old = sl->st.fhg;
+        sl->st.fhg = t;
+        memset(sl->st.fhg, 0, 3 * (size_t)n * sizeof(double));
     }
     if (sl->st.spts && s->hist && !sl->st.sphist) {   /* the stress points start from the points' histories */
         int L, m;

@@ -19,20 +19,30 @@ typedef struct {
     int *body_id, *mat_id;
 } nm_outstate;
 
-static int open_history(nm_outstate *o, const char *dir)
+/* history.csv: one row per step; the "hourglass" column only in runs with the
+ * particle-mode control (hourglass.h), so that the other runs keep their bytes. */
+static int with_hourglass(const nm_solver *s)
+{
+    return s->sl && s->sl->hg_coef > 0.0;
+}
+
+static int open_history(nm_outstate *o, const char *dir, const nm_solver *s)
 {
     char path[1200];
     snprintf(path, sizeof path, "%s/history.csv", dir);
     if (nm_out_open(&o->history_file, path) != NM_OK) return NM_ERR;
     o->history = o->history_file.fp;
-    fprintf(o->history, "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization\n");
+    fprintf(o->history, "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization%s\n",
+            with_hourglass(s) ? ",hourglass" : "");
     return NM_OK;
 }
 
 static void write_history_row(FILE *f, const nm_solver *s)
 {
-    fprintf(f, "%d,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.3e,%.9e\n", s->step, s->t, s->dt,
+    fprintf(f, "%d,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.3e,%.9e", s->step, s->t, s->dt,
             s->en.kinetic, s->en.internal, s->en.external, s->en.damping, s->en.error, s->en.stabilization);
+    if (with_hourglass(s)) fprintf(f, ",%.9e", s->en.hourglass);
+    fputc('\n', f);
 }
 
 /* Copy one history variable of every point into out (0 where a model lacks it). */
@@ -192,6 +202,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     slo.tangent = opt->tangent;
     slo.vci = opt->vci;
     slo.stab_coef = opt->stab_coef;
+    slo.hourglass = opt->hourglass;
     slo.dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi);
     slo.dt_crit0 = cs->dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode, &slo) != NM_OK)
@@ -205,7 +216,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         s.sm = NULL;
     }
     init_outstate(&o, cs, &s, opt);
-    rc = open_history(&o, opt->outdir);
+    rc = open_history(&o, opt->outdir, &s);
     if (rc == NM_OK) rc = write_start_files(cs, opt);
     if (rc == NM_OK) rc = write_outputs(cs, &s, &o, opt);
     if (rc == NM_OK) rep->outputs++;
@@ -274,6 +285,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         rep->integration = s.sl->integ;
         rep->stabilize = s.sl->stab ? s.sl->stab : NM_STAB_NONE;
         rep->tangent = s.sl->tangent;
+        rep->hourglass = s.sl->hg_coef;
         if (s.sl->stats.points > 0.0) {
             double built = s.sl->stats.points - s.sl->stats.skipped;
             rep->mean_row = built > 0.0 ? s.sl->stats.rows / built : 0.0;

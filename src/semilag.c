@@ -12,6 +12,9 @@
 #include "timestep.h"
 #include "timers.h"
 
+/* The particle-mode control's coefficient with the one-point NSNI integration (hourglass.h;
+ * chosen in VALIDATION.md 4c).  The 7-point SNNI runs without it, as NMAP 1.0. */
+#define NM_HOURGLASS_DEFAULT 0.05
 #define SL_SLACK 1e-9   /* relative slack of the reach tests (round-off of the coordinates) */
 
 void nm_slcand_free(nm_slcand *c)
@@ -337,6 +340,8 @@ int nm_semilag_resolve_options(nm_semilag_options *o)
         o->stabilize = o->integration == NM_INTEG_NSNI ? NM_STAB_GRADIENT : NM_STAB_NONE;
     if (o->tangent == NM_TAN_DEFAULT) o->tangent = o->stabilize == NM_STAB_GRADIENT ? NM_TAN_POINTS : NM_TAN_CURRENT;
     if (!(o->stab_coef > 0.0)) o->stab_coef = 1.0;
+    if (o->hourglass == 0.0) o->hourglass = o->integration == NM_INTEG_NSNI ? NM_HOURGLASS_DEFAULT : -1.0;
+    if (!(o->hourglass > 0.0)) o->hourglass = -1.0;
     if (o->integration != NM_INTEG_NSNI && o->integration != NM_INTEG_SNNI7)
         return nm_fail(NULL, 0, "semi-Lagrangian integration %d: expected NSNI or SNNI7", o->integration);
     if (o->vci && o->integration != NM_INTEG_NSNI)
@@ -437,6 +442,12 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
             sl->wk.vci_bnd = nm_alloc((size_t)n, sizeof(unsigned char), "integration correction boundary flags");
         }
         sl->stab_coef = o.stab_coef;
+        if (o.hourglass > 0.0) {
+            sl->hg_coef = o.hourglass;
+            sl->st.hg = nm_alloc(n3, sizeof(double), "particle-mode forces");
+            sl->st.fhg = nm_alloc(n3, sizeof(double), "particle-mode part of the internal force");
+            sl->st.fhg_old = nm_alloc(n3, sizeof(double), "previous particle-mode forces");
+        }
         if (o.stabilize != NM_STAB_NONE) {
             int hmax = 0;
             sl->stab = o.stabilize;
@@ -508,6 +519,7 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_csr_free(&sl->wk.est.nb); nm_free(sl->wk.est.grad); nm_free(sl->wk.est.vol); nm_free(sl->wk.est.hess); nm_free(sl->wk.est.stab_w);
     nm_slcand_free(&sl->st.cand);
     nm_free(sl->st.sstab); nm_free(sl->st.fstab); nm_free(sl->st.fstab_old); nm_free(sl->wk.tan_hist);
+    nm_free(sl->st.hg); nm_free(sl->st.fhg); nm_free(sl->st.fhg_old); nm_free(sl->wk.hg_du);
     nm_free(sl->st.spts); nm_free(sl->st.sphist);
     nm_free(sl->wk.vci_S); nm_free(sl->wk.vci_W); nm_free(sl->wk.vci_P); nm_free(sl->wk.vci_bnd); nm_free(sl->wk.bsurf);
     if (sl->ct) nm_contact_destroy(sl->ct);

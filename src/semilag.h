@@ -31,6 +31,7 @@
 #define NM_SEMILAG_H
 
 #include "contact.h"
+#include "hourglass.h"
 #include "control.h"
 #include "material.h"
 #include "model.h"
@@ -63,6 +64,8 @@ typedef struct nm_semilag_options {
     int stabilize;      /* NM_STAB_* */
     int tangent;        /* NM_TAN_* */
     double stab_coef;   /* coefficient c of the stabilization (0: the default 1) */
+    double hourglass;   /* coefficient c of the particle-mode control (hourglass.h): 0 the
+                         * default, > 0 this value, < 0 off */
     int vci;            /* NSNI: 1 turns the interior integration correction on (force_semilag.c) */
     double dt_safety;   /* adaptive step = safety * alpha * min h/c; 0 keeps dt fixed */
     double dt_crit0;    /* stable step of the initial operator (case.c) */
@@ -120,6 +123,8 @@ typedef struct nm_semilag_state {
     double *spts;       /* NM_TAN_POINTS: [36n] stresses of the 6 stress points, 12 k + 6 (0 -, 1 +) */
     double *sphist;     /* NM_TAN_POINTS: their histories, 6 per point's history (from the first evaluation) */
     double *fstab, *fstab_old;   /* [3n] stabilization part of f_int (energy ledger) */
+    double *hg;                  /* [3n] particle-mode forces H_L (hourglass.h) or NULL */
+    double *fhg, *fhg_old;       /* [3n] their part of f_int (energy ledger) */
     /* adaptive time step */
     int restimates;            /* stable-step re-estimates done */
     int since_estimate;        /* steps since the last re-estimate */
@@ -166,6 +171,8 @@ typedef struct nm_semilag_work {
     int *boff, *bnb;
     unsigned char *bskip;   /* [SL_BLOCK] dormant points of the block */
     double *bpsi, *bgrad, *bq, *bf;
+    double *hg_du;      /* [3 hg_cap] one row's increments (particle-mode control) */
+    int hg_cap;
 } nm_semilag_work;
 
 typedef struct nm_semilag {
@@ -179,6 +186,7 @@ typedef struct nm_semilag {
     int stab_dim;       /* numbers per row entry of the stabilization operator: 3 (sub-cell q) or 6 (d G) */
     int tangent;        /* NM_TAN_CURRENT, NM_TAN_ELASTIC or NM_TAN_POINTS */
     double stab_coef;
+    double hg_coef;     /* particle-mode control coefficient c (hourglass.h); 0: off */
     int vci;            /* NSNI's interior integration correction on */
     const nm_material *mats;   /* for the re-estimate of the stable step at each search */
     int adaptive;

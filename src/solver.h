@@ -30,6 +30,8 @@ typedef struct {
     double kinetic0;     /* initial kinetic energy */
     double stabilization;/* work of the nodal-integration stabilization forces (part of
                             internal; 0 without stabilization) */
+    double hourglass;    /* work of the particle-mode control forces (hourglass.h; part of
+                            internal; 0 without it) */
     double error;        /* |KE + Wint + Wdamp - KE0 - Wext| / max(KE, Wint, Wext, KE0) */
 } nm_energy;
 

@@ -2,8 +2,8 @@
  * of a jittered cloud: the departure delta_L vanishes for every linear field (uniform
  * strain and rigid motion feel nothing), it is of the order of the motion for an
  * odd-even particle mode, the forces sum to zero (momentum) and are the exact conjugates
- * of delta (their work on any increment equals H . delta), with and without the
- * kernel-contact projection of the other body's nodes. */
+ * of delta (their work on any increment equals H . delta).  The kernel-contact
+ * projection of the shares is contact.c's (tests/test_contact.c). */
 #include <stdlib.h>
 #include <string.h>
 #include "harness.h"
@@ -42,7 +42,7 @@ NM_TEST(hourglass_departure_zero_for_linear_fields_conjugate_forces_sum_to_zero)
 {
     nm_rk rk;
     nm_nsni_ws *w;
-    double *X, *a, *ainv, *psi, *grad, *du, *dn, *f, A[9] = {0.01, -0.02, 0.005, 0.03, -0.01, 0.02, -0.015, 0.004, 0.02};
+    double *X, *a, *ainv, *psi, *grad, *du, A[9] = {0.01, -0.02, 0.005, 0.03, -0.01, 0.02, -0.015, 0.004, 0.02};
     double Q[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, lin_worst = 0.0, mode_min = HUGE_VAL, sum_worst = 0.0, work_worst = 0.0;
     int n = hg_cloud(&X, &a, &ainv), *all, *nb, I, pick, points[4] = {0, 43, 86, 129};
     unsigned long seed = 5;
@@ -53,12 +53,10 @@ NM_TEST(hourglass_departure_zero_for_linear_fields_conjugate_forces_sum_to_zero)
     psi = malloc((size_t)n * sizeof(double));
     grad = malloc(3 * (size_t)n * sizeof(double));
     du = malloc(3 * (size_t)n * sizeof(double));
-    dn = malloc(3 * (size_t)n * sizeof(double));
-    f = malloc(3 * (size_t)n * sizeof(double));
     for (I = 0; I < n; I++) all[I] = I;
     for (pick = 0; pick < 4; pick++) {
-        int L = points[pick], nnb = 0, k, i, with_contact;
-        double H[3] = {0.0, 0.0, 0.0}, duL[3], delta, Hd;
+        int L = points[pick], nnb = 0, k, i;
+        double H[3] = {0.0, 0.0, 0.0}, duL[3], delta;
         CHECK(nm_nsni_row(w, X + 3 * L, 1.0, n, all, X, a, ainv, nb, psi, grad, NULL, &nnb, NULL) == NM_OK,
               "row at %d", L);
         /* linear field du = A x + b: delta = 0 */
@@ -83,56 +81,29 @@ NM_TEST(hourglass_departure_zero_for_linear_fields_conjugate_forces_sum_to_zero)
         nm_hourglass_increment(H, Q, 1.0, duL, nnb, psi, du);
         delta = fabs(H[0]) / 1e-3;
         if (delta < mode_min) mode_min = delta;
-        /* forces: momentum and conjugacy (sum_k f_k . du_k = H . delta for random du), without
-         * and with a contact frame (nodes with x > x_L of "another body", normal e_x) */
-        for (with_contact = 0; with_contact < 2; with_contact++) {
-            unsigned char *other = NULL;
-            double nrm[3] = {1.0, 0.0, 0.0}, wown = 0.0, beta = 0.3, dbar[3] = {0, 0, 0}, s[3] = {0, 0, 0};
-            double Hh[3] = {0.7, -0.4, 0.2}, dl[3], pw = 0.0;
-            if (with_contact) {
-                other = calloc((size_t)nnb, 1);
-                for (k = 0; k < nnb; k++) other[k] = X[3 * nb[k]] > X[3 * L] + 0.5;
-            }
+        /* forces: momentum and conjugacy (sum_k f_k . du_k = H . delta for random du) */
+        {
+            double Hh[3] = {0.7, -0.4, 0.2}, sum[3] = {0, 0, 0}, dl[3] = {0, 0, 0}, pw = 0.0, fw = 0.0;
             for (k = 0; k < nnb; k++)
                 for (i = 0; i < 3; i++) du[3 * k + i] = hg_rand(&seed) - 0.5;
-            if (other) {
-                for (k = 0; k < nnb; k++)
-                    if (!other[k]) wown += psi[k];
-                for (k = 0; k < nnb; k++)
-                    if (!other[k])
-                        for (i = 0; i < 3; i++) dbar[i] += psi[k] * du[3 * k + i] / wown;
-            }
-            /* the projected increments du' of the other body's nodes */
-            for (k = 0; k < nnb; k++) {
-                memcpy(dn + 3 * k, du + 3 * k, 3 * sizeof(double));
-                if (other && other[k]) {
-                    double rel[3], r;
-                    for (i = 0; i < 3; i++) rel[i] = du[3 * k + i] - dbar[i];
-                    r = rel[0] * nrm[0] + rel[1] * nrm[1] + rel[2] * nrm[2];
-                    for (i = 0; i < 3; i++) dn[3 * k + i] = dbar[i] + r * nrm[i] + beta * (rel[i] - r * nrm[i]);
-                }
-            }
             for (k = 0; k < nnb; k++)
                 if (nb[k] == L) memcpy(dl, du + 3 * k, 3 * sizeof(double));
             for (i = 0; i < 3; i++) {
                 double t = dl[i];
-                for (k = 0; k < nnb; k++) t -= psi[k] * dn[3 * k + i];
-                Hd = t;
-                pw += Hh[i] * Hd;
+                for (k = 0; k < nnb; k++) t -= psi[k] * du[3 * k + i];
+                pw += Hh[i] * t;
             }
-            memset(f, 0, 3 * (size_t)nnb * sizeof(double));
-            nm_hourglass_forces(Hh, L, nnb, nb, psi, other, nrm, wown, beta, f, NULL);
-            for (k = 0; k < nnb; k++)
-                for (i = 0; i < 3; i++) s[i] += f[3 * k + i];
+            for (k = 0; k < nnb; k++) {
+                double st[3];
+                nm_hourglass_share(Hh, L, nb[k], psi[k], st);
+                for (i = 0; i < 3; i++) {
+                    sum[i] += st[i];
+                    fw += st[i] * du[3 * k + i];
+                }
+            }
             for (i = 0; i < 3; i++)
-                if (fabs(s[i]) > sum_worst) sum_worst = fabs(s[i]);
-            {
-                double fw = 0.0;
-                for (k = 0; k < nnb; k++)
-                    for (i = 0; i < 3; i++) fw += f[3 * k + i] * du[3 * k + i];
-                if (fabs(fw - pw) > work_worst) work_worst = fabs(fw - pw);
-            }
-            free(other);
+                if (fabs(sum[i]) > sum_worst) sum_worst = fabs(sum[i]);
+            if (fabs(fw - pw) > work_worst) work_worst = fabs(fw - pw);
         }
     }
     printf("  hourglass: linear-field departure %.2e, odd-even mode departure >= %.3f of the motion, "
@@ -142,5 +113,5 @@ NM_TEST(hourglass_departure_zero_for_linear_fields_conjugate_forces_sum_to_zero)
     CHECK(sum_worst < 1e-13, "forces sum to %g", sum_worst);
     CHECK(work_worst < 1e-13, "forces not conjugate to delta: %g", work_worst);
     nm_nsni_ws_destroy(w);
-    free(X); free(a); free(ainv); free(all); free(nb); free(psi); free(grad); free(du); free(dn); free(f);
+    free(X); free(a); free(ainv); free(all); free(nb); free(psi); free(grad); free(du);
 }
