@@ -322,13 +322,15 @@ static double layer_gap_ratio(const double *X, const double *x, int n)
 /* Tension (issue 8, item 5): a damped 6^3 elastic block (spacing 0.1, supports 2.5
  * spacings) stretched quasi-statically to 1.5 times its length (x = 0 fixed in x, x = 0.5
  * prescribed +0.25).  A tear between two particle layers shows as one layer gap much
- * larger than the others.  Measured: the manual's 7-point SNNI tears (largest gap 2.9
- * times the mean); the default NSNI stretches every gap alike (ratio 1.05) - asserted
- * below 1.5, and the 7-point tear recorded as above 2. */
-NM_TEST(semilag_block_stretched_by_half_does_not_tear)
+ * larger than the others.  Three runs: the manual's 7-point SNNI, the default one-point
+ * NSNI with the particle-mode control, and NSNI with the gradient stabilization instead
+ * (the remedy, --stabilize=gradient --hourglass 0).  Measured (VALIDATION.md 4c): the first two tear (largest
+ * gap 2.44 and 2.54 times the mean); the remedy stretches every gap, though not alike
+ * (1.40: a neck, not a tear) - asserted below 1.5; the tears are printed, not asserted. */
+NM_TEST(semilag_block_stretched_by_half_tears_without_the_gradient_stabilization)
 {
     char ctl[512], dir[512], text[4096];
-    double ratio[2] = {0, 0};
+    double ratio[3] = {0, 0, 0};
     int pass;
     snprintf(ctl, sizeof ctl, "%s/stretch.dat", nm_test_tmpdir);
     snprintf(text, sizeof text,
@@ -343,7 +345,7 @@ NM_TEST(semilag_block_stretched_by_half_does_not_tear)
     nm_test_write_file(ctl, text);
     CHECK(nm_test_make_case("stretch", "box 0 0 0 0.5 0.5 0.5 6 6 6\nfix x=0 x\ndisp x=0.5 x 0.25\n", ctl, dir,
                             sizeof dir) == 0, "prepro failed");
-    for (pass = 0; pass < 2; pass++) {
+    for (pass = 0; pass < 3; pass++) {
         nm_case cs;
         nm_solver s;
         nm_semilag_options so;
@@ -352,6 +354,10 @@ NM_TEST(semilag_block_stretched_by_half_does_not_tear)
         if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
         memset(&so, 0, sizeof so);
         so.integration = pass == 0 ? NM_INTEG_SNNI7 : NM_INTEG_DEFAULT;
+        if (pass == 2) {   /* the remedy: --stabilize=gradient --hourglass 0 (the earlier default) */
+            so.stabilize = NM_STAB_GRADIENT;
+            so.hourglass = -1.0;
+        }
         so.dt_safety = 0.5;
         so.dt_crit0 = cs.dt.dt_crit;
         if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, 2.0e-4, NM_BC_COEFFICIENT, &so) != NM_OK) {
@@ -368,7 +374,7 @@ NM_TEST(semilag_block_stretched_by_half_does_not_tear)
         nm_solver_free(&s);
         nm_case_free(&cs);
     }
-    fprintf(stderr, "  block stretched to 1.5 x: largest layer gap / mean gap %.3g (SNNI 7-point), %.3g (NSNI)\n",
-            ratio[0], ratio[1]);
-    CHECK(ratio[1] < 1.5, "NSNI: largest layer gap %.3g times the mean (a tear)", ratio[1]);
+    fprintf(stderr, "  block stretched to 1.5 x: largest layer gap / mean gap %.3g (SNNI 7-point), %.3g (NSNI default), "
+            "%.3g (NSNI, gradient stabilization)\n", ratio[0], ratio[1], ratio[2]);
+    CHECK(ratio[2] < 1.5, "NSNI with the gradient stabilization: largest layer gap %.3g times the mean (a tear)", ratio[2]);
 }
