@@ -274,23 +274,55 @@ static double von_mises_of(const double a[6])
     return sqrt(0.5 * (x * x + y * y + z * z) + 3.0 * (a[3] * a[3] + a[4] * a[4] + a[5] * a[5]));
 }
 
-/* q_nom - sigma_f(P_nom) of the nominal stress degrade(alpha s - P I, d_t) (type 5,
- * midm_surface=nominal); the nominal stress into nom. */
-static double nominal_excess(const nm_afc_const *c, const double s[6], double P, double dt,
-                             double D, double R, double alpha, double nom[6])
+/* The principal values of the nominal stress degrade(alpha s - P I, d_t) (type 5): alpha s
+ * - P I has the eigenvectors of the deviator s, so its principal values are alpha w_k - P
+ * (w the principal values of s) and the degradation acts on them one by one. */
+static void nominal_principal(const double w[3], double P, double dt, double alpha, double n[3])
 {
-    double se[6], dev[6], pn, s1, sf;
-    int i;
-    for (i = 0; i < 6; i++) se[i] = alpha * s[i];
-    for (i = 0; i < 3; i++) se[i] -= P;
-    nm_midm_degrade(se, dt, nom, &s1);
-    pn = -(nom[0] + nom[1] + nom[2]) / 3.0;
-    for (i = 0; i < 6; i++) dev[i] = nom[i];
-    for (i = 0; i < 3; i++) dev[i] += pn;
+    double e[3];
+    int k;
+    for (k = 0; k < 3; k++) e[k] = alpha * w[k] - P;
+    nm_midm_degrade_principal(e, dt, n);
+}
+
+/* q_nom - sigma_f(P_nom) of the nominal stress of nominal_principal (midm_surface=nominal),
+ * from its principal values (von Mises and the Lode angle are invariants). */
+static double nominal_excess(const nm_afc_const *c, const double w[3], double P, double dt,
+                             double D, double R, double alpha)
+{
+    double n[3], dev[6] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 }, pn, sf, x, y, z;
+    int k;
+    nominal_principal(w, P, dt, alpha, n);
+    pn = -(n[0] + n[1] + n[2]) / 3.0;
+    for (k = 0; k < 3; k++) dev[k] = n[k] + pn;
     sf = nm_afc_strength_damaged(c, pn, D)
          * nm_afc_lode_factor(acos(nm_afc_lode_xi(dev)) / 3.0, nm_afc_extension_ratio(c, pn)) * R;
     if (sf < 0.0) sf = 0.0;
-    return von_mises_of(nom) - sf;
+    x = n[0] - n[1]; y = n[1] - n[2]; z = n[2] - n[0];
+    return sqrt(0.5 * (x * x + y * y + z * z)) - sf;
+}
+
+/* midm_surface=nominal with d_t > 0: alpha in [0, 1] with q_nom(alpha) = sigma_f(P_nom(alpha))
+ * (Illinois; g(0) <= 0 since alpha = 0 leaves an isotropic stress), 1 when the trial
+ * nominal stress is inside the surface; w the principal values of the deviator. */
+static double nominal_scale(const nm_afc_const *c, const double w[3], double q, double P, double dt,
+                            double D, double R)
+{
+    double ga, gb, a = 0.0, b = 1.0, x = 1.0, gx;
+    int it;
+    gb = nominal_excess(c, w, P, dt, D, R, 1.0);
+    if (!(gb > 0.0)) return 1.0;
+    ga = nominal_excess(c, w, P, dt, D, R, 0.0);
+    x = 0.0;
+    for (it = 0; it < 60 && ga < 0.0; it++) {
+        x = b - gb * (b - a) / (gb - ga);
+        gx = nominal_excess(c, w, P, dt, D, R, x);
+        if (fabs(gx) <= 1e-12 * (q + c->C1) || fabs(b - a) <= 1e-15) break;
+        if ((gx > 0.0) == (gb > 0.0)) { ga *= 0.5; } else { a = b; ga = gb; }
+        b = x;
+        gb = gx;
+    }
+    return x < 0.0 ? 0.0 : x > 1.0 ? 1.0 : x;
 }
 
 static int afc_update(const nm_material *m, const nm_matctx *ctx, const double deps[6],
@@ -298,8 +330,8 @@ static int afc_update(const nm_material *m, const nm_matctx *ctx, const double d
 {
     const nm_afc_const *c = &m->k.afc;
     double tr = deps[0] + deps[1] + deps[2], mu, P, dmu_p, s[6], se[6], p3, q, xi, theta;
-    double rate = 0.0, sf, dep = 0.0, D = hist[AFC_D], de2, R, dt = 0.0;
-    int i;
+    double rate = 0.0, sf, dep = 0.0, D = hist[AFC_D], de2, R, dt = 0.0, ws[3], Vs[9];
+    int i, frame = 0;
     for (i = 0; i < 6; i++)
         if (!isfinite(deps[i]) || !isfinite(sig[i])) return NM_ERR;
     /* 1. volumetric state */
@@ -347,25 +379,14 @@ static int afc_update(const nm_material *m, const nm_matctx *ctx, const double d
     R = nm_afc_rate_factor(c, rate);
     if (c->multiscale && c->midm_surface == 0 && dt > 0.0) {
         /* the surface bounds the carried (degraded) stress: scale the effective deviator
-         * by alpha in [0, 1] with q_nom(alpha) = sigma_f(P_nom(alpha)) (Illinois) */
-        double ga, gb, a = 0.0, b = 1.0, x = 1.0, gx;
-        gb = nominal_excess(c, s, P, dt, D, R, 1.0, sig);
-        if (gb > 0.0) {
-            int it;
-            ga = nominal_excess(c, s, P, dt, D, R, 0.0, sig);
-            x = 0.0;
-            gx = ga;
-            for (it = 0; it < 60 && ga < 0.0; it++) {
-                x = b - gb * (b - a) / (gb - ga);
-                gx = nominal_excess(c, s, P, dt, D, R, x, sig);
-                if (fabs(gx) <= 1e-12 * (q + c->C1) || fabs(b - a) <= 1e-15) break;
-                if ((gx > 0.0) == (gb > 0.0)) { ga *= 0.5; } else { a = b; ga = gb; }
-                b = x;
-                gb = gx;
-            }
-            if (x < 0.0) x = 0.0;
-            if (x > 1.0) x = 1.0;
+         * by alpha, in the principal frame of s (one eigen-decomposition) */
+        double x;
+        nm_sym_eigen(s, ws, Vs);
+        frame = 1;
+        x = nominal_scale(c, ws, q, P, dt, D, R);
+        if (x < 1.0) {
             for (i = 0; i < 6; i++) s[i] *= x;
+            for (i = 0; i < 3; i++) ws[i] *= x;
             dep = (1.0 - x) * q / (3.0 * c->G);
             q *= x;
         }
@@ -388,8 +409,15 @@ static int afc_update(const nm_material *m, const nm_matctx *ctx, const double d
     if (c->multiscale) {
         double s1;
         for (i = 0; i < 6; i++) hist[AFC_SEFF + i] = se[i];
-        if (dt > 0.0) nm_midm_degrade(se, dt, sig, &s1);
-        else for (i = 0; i < 6; i++) sig[i] = se[i];
+        if (frame) {   /* se = s - P I has the frame of s */
+            double n[3];
+            nominal_principal(ws, P, dt, 1.0, n);
+            nm_sym_compose(n, Vs, sig);
+        } else if (dt > 0.0) {
+            nm_midm_degrade(se, dt, sig, &s1);
+        } else {
+            for (i = 0; i < 6; i++) sig[i] = se[i];
+        }
         if (c->midm_cutoff == 0) {
             /* PMIN on the nominal pressure */
             double pn = -(sig[0] + sig[1] + sig[2]) / 3.0, T = nm_afc_tension_cutoff(c, D);

@@ -72,6 +72,10 @@ double nm_midm_softening_strain(const nm_afc_const *c, double L);
 /* sigma <- (1 - d) sigma+ + sigma- (principal split; closed cracks carry compression);
  * *s1 = largest principal value of the input. */
 void nm_midm_degrade(const double sig_eff[6], double d, double out[6], double *s1);
+/* The same on principal values: f_i = (1 - d) w_i for w_i > 0, w_i otherwise. */
+void nm_midm_degrade_principal(const double w[3], double d, double f[3]);
+/* out = sum_i f_i v_i v_i^T (Voigt), v_i = column i of V. */
+void nm_sym_compose(const double f[3], const double V[9], double out[6]);
 /* Eigenvalues (ascending) and eigenvectors (columns of V, row-major) of a symmetric
  * Voigt tensor, cyclic Jacobi. */
 void nm_sym_eigen(const double s[6], double w[3], double V[9]);

@@ -71,15 +71,10 @@ void nm_sym_eigen(const double s[6], double w[3], double V[9])
             }
 }
 
-/* physics.md 2.4: unilateral degradation, sigma = (1 - d) sigma+ + sigma-. */
-void nm_midm_degrade(const double sig_eff[6], double d, double out[6], double *s1)
+/* out = sum_i f_i v_i v_i^T, v_i = column i of V (a tensor from its principal values). */
+void nm_sym_compose(const double f[3], const double V[9], double out[6])
 {
-    double w[3], V[9], f[3];
     int i;
-    nm_sym_eigen(sig_eff, w, V);
-    *s1 = w[2];
-    for (i = 0; i < 3; i++) f[i] = w[i] > 0.0 ? (1.0 - d) * w[i] : w[i];
-    /* out = sum_i f_i v_i v_i^T, v_i = column i of V */
     out[0] = out[1] = out[2] = out[3] = out[4] = out[5] = 0.0;
     for (i = 0; i < 3; i++) {
         double x = V[i], y = V[3 + i], z = V[6 + i];
@@ -90,6 +85,23 @@ void nm_midm_degrade(const double sig_eff[6], double d, double out[6], double *s
         out[4] += f[i] * y * z;
         out[5] += f[i] * x * z;
     }
+}
+
+/* physics.md 2.4: unilateral degradation of principal values, f = (1 - d) w+ + w-. */
+void nm_midm_degrade_principal(const double w[3], double d, double f[3])
+{
+    int i;
+    for (i = 0; i < 3; i++) f[i] = w[i] > 0.0 ? (1.0 - d) * w[i] : w[i];
+}
+
+/* physics.md 2.4: unilateral degradation, sigma = (1 - d) sigma+ + sigma-. */
+void nm_midm_degrade(const double sig_eff[6], double d, double out[6], double *s1)
+{
+    double w[3], V[9], f[3];
+    nm_sym_eigen(sig_eff, w, V);
+    *s1 = w[2];
+    nm_midm_degrade_principal(w, d, f);
+    nm_sym_compose(f, V, out);
 }
 
 /* ---------------------------------------------------------------- MIDM damage */
