@@ -10,9 +10,10 @@
  * every output step lies in [0, 1], both reach 1 under the projectile, and the
  * projectile's mass-weighted velocity never exceeds the impact velocity.
  * What it does not assert, because the code does not do it (VALIDATION.md 4d): that the
- * projectile perforates with a positive exit velocity.  At this resolution (and at the
- * full panel at N = 4 and 6) the sphere is stopped within about 20 us and leaves at a few
- * m/s backwards, while a plug of the panel ahead of it is pushed out at about 70 m/s.
+ * projectile perforates with a positive exit velocity.  Here the sphere is stopped within
+ * about 20 us and moves back (-6.7 m/s at 60 us; on the full panel -22 to -26 m/s at
+ * 100 us at N = 4 and 6), while the panel ahead of it fails in tension and is pushed out
+ * at about 70 m/s.  Measured: energy balance 1.9e-4 (largest), 13 s of CPU.
  */
 #include <stdio.h>
 #include <stdlib.h>
