@@ -77,7 +77,7 @@ static void usage(FILE *f)
         "                    default: the correction is not momentum-conserving)\n"
         "  --hourglass C     with nsni: the particle-mode control, a penalty on each particle's\n"
         "                    departure from the RK interpolant of its neighbours, stiffness\n"
-        "                    C (lambda + 2G) V / h^2 (default 0.02; 0 turns it off)\n"
+        "                    C (lambda + 2G) V / h^2 (default 0.03; 0 turns it off)\n"
         "  --no-vtk          do not write .vtu/.pvd files\n"
         "  --quiet           no progress line\n"
         "  --help, --version\n"

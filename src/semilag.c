@@ -14,7 +14,7 @@
 
 /* The particle-mode control's coefficient with the one-point NSNI integration (hourglass.h;
  * chosen in VALIDATION.md 4c).  The 7-point SNNI runs without it, as NMAP 1.0. */
-#define NM_HOURGLASS_DEFAULT 0.02
+#define NM_HOURGLASS_DEFAULT 0.03
 #define SL_SLACK 1e-9   /* relative slack of the reach tests (round-off of the coordinates) */
 
 void nm_slcand_free(nm_slcand *c)
