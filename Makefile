@@ -48,13 +48,19 @@ $(BUILD)/test_%.o: tests/test_%.c tests/harness.h $(HDR) | $(BUILD)
 $(BUILD)/nmap_tests: tests/main.c $(BUILD)/tests.inc $(TOBJ) $(LIB)
 	$(CC) $(CFLAGS) $(DETFLAGS) -Isrc -Itests -I$(BUILD) tests/main.c $(TOBJ) $(LIB) $(LDLIBS) -o $@
 
+# `make test` runs each test as its own process, TEST_JOBS at a time (tests/parallel.sh;
+# TEST_JOBS=1 runs them one after the other); `build/nmap_tests [FILTER]` runs them in one
+# process.  `make sanitize` sets NMAP_TEST_LIGHT=1: the heaviest tests run their cases at
+# a smaller size (fewer particles or steps), same tolerances, every assertion
+# (tests/harness.h nm_test_light).
+TEST_JOBS ?= 2
 test: $(NMAP) $(BUILD)/nmap_tests
-	$(BUILD)/nmap_tests --nmap $(NMAP)
+	sh tests/parallel.sh $(BUILD)/nmap_tests $(NMAP) build/test-tmp $(TEST_JOBS)
 
 SANFLAGS = -std=c99 -pedantic -Wall -Wextra -O1 -g -fno-omit-frame-pointer \
            -fsanitize=address,undefined -fno-sanitize-recover=undefined
 sanitize:
-	$(MAKE) BUILD=build-san NMAP=build-san/nmap CFLAGS="$(SANFLAGS)" test
+	NMAP_TEST_LIGHT=1 $(MAKE) BUILD=build-san NMAP=build-san/nmap CFLAGS="$(SANFLAGS)" test
 
 run: $(NMAP)
 	$(NMAP) prepro examples/wave_bar/bar.shape examples/wave_bar/NMAP_Input.dat -o $(BUILD)/cases/wave_bar

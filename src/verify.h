@@ -23,6 +23,9 @@ enum {                       /* what a case runs (verify_cases.c) */
     NM_VC_LONGRUN,           /* catalogue: free elastic block, p0 steps: energy drift */
     NM_VC_SPIN,              /* catalogue: free block spun at p0 rad/s: rigid-rotation stress */
     NM_VC_WAVENU,            /* catalogue: coarse wave bar with Poisson ratio p0 to t = p1 */
+    NM_VC_TWOBODY,           /* catalogue: block impact on a free block in contact:
+                                p = {E_B / E_A, rho_B / rho_A, step cap (0: none), ICONTACT} */
+    NM_VC_TENSION,           /* catalogue: semi-Lagrangian block pulled to p0 x its length */
     NM_VC_MATPOINT           /* material-point paths (mat_*.c): slot for the materials work */
 };
 

@@ -284,8 +284,8 @@ static int case_patch(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
  * down 3 % over T = 4 (DAMP 10), E 1e6, nu 0.3, Y 1e3, H 1e5, rho 1000.  With nu_p > 0 the
  * function serves the catalogue's confined elastic compression too (NM_VC_INCOMPRESSIBLE):
  * lateral faces held normal to themselves, elastic, nu = p0: sigma_zz = (lambda + 2 mu) eps. */
-int nm_verify_build_block(const nm_verify_ctx *ctx, const char *name, int lsemi, double confined_nu, char *casedir,
-                          size_t cap)
+static int build_block(const nm_verify_ctx *ctx, const char *name, int lsemi, double confined_nu, double strain,
+                       char *casedir, size_t cap)
 {
     char shape[512], ctl[4096], mat[256];
     if (confined_nu > 0.0)
@@ -303,10 +303,46 @@ int nm_verify_build_block(const nm_verify_ctx *ctx, const char *name, int lsemi,
              "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", lsemi, mat);
     if (confined_nu > 0.0)
         snprintf(shape, sizeof shape, "box 0 0 0 0.3 0.3 0.6 4 4 7\nfix z=0 z\nfix x=0 x\nfix x=0.3 x\n"
-                 "fix y=0 y\nfix y=0.3 y\ndisp z=0.6 z -0.0018\n");
+                 "fix y=0 y\nfix y=0.3 y\ndisp z=0.6 z %.17g\n", -0.6 * strain);
     else
         snprintf(shape, sizeof shape, "box 0 0 0 0.3 0.3 0.6 4 4 7\nfix z=0 z\ndisp z=0.6 z -0.018\n");
     return make_case(ctx, name, shape, ctl, casedir, cap);
+}
+
+int nm_verify_build_block(const nm_verify_ctx *ctx, const char *name, int lsemi, double confined_nu, char *casedir,
+                          size_t cap)
+{
+    return build_block(ctx, name, lsemi, confined_nu, 0.003, casedir, cap);
+}
+
+/* The confined block's load history: the largest |mean sigma_zz| so far (*peak), its
+ * time and the mean pressure then; a bifurcation shows as a peak before the end. */
+static void block_peak(const nm_solver *s, double *peak, double *tpeak, double *ppeak)
+{
+    double szz = 0.0, p = 0.0;
+    int i;
+    for (i = 0; i < s->n; i++) {
+        szz += s->sig[6 * i + 2] / s->n;
+        p -= (s->sig[6 * i] + s->sig[6 * i + 1] + s->sig[6 * i + 2]) / (3.0 * s->n);
+    }
+    if (fabs(szz) > *peak) {
+        *peak = fabs(szz);
+        *tpeak = s->t;
+        *ppeak = p;
+    }
+}
+
+/* The confined block's largest lateral coefficient motion over the top's axial motion
+ * (0.6 x strain): 0 for the exact uniaxial strain. */
+static double block_lateral(const nm_solver *s, double strain)
+{
+    double m = 0.0;
+    int i;
+    for (i = 0; i < s->n; i++) {
+        double ux = s->d[3 * i], uy = s->d[3 * i + 1], u = sqrt(ux * ux + uy * uy);
+        if (u > m) m = u;
+    }
+    return m / (0.6 * strain);
 }
 
 static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
@@ -319,17 +355,19 @@ static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
     int confined = vc->kind == NM_VC_INCOMPRESSIBLE, lsemi = confined ? 0 : (int)vc->p[0], i, k, rc = NM_OK;
     double nu = confined ? vc->p[0] : 0.3, e = fabs(log(0.97)), Et = E * H / (E + H), s_exact, ep_exact = 0.0;
     double szz = 0.0, ep = 0.0, pmin = HUGE_VAL, pmax = -HUGE_VAL, pmean = 0.0, dt, t0 = nm_wall_seconds();
+    double peak = 0.0, tpeak = 0.0, ppeak = 0.0, lateral = 0.0, mu = 0.5 * E / (1.0 + nu), tend;
     if (confined) {
-        double lam = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), mu = 0.5 * E / (1.0 + nu);
-        e = 0.003;           /* small strain: the linear answer */
+        double lam = E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+        e = vc->p[1] > 0.0 ? vc->p[1] : 0.003;   /* small strain: the linear answer */
         s_exact = (lam + 2.0 * mu) * e;
     } else {
         s_exact = Y + Et * (e - Y / E);
         ep_exact = e - s_exact / E;
     }
-    if (nm_verify_build_block(ctx, vc->name, lsemi, confined ? nu : 0.0, dir, sizeof dir) != NM_OK ||
+    if (build_block(ctx, vc->name, lsemi, confined ? nu : 0.0, e, dir, sizeof dir) != NM_OK ||
         load_case(dir, &cs) != NM_OK)
         return NM_ERR;
+    tend = cs.ctl.tims[1];
     memset(&so, 0, sizeof so);
     so.dt_safety = lsemi ? 0.5 : 0.9;
     so.dt_crit0 = cs.dt.dt_crit;
@@ -338,7 +376,11 @@ static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
         nm_case_free(&cs);
         return NM_ERR;
     }
-    for (k = 0; !nm_solver_done(&s) && k < 5000000 && rc == NM_OK; k++) rc = nm_solver_step(&s);
+    for (k = 0; !nm_solver_done(&s) && k < 5000000 && rc == NM_OK; k++) {
+        rc = nm_solver_step(&s);
+        if (confined && k % 10 == 0) block_peak(&s, &peak, &tpeak, &ppeak);
+    }
+    if (confined) lateral = block_lateral(&s, e);
     if (rc == NM_OK)
         for (i = 0; i < s.n; i++) {
             const double *sg = s.sig + 6 * i;
@@ -354,9 +396,16 @@ static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
     if (rc != NM_OK) return NM_ERR;
     r->value[0] = fabs(-szz / s_exact - 1.0);
     r->value[1] = confined ? (pmax - pmin) / fabs(pmean) : fabs(ep / ep_exact - 1.0);
+    r->value[2] = lateral;
     if (!confined && r->value[1] > r->value[0]) r->value[0] = r->value[1];
-    set_detail(r, "%d steps (dt %.3g), sigma_zz %.6g vs %.6g, %s %.3e, %.1f s", k, dt, szz, -s_exact,
-               confined ? "pressure spread (max-min)/mean" : "ep error", r->value[1], nm_wall_seconds() - t0);
+    if (confined)
+        set_detail(r, "%d steps (dt %.3g), sigma_zz %.6g vs %.6g, pressure spread (max-min)/mean %.3e; largest "
+                   "|mean sigma_zz| %.4g at t = %.3g (exact there %.4g), pressure %.4g = %.2f G; lateral motion "
+                   "%.3g of the axial", k, dt, szz, -s_exact, r->value[1], peak, tpeak,
+                   s_exact * tpeak / tend, ppeak, ppeak / mu, lateral);
+    else
+        set_detail(r, "%d steps (dt %.3g), sigma_zz %.6g vs %.6g, ep error %.3e, %.1f s", k, dt, szz, -s_exact,
+                   r->value[1], nm_wall_seconds() - t0);
     return NM_OK;
 }
 
@@ -546,6 +595,31 @@ static int case_contact(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_v
 
 /* ------------------------------------------------------------------ catalogue */
 
+/* A run that ended with rc != NM_OK stopped in step `step`: the result says so (value[0]
+ * = the step, the message as detail) and 1 is returned; 0 when it ran to the end. */
+static int record_stop(nm_verify_result *r, int rc, int step)
+{
+    if (rc == NM_OK) return 0;
+    r->stopped = 1;
+    r->value[0] = step;
+    detail_from_error(r, "stopped");
+    nm_clear_error();
+    return 1;
+}
+
+/* One solver step with the run loop's energy blow-up rule (run.c), kept here since the
+ * catalogue drives the solver itself: NM_ERR naming the step, the error and a node. */
+static int step_checked(nm_solver *s)
+{
+    double vmax;
+    int node, rc = nm_solver_step(s);
+    if (rc != NM_OK || s->step <= 10 || !(s->en.error > 0.5)) return rc;
+    node = nm_run_fastest_node(s, &vmax);
+    return nm_fail(NULL, 0, "energy blow-up at step %d: energy-balance error %.3g exceeds 0.5 "
+                   "(KE %.3g, internal %.3g); fastest node %d, |v| = %.4g", s->step, s->en.error, s->en.kinetic,
+                   s->en.internal, node + 1, vmax);
+}
+
 /* A jittered elastic block (6 x 6 x 6, steel) with random initial velocities (every mode
  * excited) run 2000 steps at p0 x the critical step 2/omega_max.  Stable: value[0] = the
  * largest (KE + W_int) / KE0 over the run; unstable: the run must stop (blow-up with the
@@ -579,17 +653,9 @@ static int case_dtfactor(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_
     s.en.kinetic0 = s.en.kinetic = ke0;
     for (k = 0; k < 2000 && rc == NM_OK; k++) {
         double total;
-        rc = nm_solver_step(&s);
+        rc = step_checked(&s);
         total = s.en.kinetic + s.en.internal;
         if (rc == NM_OK && total > peak) peak = total;
-        /* the run loop's energy blow-up rule (run.c), kept here since this drives the solver */
-        if (rc == NM_OK && s.step > 10 && s.en.error > 0.5) {
-            double vmax;
-            int node = nm_run_fastest_node(&s, &vmax);
-            rc = nm_fail(NULL, 0, "energy blow-up at step %d: energy-balance error %.3g exceeds 0.5 "
-                         "(KE %.3g, internal %.3g); fastest node %d, |v| = %.4g", s.step, s.en.error, s.en.kinetic,
-                         s.en.internal, node + 1, vmax);
-        }
     }
     nm_solver_free(&s);
     nm_case_free(&cs);
@@ -758,6 +824,140 @@ static int case_spin(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_veri
     return NM_OK;
 }
 
+/* Solver on a loaded semi-Lagrangian case with the scheme's integration and the
+ * adaptive step of the command line (safety 0.5, re-estimated at every search). */
+static int init_semilag(nm_case *cs, nm_solver *s, int scheme)
+{
+    nm_semilag_options so;
+    double dt;
+    memset(&so, 0, sizeof so);
+    scheme_options(scheme, 0, &so.integration, &so.stabilize, &so.tangent);
+    so.dt_safety = nm_default_dt_safety(&cs->ctl);
+    so.dt_crit0 = cs->dt.dt_crit;
+    dt = cs->ctl.tims[2] < so.dt_safety * cs->dt.dt_crit ? cs->ctl.tims[2] : so.dt_safety * cs->dt.dt_crit;
+    return nm_solver_init_ex(s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, dt, NM_BC_COEFFICIENT, &so);
+}
+
+/* Two bodies in contact: block A (4 x 4 x 4 particles, spacing h = 0.05, E 1e4, rho 1,
+ * nu 0.25) moving at v0 = 1 onto a free block B (8 x 8 x 4) one spacing below, frictionless
+ * level-set kernel contact (ICONTACT 2), LSEMI 1, the case's integration; no particle is
+ * fixed, so momentum is exactly conserved by conjugate contact forces.  p = {E_B / E_A,
+ * rho_B / rho_A, step cap (0: run to the end), ICONTACT (0: 2)}.  The run lasts 4 L_A / c_A (L_A = 4 h: the
+ * impact and the rebound of A).  value[0] = the largest energy-balance error,
+ * value[1] = |change of the total z momentum| / (m_A v0), value[2] = A's rebound, its
+ * mean v_z at the end / v0 (> 0: moving up, away from B), value[3] = the closest approach of the two bodies' particle
+ * layers along z, in spacings (1 at the start; <= 0: the bodies interpenetrate). */
+static int case_twobody(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    const double h = 0.05, EA = 1.0e4, rhoA = 1.0, v0 = 1.0, LA = 4 * h, cA = sqrt(EA / rhoA);
+    const int na = 64, nb = 256;
+    char ctl[4096], dir[PATHMAX + 100];
+    nm_case cs;
+    nm_solver s;
+    double P0 = 0.0, P = 0.0, mA = 0.0, vA = 0.0, gap = HUGE_VAL, worst = 0.0;
+    int rc = NM_OK, i, cap = (int)vc->p[2], icontact = vc->p[3] > 0.0 ? (int)vc->p[3] : 2;
+    snprintf(ctl, sizeof ctl,
+             "* RKPM Parameter\n1 3 1 H\n0.5 0.5 0.5\n* Logical Parameters\n1 0 0 0 1 0 %d\n10\n"
+             "* Output Control\n1000000 1 1 0 0 0 0 0\n* Node Group Definition\n2\n1 1 1 %d 1\n2 1 %d %d 1\n"
+             "* Body Set\n2\n1 1 1.5 0.0\n2 2 1.5 0.0\n"
+             "* Material Set\n2\n1 1 1\n2 1 2\n1 %.17g 0.25 %.17g 0.0\n2 %.17g 0.25 %.17g 0.0\n"
+             "* Time Integration\n0.0 %.17g 1.0e-3\n0.5\n0 0\n0 0\n0 0 0\n* Initial Displacement\n0\n"
+             "* Initial Velocity\n2\n1 1 0 0 %.17g\n2 2 0 0 0\n* End\n",
+             icontact, na, na + 1, na + nb, EA, rhoA, EA * vc->p[0], rhoA * vc->p[1], 4.0 * LA / cA, -v0);
+    if (make_case(ctx, vc->name, "box 0.1 0.1 0.2 0.25 0.25 0.35 4 4 4\nbox 0 0 0 0.35 0.35 0.15 8 8 4\n", ctl, dir,
+                  sizeof dir) != NM_OK || load_case_scheme(dir, &cs, vc->scheme, 0) != NM_OK)
+        return NM_ERR;
+    if (init_semilag(&cs, &s, vc->scheme) != NM_OK) {
+        nm_case_free(&cs);
+        return NM_ERR;
+    }
+    for (i = 0; i < s.n; i++) P0 += cs.mdl.mass[i] * s.v[3 * i + 2];
+    for (i = 0; i < na; i++) mA += cs.mdl.mass[i];
+    while (!nm_solver_done(&s) && (cap <= 0 || s.step < cap) && rc == NM_OK) {
+        double zA = HUGE_VAL, zB = -HUGE_VAL;
+        rc = step_checked(&s);
+        for (i = 0; i < s.n; i++) {
+            double z = cs.mdl.X[3 * i + 2] + s.d[3 * i + 2];
+            if (i < na && z < zA) zA = z;
+            if (i >= na && z > zB) zB = z;
+        }
+        if ((zA - zB) / h < gap) gap = (zA - zB) / h;
+        if (s.en.error > worst) worst = s.en.error;
+    }
+    for (i = 0; i < s.n; i++) P += cs.mdl.mass[i] * s.v[3 * i + 2];
+    for (i = 0; i < na; i++) vA += cs.mdl.mass[i] * s.v[3 * i + 2] / mA;
+    r->value[0] = worst;
+    r->value[1] = fabs(P - P0) / (mA * v0);
+    r->value[2] = vA / v0;
+    r->value[3] = gap;
+    if (!record_stop(r, rc, s.step))
+        set_detail(r, "%d + %d particles, E_B/E_A %.3g, rho_B/rho_A %.3g: %d steps (dt %.3g to %.3g) to t = %.4g; "
+                   "energy balance %.3e, momentum change %.3e of m_A v0, rebound %.4f v0, closest layers %.3f "
+                   "spacings", na, nb, vc->p[0], vc->p[1], s.step, s.dt_min, s.dt_max, s.t, worst, r->value[1],
+                   r->value[2], gap);
+    nm_solver_free(&s);
+    nm_case_free(&cs);
+    return NM_OK;
+}
+
+/* Tension to failure: the 6^3 elastic block of tests/test_nsni.c (spacing 0.1, supports
+ * 2.5 spacings, nu 0, DAMP 200) with x = 0 held in x and x = 0.5 pulled quasi-statically
+ * (at 0.625 length per unit time) to p0 times its length, LSEMI 1, the case's
+ * integration.  A tear between two particle layers shows as one gap between the mean x
+ * of adjacent initial layers much larger than the others.  value[0] = the largest gap /
+ * the mean gap, value[1] = where: the layer pair (1 = between layers 1 and 2, of 6),
+ * value[2] = the largest energy-balance error. */
+static int case_tension(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
+{
+    char ctl[2048], dir[PATHMAX + 100], shape[256], gaps[128];
+    nm_case cs;
+    nm_solver s;
+    double sum[6] = {0, 0, 0, 0, 0, 0}, gmax = 0.0, gsum = 0.0, pull = 0.5 * (vc->p[0] - 1.0), worst = 0.0;
+    int cnt[6] = {0, 0, 0, 0, 0, 0}, i, k, kmax = 0, rc = NM_OK;
+    size_t len = 0;
+    snprintf(ctl, sizeof ctl,
+             "* RKPM Parameter\n1 4 1 H\n0.5 0.5 0.5\n* Logical Parameters\n1 0 0 0 1 0 0\n5\n"
+             "* Output Control\n1000000 0 0 0 0 0 0 0\n* Node Group Definition\n1\n1 1 1 216 1\n"
+             "* Body Set\n1\n1 1 2.0 0.0\n* Material Set\n1\n1 1 1\n1 1.0e6 0.0 1000.0 200.0\n"
+             "* Time Integration\n0.0 %.17g 2.0e-4\n0.5\n0 0\n0 1\n0 0 0\n"
+             "* Initial Displacement\n0\n* Initial Velocity\n0\n* End\n", pull / 0.625);
+    snprintf(shape, sizeof shape, "box 0 0 0 0.5 0.5 0.5 6 6 6\nfix x=0 x\ndisp x=0.5 x %.17g\n", pull);
+    if (make_case(ctx, vc->name, shape, ctl, dir, sizeof dir) != NM_OK ||
+        load_case_scheme(dir, &cs, vc->scheme, 0) != NM_OK)
+        return NM_ERR;
+    if (init_semilag(&cs, &s, vc->scheme) != NM_OK) {
+        nm_case_free(&cs);
+        return NM_ERR;
+    }
+    while (!nm_solver_done(&s) && rc == NM_OK) {
+        rc = step_checked(&s);
+        if (s.en.error > worst) worst = s.en.error;
+    }
+    for (i = 0; i < s.n; i++) {
+        k = (int)floor(cs.mdl.X[3 * i] / 0.1 + 0.5);
+        if (k < 0 || k > 5) continue;
+        sum[k] += cs.mdl.X[3 * i] + s.d[3 * i];
+        cnt[k]++;
+    }
+    gaps[0] = '\0';
+    for (k = 0; k < 5; k++) {
+        double g = sum[k + 1] / cnt[k + 1] - sum[k] / cnt[k];
+        gsum += g;
+        if (g > gmax) { gmax = g; kmax = k; }
+        len += (size_t)snprintf(gaps + len, sizeof gaps - len, "%s%.4f", k ? " " : "", g);
+    }
+    r->value[0] = gmax / (gsum / 5.0);
+    r->value[1] = kmax + 1;
+    r->value[2] = worst;
+    if (!record_stop(r, rc, s.step))
+        set_detail(r, "%d steps, stretched to %.2f x: layer gaps %s (uniform %.4f), largest %.3f x the mean between "
+                   "layers %d and %d; energy balance %.2e", s.step, vc->p[0], gaps, 0.1 * vc->p[0], r->value[0],
+                   kmax + 1, kmax + 2, worst);
+    nm_solver_free(&s);
+    nm_case_free(&cs);
+    return NM_OK;
+}
+
 int nm_verify_run_case(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_verify_result *r)
 {
     double t0 = nm_wall_seconds();
@@ -773,6 +973,8 @@ int nm_verify_run_case(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ve
     case NM_VC_DTFACTOR: rc = case_dtfactor(ctx, vc, r); break;
     case NM_VC_LONGRUN: rc = case_longrun(ctx, vc, r); break;
     case NM_VC_SPIN: rc = case_spin(ctx, vc, r); break;
+    case NM_VC_TWOBODY: rc = case_twobody(ctx, vc, r); break;
+    case NM_VC_TENSION: rc = case_tension(ctx, vc, r); break;
     default: rc = nm_fail(NULL, 0, "case %s: kind %d has no runner yet", vc->name, vc->kind); break;
     }
     r->wall = nm_wall_seconds() - t0;

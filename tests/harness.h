@@ -29,6 +29,10 @@ extern const char *nm_test_tmpdir;    /* scratch directory for this run */
         CHECK(fabs(a_ - b_) <= (tol) * s_, "%s = %.17g, expected %.17g (tol %g)", #a, a_, b_, (double)(tol)); \
     } while (0)
 
+/* 1 when the environment sets NMAP_TEST_LIGHT to a value other than "0" or empty
+ * (`make sanitize` does): the heaviest tests then run their case at a smaller size
+ * (fewer particles or steps), against the same tolerances and with every assertion. */
+int nm_test_light(void);
 /* Run a shell command; returns its exit status (or -1). */
 int nm_test_system(const char *fmt, ...);
 /* Build a path inside the scratch directory into buf. */

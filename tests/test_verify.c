@@ -73,14 +73,16 @@ static void judge_row(const char *name, const nm_verify_case *c0, const nm_verif
     CHECK(row != NULL, "no table row %s", name);
     if (!row) return;
     c = *row;
-    c.p[0] = c0->p[0];
+    memcpy(c.p, c0->p, sizeof c.p);
     printf("  %s: %s %.4e (tolerance %.4g), %s\n", name, c.outcome == NM_VO_STOPS ? "stopped at step" : "measured",
            r->value[c.which], c.tol, r->detail);
     CHECK(nm_verify_judge(&c, r, &err), "%s: %.6g against %s %.6g: %s", name, err,
           c.outcome == NM_VO_STOPS ? "a stop before step" : "tolerance", c.tol, r->detail);
 }
 
-static void catalogue2(const char *name, double steps, const char *also)
+/* Run the table row NAME with parameter p[slot] replaced by value when slot >= 0 (a
+ * smaller size: fewer steps, a shorter stretch), assert its outcome and that of ALSO. */
+static void catalogue_sized(const char *name, int slot, double value, const char *also)
 {
     const nm_verify_case *row = nm_verify_find(name);
     nm_verify_case c;
@@ -89,7 +91,7 @@ static void catalogue2(const char *name, double steps, const char *also)
     CHECK(row != NULL, "no table row %s", name);
     if (!row) return;
     c = *row;
-    if (steps > 0) c.p[0] = steps;
+    if (slot >= 0) c.p[slot] = value;
     memset(&ctx, 0, sizeof ctx);
     snprintf(ctx.dir, sizeof ctx.dir, "%s/catalogue", nm_test_tmpdir);
     snprintf(ctx.nmap, sizeof ctx.nmap, "%s", nm_test_nmap);
@@ -99,16 +101,53 @@ static void catalogue2(const char *name, double steps, const char *also)
     if (also) judge_row(also, &c, &r);
 }
 
+static void catalogue2(const char *name, double steps, const char *also)
+{
+    catalogue_sized(name, steps > 0 ? 0 : -1, steps, also);
+}
+
 static void catalogue(const char *name, double steps)
 {
     catalogue2(name, steps, NULL);
 }
 
+/* nu 0.49 and 0.499 within 0.3 %; nu 0.4999 bifurcates (a quarter of the stress, the
+ * lateral mode 13 times the axial motion) and so does nu 0.499 at ten times the strain,
+ * while nu 0.4999 at a tenth of it stays within 0.7 %: the pressure, about 5 G, decides
+ * (VALIDATION.md 6). */
 NM_TEST(catalogue_near_incompressible_confined_compression)
 {
     catalogue("cat_nu0.49", 0);
     catalogue("cat_nu0.499", 0);
     catalogue2("cat_nu0.4999", 0, "cat_nu0.4999_pressure");
+    catalogue("cat_nu0.4999_lateral", 0);
+    catalogue("cat_nu0.4999_eps3e-4", 0);
+    catalogue("cat_nu0.499_eps3e-2", 0);
+}
+
+/* Two free bodies in frictionless contact: the stiffness contrasts 1e3 (full run, in
+ * three contact and integration variants) and 1e6 (its first 1,500 steps of about
+ * 50,000: the whole run is --full only), and the mass ratio 1e6 (full run).  Momentum is
+ * conserved to rounding in every run.  NMAP_TEST_LIGHT: the 1e3 runs stop after 300
+ * steps, the 1e6 run too (same tolerances). */
+NM_TEST(catalogue_two_bodies_stiffness_contrast_and_mass_ratio)
+{
+    double cap = nm_test_light() ? 300 : 0;
+    catalogue_sized("cat_contrast_1e3", 2, cap, "cat_contrast_1e3_momentum");
+    catalogue_sized("cat_contrast_1e3_natural", 2, cap, NULL);
+    catalogue_sized("cat_contrast_1e3_snni7", 2, cap, NULL);
+    catalogue_sized("cat_contrast_1e6", 2, nm_test_light() ? cap : 1500, "cat_contrast_1e6_momentum");
+    catalogue_sized("cat_massratio_1e6", -1, 0, "cat_massratio_1e6_momentum");
+}
+
+/* Tension to failure: pulled to twice its length, the 7-point SNNI opens one layer gap
+ * (a tear), the default NSNI necks.  NMAP_TEST_LIGHT: pulled to 1.5 times (half the
+ * steps; the same tolerances). */
+NM_TEST(catalogue_tension_semilagrangian_tear)
+{
+    double stretch = nm_test_light() ? 1.5 : 2.0;
+    catalogue_sized("cat_tension_nsni", 0, stretch, NULL);
+    catalogue_sized("cat_tension_snni7", 0, stretch, NULL);
 }
 
 /* The wave case: stable, energy balanced (nu 0.499 runs under --full only: 22,650 steps). */
