@@ -69,16 +69,20 @@ run: $(NMAP)
 verify: $(NMAP)
 	$(NMAP) verify --quick -o $(BUILD)/verify-quick
 
+# PLOT_CSV: the results the diagrams are drawn from; the committed figures are drawn from
+# docs/figures/verify_full.csv (`make plots PLOT_CSV=docs/figures/verify_full.csv`; what
+# it holds and which runs made it: VALIDATION.md 5b).
 VERIFY_FULL ?= $(BUILD)/verify-full
+PLOT_CSV ?= $(VERIFY_FULL)/results.csv
 plots: $(NMAP)
-	test -f $(VERIFY_FULL)/results.csv || nice $(NMAP) verify --full -o $(VERIFY_FULL)
+	test -f $(PLOT_CSV) || nice $(NMAP) verify --full -o $(VERIFY_FULL)
 	mkdir -p docs/figures
-	$(NMAP) plot $(VERIFY_FULL)/results.csv --plot wavebar -o docs/figures/wavebar.svg \
+	$(NMAP) plot $(PLOT_CSV) --plot wavebar -o docs/figures/wavebar.svg \
 	    --title "Wave bar: free-end displacement error against run time (t = 1e-4 s)" \
 	    --ylabel "relative L2 error of u(t) at the free end"
-	$(NMAP) plot $(VERIFY_FULL)/results.csv --plot taylor_height -o docs/figures/taylor_height.svg \
+	$(NMAP) plot $(PLOT_CSV) --plot taylor_height -o docs/figures/taylor_height.svg \
 	    --title "Taylor bar: final height error against run time" --ylabel "|H / 1.651 cm - 1|"
-	$(NMAP) plot $(VERIFY_FULL)/results.csv --plot taylor_radius -o docs/figures/taylor_radius.svg \
+	$(NMAP) plot $(PLOT_CSV) --plot taylor_radius -o docs/figures/taylor_radius.svg \
 	    --title "Taylor bar: impact-face radius error against run time" --ylabel "|R / 0.835 cm - 1|"
 
 bench: $(NMAP)

@@ -120,7 +120,7 @@ NM_TEST(taylor_bar_from_gmsh_mesh_matches_builtin_shape)
     char a[512], b[512];
     double hm = 0, rm = 0, hs = 0, rs = 0;
     int rc;
-    nm_test_write_file("build/test-tmp/tb_shape.shape", "cylinder 0 0 0 0.00391 0.02346 5 31\nfix z=0 z\n");
+    nm_test_write_file(nm_test_path(a, sizeof a, "tb_shape.shape"), "cylinder 0 0 0 0.00391 0.02346 5 31\nfix z=0 z\n");
     rc = nm_test_system("sed 's/^1 1 1 6372 1$/1 1 1 2187 1/' examples/taylor_bar_lagrangian/NMAP_Input.dat > %s/tb_msh.dat && "
                         "sed 's/^1 1 1 6372 1$/1 1 1 2945 1/' examples/taylor_bar_lagrangian/NMAP_Input.dat > %s/tb_shape.dat && "
                         "%s prepro tests/data/prepro/taylor22.msh %s/tb_msh.dat -o %s/tb_msh > %s/tb.log 2>&1 && "
