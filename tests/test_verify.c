@@ -4,8 +4,10 @@
  * (VALIDATION.md section 6) meets its stated outcome.  The catalogue cases are run
  * in-process from the same table rows `nmap verify --full` runs (nm_verify_run_case),
  * so the asserted outcome and tolerance are the table's; the two heavy ones (1e6
- * steps) run here at 1e5 steps against the same tolerance.  `nmap verify --quick` as a
- * whole runs in .ci/run. */
+ * steps) run here at 1e5 steps and the stiffness contrast 1e6 at its first 1,500
+ * steps, against the same tolerance; NMAP_TEST_LIGHT (make sanitize) shortens the
+ * two-body and tension runs further (nm_test_light, harness.h), never a tolerance.
+ * `nmap verify --quick` as a whole runs in .ci/run. */
 #include <stdlib.h>
 #include <string.h>
 #include "error.h"
