@@ -832,9 +832,9 @@ static int init_semilag(nm_case *cs, nm_solver *s, int scheme)
     double dt;
     memset(&so, 0, sizeof so);
     scheme_options(scheme, 0, &so.integration, &so.stabilize, &so.tangent);
-    so.dt_safety = nm_default_dt_safety(&cs->ctl);
+    so.dt_safety = nm_dt_default_safety(1);
     so.dt_crit0 = cs->dt.dt_crit;
-    dt = cs->ctl.tims[2] < so.dt_safety * cs->dt.dt_crit ? cs->ctl.tims[2] : so.dt_safety * cs->dt.dt_crit;
+    dt = nm_dt_first(cs->ctl.tims[2], so.dt_safety, cs->dt.dt_crit);
     return nm_solver_init_ex(s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, dt, NM_BC_COEFFICIENT, &so);
 }
 
