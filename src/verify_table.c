@@ -75,7 +75,7 @@ const nm_verify_case nm_verify_cases[] = {
     {"cat_contrast_1e3_momentum", 1, NM_VC_TWOBODY, {1.0e3, 1, 0, 2}, 1, NM_VO_ERROR, "the same: change of the total momentum / (m_A v0)", 1.0e-12, 0, 0, NM_VS_DEFAULT},
     {"cat_contrast_1e3_natural", 1, NM_VC_TWOBODY, {1.0e3, 1, 0, 1}, 0, NM_VO_ERROR, "the same with natural kernel contact (ICONTACT 1): energy-balance error (largest)", 5.0e-3, 0, 0, NM_VS_DEFAULT},
     {"cat_contrast_1e3_snni7", 1, NM_VC_TWOBODY, {1.0e3, 1, 0, 2}, 0, NM_VO_ERROR, "the same (ICONTACT 2), --integration=snni7: energy-balance error (largest)", 2.0e-2, 0, 0, NM_VS_SNNI7},
-    {"cat_contrast_1e6", 1, NM_VC_TWOBODY, {1.0e6, 1, 0, 2}, 0, NM_VO_ERROR, "soft block onto a free block 1e6 times stiffer, ICONTACT 2, default NSNI: energy-balance error (largest; tolerance provisional)", 8.0e-2, 0, 0, NM_VS_DEFAULT},
+    {"cat_contrast_1e6", 1, NM_VC_TWOBODY, {1.0e6, 1, 0, 2}, 0, NM_VO_ERROR, "soft block onto a free block 1e6 times stiffer, ICONTACT 2, default NSNI: energy-balance error (largest)", 1.0e-2, 0, 0, NM_VS_DEFAULT},
     {"cat_contrast_1e6_momentum", 1, NM_VC_TWOBODY, {1.0e6, 1, 0, 2}, 1, NM_VO_ERROR, "the same: change of the total momentum / (m_A v0)", 1.0e-12, 0, 0, NM_VS_DEFAULT},
     {"cat_massratio_1e6", 1, NM_VC_TWOBODY, {1, 1.0e6, 0, 2}, 0, NM_VO_ERROR, "light block onto a free block 1e6 times denser, ICONTACT 2, default NSNI: energy-balance error (largest)", 1.0e-2, 0, 0, NM_VS_DEFAULT},
     {"cat_massratio_1e6_momentum", 1, NM_VC_TWOBODY, {1, 1.0e6, 0, 2}, 1, NM_VO_ERROR, "the same: change of the total momentum / (m_A v0)", 1.0e-12, 0, 0, NM_VS_DEFAULT},
