@@ -72,19 +72,23 @@ static int make_case(const nm_verify_ctx *ctx, const char *name, const char *sha
 }
 
 /* The semi-Lagrangian integration of a case's scheme (NM_VS_*; verify.h), sub-cell
- * stabilization (elastic tangent) when subcell is set. */
-static void scheme_options(int scheme, int subcell, int *integration, int *stabilize, int *tangent)
+ * stabilization (elastic tangent) when subcell is set; NM_VS_GRADIENT is NSNI with the
+ * gradient stabilization and no particle-mode control (the tension remedy). */
+static void scheme_options(int scheme, int subcell, int *integration, int *stabilize, int *tangent, double *hourglass)
 {
     *integration = scheme == NM_VS_SNNI7 ? NM_INTEG_SNNI7 : NM_INTEG_DEFAULT;
-    *stabilize = scheme == NM_VS_SNNI7 ? (subcell ? NM_STAB_SUBCELL : NM_STAB_NONE) : NM_STAB_DEFAULT;
+    *stabilize = scheme == NM_VS_SNNI7 ? (subcell ? NM_STAB_SUBCELL : NM_STAB_NONE)
+               : scheme == NM_VS_GRADIENT ? NM_STAB_GRADIENT : NM_STAB_DEFAULT;
     *tangent = scheme == NM_VS_SNNI7 && subcell ? NM_TAN_ELASTIC : NM_TAN_DEFAULT;
+    *hourglass = scheme == NM_VS_GRADIENT ? -1.0 : 0.0;
 }
 
 static int load_case_scheme(const char *dir, nm_case *cs, int scheme, int subcell)
 {
     nm_case_options opt = {0, 0, 0, 0, 0.0};
     int tangent;
-    scheme_options(scheme, subcell, &opt.integration, &opt.stabilize, &tangent);
+    double hourglass;
+    scheme_options(scheme, subcell, &opt.integration, &opt.stabilize, &tangent, &hourglass);
     memset(cs, 0, sizeof *cs);
     if (nm_case_load(dir, cs) != NM_OK) return NM_ERR;
     if (nm_case_discretize(cs, &opt) != NM_OK) {
@@ -118,7 +122,7 @@ static int run_loaded(nm_case *cs, const char *outdir, double dt_safety, int sch
     if (log) fclose(log);
     ro.bc_mode = NM_BC_COEFFICIENT;
     ro.blowup_error = 0.5;
-    scheme_options(scheme, subcell, &ro.integration, &ro.stabilize, &ro.tangent);
+    scheme_options(scheme, subcell, &ro.integration, &ro.stabilize, &ro.tangent, &ro.hourglass);
     ro.dt_safety = dt_safety;
     ro.bar = bar;
     memset(rep, 0, sizeof *rep);
@@ -566,7 +570,7 @@ static int case_contact(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_v
         load_case_scheme(dir, &cs, vc->scheme, 0) != NM_OK)
         return NM_ERR;
     memset(&so, 0, sizeof so);
-    scheme_options(vc->scheme, 0, &so.integration, &so.stabilize, &so.tangent);
+    scheme_options(vc->scheme, 0, &so.integration, &so.stabilize, &so.tangent, &so.hourglass);
     if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT, &so) != NM_OK) {
         nm_case_free(&cs);
         return NM_ERR;
@@ -831,7 +835,7 @@ static int init_semilag(nm_case *cs, nm_solver *s, int scheme)
     nm_semilag_options so;
     double dt;
     memset(&so, 0, sizeof so);
-    scheme_options(scheme, 0, &so.integration, &so.stabilize, &so.tangent);
+    scheme_options(scheme, 0, &so.integration, &so.stabilize, &so.tangent, &so.hourglass);
     so.dt_safety = nm_dt_default_safety(1);
     so.dt_crit0 = cs->dt.dt_crit;
     dt = nm_dt_first(cs->ctl.tims[2], so.dt_safety, cs->dt.dt_crit);
