@@ -220,7 +220,9 @@ int main(int argc, char **argv)
     copt.stabilize = o.stabilize;
     copt.stab_coef = o.stab_coef;
     if (nm_case_discretize(&cs, &copt) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
-    if (!o.check && nm_output_prepare_dir(o.outdir, stdout) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
+    /* LNEW = 0 keeps the earlier run's results: nm_run removes only those after its restart set */
+    if (!o.check && cs.ctl.lnew != 0 && nm_output_prepare_dir(o.outdir, stdout) != NM_OK)
+        return fail_case(&cs, NM_EXIT_IO);
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
     if (!(o.dt_safety > 0.0)) o.dt_safety = nm_default_dt_safety(&cs.ctl);
     {   /* the step count must fit the int counter (refused before it is computed) */
@@ -268,6 +270,7 @@ int main(int argc, char **argv)
     }
     nm_case_free(&cs);
     nm_par_finalize();
+    if (rc != NM_OK && nm_error_kind() == NM_KIND_INPUT) return fail(NULL, NM_EXIT_INPUT);   /* a refused restart file */
     if (rc != NM_OK) return fail("run stopped", NM_EXIT_RUN);
     return NM_EXIT_OK;
 }

@@ -1,11 +1,14 @@
 /* run.c - see run.h. */
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "error.h"
 #include "mem.h"
 #include "output.h"
 #include "platform.h"
+#include "restart.h"
 #include "run.h"
 #include "semilag.h"
 #include "timers.h"
@@ -14,25 +17,37 @@ typedef struct {
     nm_vtk_series vtk;
     FILE *history;      /* = history_file.fp: history.csv.tmp until the run ends */
     nm_outfile history_file;
+    nm_restart_run rs;  /* history.csv so far and the run's counters, for restart files */
+    nm_restart_key key; /* what a restart file of this run must match */
     double *x;          /* [3n] current coordinates X + u^h */
     double *eps_p, *dmg_s, *dmg_t;   /* [n] history fields for output, NULL if none */
     int *body_id, *mat_id;
 } nm_outstate;
 
+/* history.csv.tmp with its header line, or, resuming, with the rows the restart file
+ * carries (o->rs.history, which starts with the header). */
 static int open_history(nm_outstate *o, const char *dir)
 {
+    static const char head[] = "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization\n";
     char path[1200];
     snprintf(path, sizeof path, "%s/history.csv", dir);
     if (nm_out_open(&o->history_file, path) != NM_OK) return NM_ERR;
     o->history = o->history_file.fp;
-    fprintf(o->history, "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization\n");
+    if (o->rs.history_len == 0) nm_restart_run_append(&o->rs, head, sizeof head - 1);
+    fwrite(o->rs.history, 1, o->rs.history_len, o->history);
     return NM_OK;
 }
 
-static void write_history_row(FILE *f, const nm_solver *s)
+/* One row into history.csv and into the copy a restart file carries. */
+static void write_history_row(nm_outstate *o, const nm_solver *s)
 {
-    fprintf(f, "%d,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.3e,%.9e\n", s->step, s->t, s->dt,
-            s->en.kinetic, s->en.internal, s->en.external, s->en.damping, s->en.error, s->en.stabilization);
+    char row[400];
+    int k = snprintf(row, sizeof row, "%d,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.3e,%.9e\n", s->step, s->t, s->dt,
+                     s->en.kinetic, s->en.internal, s->en.external, s->en.damping, s->en.error,
+                     s->en.stabilization);
+    if (k < 0 || (size_t)k >= sizeof row) k = (int)strlen(row);
+    fputs(row, o->history);
+    nm_restart_run_append(&o->rs, row, (size_t)k);
 }
 
 /* Copy one history variable of every point into out (0 where a model lacks it). */
@@ -77,7 +92,7 @@ static int write_outputs(nm_case *cs, nm_solver *s, nm_outstate *o, const nm_run
     if (c->idisp && rc == NM_OK) rc = nm_write_disp(opt->outdir, &f, c->lbinary);
     if (c->isigep && rc == NM_OK) rc = nm_write_sigep(opt->outdir, &f, c->lbinary);
     if (opt->vtk && rc == NM_OK) rc = nm_vtk_write_step(&o->vtk, &f);
-    write_history_row(o->history, s);
+    write_history_row(o, s);
     nm_timer_stop(NM_T_OUTPUT);
     return rc;
 }
@@ -134,6 +149,7 @@ static int close_history(nm_outstate *o)
 
 static void free_outstate(nm_outstate *o)
 {
+    nm_restart_run_free(&o->rs);
     nm_vtk_series_free(&o->vtk);
     if (o->history) nm_out_abort(&o->history_file);
     nm_free(o->x);
@@ -182,13 +198,200 @@ double nm_default_dt_safety(const nm_control *c)
     return c->lsemi == 1 ? 0.5 : 0.9;
 }
 
+/* ---------------------------------------------------------------- restart files
+ * (restart.h, docs/notes/restart.md): every IINTEROUT steps, at a --max-steps cut and at
+ * SIGINT / SIGTERM a resumable set; at a failure restart_failed.nmr (not resumable);
+ * LNEW = 0 resumes from the newest set. */
+
+static volatile sig_atomic_t stop_signal = 0;
+
+static void on_stop_signal(int sig)
+{
+    stop_signal = sig;
+}
+
+typedef struct {
+    void (*old_int)(int);
+    void (*old_term)(int);
+    int test_step;    /* NMAP_TEST_SIGTERM_AT_STEP: raise SIGTERM after this step (tests), or -1 */
+} nm_stop_signals;
+
+/* SIGINT and SIGTERM stop the run between two steps, after a restart set is written. */
+static void catch_stop_signals(nm_stop_signals *g)
+{
+    const char *e = getenv("NMAP_TEST_SIGTERM_AT_STEP");
+    stop_signal = 0;
+    g->old_int = signal(SIGINT, on_stop_signal);
+    g->old_term = signal(SIGTERM, on_stop_signal);
+    g->test_step = e && *e ? atoi(e) : -1;
+}
+
+static void release_stop_signals(const nm_stop_signals *g)
+{
+    if (g->old_int != SIG_ERR) signal(SIGINT, g->old_int);
+    if (g->old_term != SIG_ERR) signal(SIGTERM, g->old_term);
+}
+
+/* Restart files act on the Lagrangian path; the semi-Lagrangian state comes with its
+ * split into a state struct (docs/notes/restart.md). */
+static int restart_supported(const nm_solver *s)
+{
+    return s->sl == NULL;
+}
+
+/* The set of the current state: the solver's and the run loop's (o->rs plus the
+ * report's counters and the .vtu series), status NM_RESTART_*. */
+static int restart_save(const nm_solver *s, nm_outstate *o, const nm_run_options *opt, const nm_run_report *rep,
+                        int status, char *path, size_t cap)
+{
+    nm_restart_run w = o->rs;   /* the history text is borrowed, not copied */
+    int rc;
+    w.outputs = rep->outputs;
+    w.max_energy_error = rep->max_energy_error;
+    w.contact = rep->contact;
+    w.contact_points = rep->contact_points;
+    w.contact_slips = rep->contact_slips;
+    w.contact_ratio_max = rep->contact_ratio_max;
+    w.vtk_nfiles = o->vtk.nfiles;
+    w.vtk_steps = o->vtk.steps;
+    w.vtk_times = o->vtk.times;
+    nm_timer_start(NM_T_OUTPUT);
+    rc = nm_restart_write(opt->outdir, &o->key, s, &w, status, path, cap);
+    nm_timer_stop(NM_T_OUTPUT);
+    return rc;
+}
+
+/* LNEW = 0: the newest set of the output directory into the solver and the run state;
+ * the result files after its step are removed.  A refused file is bad input. */
+static int restart_resume(nm_case *cs, const nm_run_options *opt, nm_solver *s, nm_outstate *o,
+                          nm_run_report *rep)
+{
+    char path[1200];
+    nm_restart_run in;
+    const char *p = cs->ctl.path;
+    if (opt->bar)
+        return nm_fail(p, cs->ctl.logical_line, "LNEW = 0 (restart): --verify=wavebar samples a run from its first "
+                       "step and cannot follow a restart; run the case with LNEW = 1");
+    if (!restart_supported(s))
+        return nm_fail(p, cs->ctl.logical_line, "LNEW = 0 (restart) of the semi-Lagrangian path (LSEMI = 1) is not "
+                       "implemented in this version; set LNEW = 1");
+    if (nm_restart_find(opt->outdir, path, sizeof path) != NM_OK) return NM_ERR;
+    if (nm_restart_read(path, &o->key, s, &in) != NM_OK) return NM_ERR;
+    rep->outputs = in.outputs;
+    rep->max_energy_error = in.max_energy_error;
+    rep->contact = in.contact;
+    rep->contact_points = in.contact_points;
+    rep->contact_slips = in.contact_slips;
+    rep->contact_ratio_max = in.contact_ratio_max;
+    nm_restart_run_free(&o->rs);
+    o->rs.history = in.history;
+    o->rs.history_len = in.history_len;
+    o->rs.history_cap = in.history_cap;
+    nm_vtk_series_free(&o->vtk);
+    nm_vtk_series_init(&o->vtk, opt->outdir, "nmap");
+    o->vtk.nfiles = o->vtk.cap = in.vtk_nfiles;
+    o->vtk.steps = in.vtk_steps;
+    o->vtk.times = in.vtk_times;
+    if (nm_restart_prepare_dir(opt->outdir, s->step, cs->ctl.ioutfreq, o->vtk.nfiles) != NM_OK) return NM_ERR;
+    if (opt->progress) printf("restart: resuming from %s (step %d, t = %.9g)\n", path, s->step, s->t);
+    return NM_OK;
+}
+
+/* Before the first output: the key of this run's sets; LNEW = 0 resumes, LNEW = 1
+ * removes the sets an earlier run left. */
+static int restart_begin(nm_case *cs, const nm_run_options *opt, const nm_semilag_options *slo, nm_solver *s,
+                         nm_outstate *o, nm_run_report *rep)
+{
+    nm_restart_key *k = &o->key;
+    memset(k, 0, sizeof *k);
+    if (nm_restart_case_hash(&cs->files, &cs->ctl, &k->case_hash) != NM_OK) return NM_ERR;
+    k->n = s->n;
+    k->bc_mode = opt->bc_mode;
+    k->integration = opt->integration;
+    k->stabilize = opt->stabilize;
+    k->tangent = opt->tangent;
+    k->vci = opt->vci;
+    k->vtk = opt->vtk;
+    k->stab_coef = opt->stab_coef;
+    k->dt_safety = slo->dt_safety;
+    k->dt = opt->dt;
+    if (cs->ctl.lnew == 0) return restart_resume(cs, opt, s, o, rep);
+    return nm_restart_clear_dir(opt->outdir);
+}
+
+/* After a step and its scheduled outputs: a set every IINTEROUT steps and at a
+ * --max-steps cut; at SIGINT / SIGTERM a set and the stop (returns 1, message recorded).
+ * 0 to go on, -1 on a write failure. */
+static int restart_after_step(const nm_solver *s, nm_outstate *o, const nm_run_options *opt,
+                              const nm_run_report *rep, const nm_stop_signals *g, int cut)
+{
+    char path[1200];
+    int every = s->ctl->iinterout, sig;
+    if (g->test_step >= 0 && s->step == g->test_step) raise(SIGTERM);
+    sig = stop_signal;
+    if (!restart_supported(s)) {
+        if (!sig) return 0;
+        nm_fail(NULL, 0, "stopped by %s after step %d (t = %.6g); no restart file (the semi-Lagrangian path "
+                "writes none in this version)", sig == SIGINT ? "SIGINT" : "SIGTERM", s->step, s->t);
+        nm_error_mark(NM_KIND_RUN);
+        return 1;
+    }
+    if (sig) {
+        if (restart_save(s, o, opt, rep, NM_RESTART_OK_STATE, path, sizeof path) != NM_OK) return -1;
+        nm_fail(NULL, 0, "stopped by %s after step %d (t = %.6g); the state is in %s: set LNEW = 0 in "
+                "NMAP_Input.dat and run again to resume", sig == SIGINT ? "SIGINT" : "SIGTERM", s->step, s->t, path);
+        nm_error_mark(NM_KIND_RUN);
+        return 1;
+    }
+    if ((every > 0 && s->step % every == 0 && !nm_solver_done(s)) || cut)
+        return restart_save(s, o, opt, rep, NM_RESTART_OK_STATE, path, sizeof path) == NM_OK ? 0 : -1;
+    return 0;
+}
+
+/* A run that failed: its state as an ordinary output step and as restart_failed.nmr
+ * (for inspection; a failed step cannot be resumed), named in the message. */
+static void write_failure_state(nm_case *cs, nm_solver *s, nm_outstate *o, const nm_run_options *opt,
+                                const nm_run_report *rep)
+{
+    char saved[2048], path[1200];
+    int io = nm_error_is_io(), wrote;
+    snprintf(saved, sizeof saved, "%s", nm_errmsg());
+    nm_clear_error();
+    wrote = write_outputs(cs, s, o, opt) == NM_OK;
+    if (wrote && !io && restart_supported(s) &&
+        restart_save(s, o, opt, rep, NM_RESTART_FAILED, path, sizeof path) == NM_OK) {
+        nm_clear_error();
+        nm_fail(NULL, 0, "%s\n  the state at step %d was written to %s (and to %s, which is not resumable)", saved,
+                s->step, opt->outdir, path);
+    } else {
+        nm_clear_error();
+        if (wrote) nm_fail(NULL, 0, "%s\n  the state at step %d was written to %s", saved, s->step, opt->outdir);
+        else nm_fail(NULL, 0, "%s", saved);
+    }
+    if (io) nm_error_mark(NM_KIND_IO);
+}
+
+/* An energy-balance error past the blow-up threshold after step 10: the message. */
+static int check_blowup(const nm_solver *s, const nm_run_options *opt)
+{
+    double vmax;
+    int node;
+    if (!(s->step > 10 && s->en.error > opt->blowup_error)) return NM_OK;
+    node = nm_run_fastest_node(s, &vmax);
+    return nm_fail(NULL, 0, "energy blow-up at step %d (t = %.6g): energy-balance error %.3g exceeds %.3g "
+                            "(KE %.6g, internal work %.6g, external work %.6g); fastest node %d, |v| = %.6g",
+                   s->step, s->t, s->en.error, opt->blowup_error, s->en.kinetic, s->en.internal, s->en.external,
+                   node + 1, vmax);
+}
+
 int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
 {
     nm_solver s;
     nm_outstate o;
     nm_semilag_options slo;
+    nm_stop_signals sg;
     double t0, last_progress;
-    int rc;
+    int rc, looped, stopped = 0;
     memset(rep, 0, sizeof *rep);
     if (nm_make_dir(opt->outdir) != NM_OK) return NM_ERR;
     memset(&slo, 0, sizeof slo);
@@ -210,30 +413,41 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         s.sm = NULL;
     }
     init_outstate(&o, cs, &s, opt);
+    if (restart_begin(cs, opt, &slo, &s, &o, rep) != NM_OK) {   /* nothing written: the input is refused */
+        free_outstate(&o);
+        nm_solver_free(&s);
+        return NM_ERR;
+    }
     rc = open_history(&o, opt->outdir);
     if (rc == NM_OK) rc = write_start_files(cs, opt);
-    if (rc == NM_OK) rc = write_outputs(cs, &s, &o, opt);
-    if (rc == NM_OK) rep->outputs++;
-    if (opt->bar) nm_barcheck_sample(opt->bar, &s);
+    if (rc == NM_OK && cs->ctl.lnew != 0) {
+        rc = write_outputs(cs, &s, &o, opt);
+        if (rc == NM_OK) rep->outputs++;
+        if (opt->bar) nm_barcheck_sample(opt->bar, &s);
+    }
     t0 = last_progress = nm_wall_seconds();
+    looped = rc == NM_OK;
+    catch_stop_signals(&sg);
     while (rc == NM_OK && !nm_solver_done(&s) && !(opt->max_steps > 0 && s.step >= opt->max_steps)) {
         double now;
-        int last;
+        int on_schedule, cut, k;
         if (nm_solver_step(&s) != NM_OK) { rc = NM_ERR; break; }
         if (opt->bar) nm_barcheck_sample(opt->bar, &s);
         if (s.sl && s.sl->ct) accumulate_contact(s.sl->ct, rep);
         if (s.en.error > rep->max_energy_error && s.step > 10) rep->max_energy_error = s.en.error;
-        if (s.step > 10 && s.en.error > opt->blowup_error) {
-            double vmax;
-            int node = nm_run_fastest_node(&s, &vmax);
-            rc = nm_fail(NULL, 0, "energy blow-up at step %d (t = %.6g): energy-balance error %.3g exceeds %.3g "
-                                  "(KE %.6g, internal work %.6g, external work %.6g); fastest node %d, |v| = %.6g",
-                         s.step, s.t, s.en.error, opt->blowup_error, s.en.kinetic, s.en.internal, s.en.external,
-                         node + 1, vmax);
+        if ((rc = check_blowup(&s, opt)) != NM_OK) break;
+        on_schedule = s.step % cs->ctl.ioutfreq == 0 || nm_solver_done(&s);
+        cut = !nm_solver_done(&s) && opt->max_steps > 0 && s.step >= opt->max_steps;
+        if (on_schedule) {
+            rc = write_outputs(cs, &s, &o, opt);
+            rep->outputs++;
+        }
+        if (rc == NM_OK && (k = restart_after_step(&s, &o, opt, rep, &sg, cut)) != 0) {
+            rc = NM_ERR;
+            stopped = k > 0;
             break;
         }
-        last = nm_solver_done(&s) || (opt->max_steps > 0 && s.step >= opt->max_steps);
-        if (s.step % cs->ctl.ioutfreq == 0 || last) {
+        if (rc == NM_OK && cut && !on_schedule) {   /* the state at the cut, off the IOUTFREQ schedule */
             rc = write_outputs(cs, &s, &o, opt);
             rep->outputs++;
         }
@@ -243,22 +457,12 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
             last_progress = now;
         }
     }
+    release_stop_signals(&sg);
     if (opt->progress) {
         print_progress(&s, nm_wall_seconds() - t0);
         fputc('\n', stderr);
     }
-    if (rc != NM_OK && s.step > 0) {
-        /* leave the last state for inspection: restart files come with the restart
-         * issue; until then the failure state is written as an ordinary output step */
-        const char *msg = nm_errmsg();
-        char saved[2048];
-        snprintf(saved, sizeof saved, "%s", msg);
-        nm_clear_error();
-        if (write_outputs(cs, &s, &o, opt) == NM_OK)
-            nm_fail(NULL, 0, "%s\n  the state at step %d was written to %s", saved, s.step, opt->outdir);
-        else
-            nm_fail(NULL, 0, "%s", saved);
-    }
+    if (rc != NM_OK && looped && !stopped && s.step > 0) write_failure_state(cs, &s, &o, opt, rep);
     rep->steps = s.step;
     rep->wall = nm_wall_seconds() - t0;
     rep->final_time = s.t;

@@ -62,16 +62,6 @@ NM_TEST(cli_refuses_unimplemented_options)
     t = run_capture(cmd, &rc);
     CHECK(rc == 2 && t && strstr(t, "LFEMRK = 1") && strstr(t, "not implemented"), "rc %d: %s", rc, t ? t : "");
     free(t);
-    /* restart of a previous run (LNEW = 0) */
-    nm_test_system("sed -i 's/^0 1 0 0 1 0 0$/0 0 0 0 0 0 0/' %s/NMAP_Input.dat", dir);
-    t = run_capture(cmd, &rc);
-    CHECK(rc == 2 && t && strstr(t, "LNEW = 0") && strstr(t, "not implemented"), "rc %d: %s", rc, t ? t : "");
-    free(t);
-    /* restart files (IINTEROUT > 0) */
-    nm_test_system("sed -i 's/^0 0 0 0 0 0 0$/0 0 0 0 1 0 0/; s/^1000          1 1 1 1 1 0 0$/1000          1 1 1 1 1 0 50/' %s/NMAP_Input.dat", dir);
-    t = run_capture(cmd, &rc);
-    CHECK(rc == 2 && t && strstr(t, "IINTEROUT = 50"), "rc %d: %s", rc, t ? t : "");
-    free(t);
 }
 
 /* --check builds the discretization and prints the statistics without stepping. */
