@@ -443,10 +443,13 @@ int nm_restart_find(const char *dir, char *path, size_t cap)
     memset(&sc, 0, sizeof sc);
     sc.newest = sc.second = -1;
     nm_dir_each(dir, note_set, &sc);
-    if (sc.newest < 0)
-        return nm_fail(dir, 0, "LNEW = 0 (restart): no restart file restart_<step>.nmr in this directory "
+    if (sc.newest < 0) {
+        nm_fail(dir, 0, "LNEW = 0 (restart): no restart file restart_<step>.nmr in this directory "
                                "(a run writes one every IINTEROUT steps, at a --max-steps cut and when stopped "
                                "by SIGINT or SIGTERM)");
+        nm_error_mark(NM_KIND_INPUT);
+        return NM_ERR;
+    }
     snprintf(path, cap, "%s/restart_%010d.nmr", dir, sc.newest);
     return NM_OK;
 }

@@ -36,7 +36,7 @@ enum { NM_RESTART_OK_STATE = 0, NM_RESTART_FAILED = 1 };
 /* What must match between the run that wrote a set and the run that resumes it: the
  * case (hash of NMAP_Input.dat, LNEW and IINTEROUT left out, and of every model file
  * the case read) and the command-line options that change the numbers. */
-typedef struct {
+typedef struct nm_restart_key {
     unsigned long long case_hash;
     int n;
     int bc_mode, integration, stabilize, tangent, vci, vtk;

@@ -297,15 +297,11 @@ static int restart_resume(nm_case *cs, const nm_run_options *opt, nm_solver *s, 
     return NM_OK;
 }
 
-/* Before the first output: the key of this run's sets; LNEW = 0 resumes, LNEW = 1
- * removes the sets an earlier run left. */
-static int restart_begin(nm_case *cs, const nm_run_options *opt, const nm_semilag_options *slo, nm_solver *s,
-                         nm_outstate *o, nm_run_report *rep)
+int nm_run_restart_key(const nm_case *cs, const nm_run_options *opt, nm_restart_key *k)
 {
-    nm_restart_key *k = &o->key;
     memset(k, 0, sizeof *k);
     if (nm_restart_case_hash(&cs->files, &cs->ctl, &k->case_hash) != NM_OK) return NM_ERR;
-    k->n = s->n;
+    k->n = cs->mdl.n;
     k->bc_mode = opt->bc_mode;
     k->integration = opt->integration;
     k->stabilize = opt->stabilize;
@@ -313,8 +309,16 @@ static int restart_begin(nm_case *cs, const nm_run_options *opt, const nm_semila
     k->vci = opt->vci;
     k->vtk = opt->vtk;
     k->stab_coef = opt->stab_coef;
-    k->dt_safety = slo->dt_safety;
+    k->dt_safety = opt->dt_safety > 0.0 ? opt->dt_safety : nm_default_dt_safety(&cs->ctl);
     k->dt = opt->dt;
+    return NM_OK;
+}
+
+/* Before the first output: the key of this run's sets; LNEW = 0 resumes, LNEW = 1
+ * removes the sets an earlier run left. */
+static int restart_begin(nm_case *cs, const nm_run_options *opt, nm_solver *s, nm_outstate *o, nm_run_report *rep)
+{
+    if (nm_run_restart_key(cs, opt, &o->key) != NM_OK) return NM_ERR;
     if (cs->ctl.lnew == 0) return restart_resume(cs, opt, s, o, rep);
     return nm_restart_clear_dir(opt->outdir);
 }
@@ -413,7 +417,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         s.sm = NULL;
     }
     init_outstate(&o, cs, &s, opt);
-    if (restart_begin(cs, opt, &slo, &s, &o, rep) != NM_OK) {   /* nothing written: the input is refused */
+    if (restart_begin(cs, opt, &s, &o, rep) != NM_OK) {   /* nothing written: the input is refused */
         free_outstate(&o);
         nm_solver_free(&s);
         return NM_ERR;

@@ -6,6 +6,7 @@
 
 #include "case.h"
 #include "order.h"
+#include "restart.h"
 #include "solver.h"
 #include "verify_bar.h"
 
@@ -55,6 +56,10 @@ typedef struct {
 } nm_run_report;
 
 int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep);
+
+/* The key of the restart files a run of cs with opt writes and resumes (restart.h): the
+ * case hash and the options that change the numbers.  NM_ERR naming an unreadable file. */
+int nm_run_restart_key(const nm_case *cs, const nm_run_options *opt, nm_restart_key *key);
 
 /* The node (0-based) of the largest |v| (the first non-finite one if any) and that
  * speed: what an energy blow-up message names. */
