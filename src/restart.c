@@ -469,6 +469,7 @@ static int bad(const rs_src *r, const char *field, const char *fmt, const char *
 
 static int take(rs_src *r, void *out, size_t n, const char *field)
 {
+    if (n == 0) return NM_OK;   /* an empty array: out may be NULL */
     if (n > r->len - r->pos) {
         char m[160];
         snprintf(m, sizeof m, "needs %lu more bytes at offset %lu, only %lu are left",

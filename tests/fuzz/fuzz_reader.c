@@ -4,17 +4,25 @@
  *
  * KIND: gmsh, shape, patran (prepro meshes), control (NMAP_Input.dat), coor, id, bound,
  * nforce, initial, dila, xvol (one model file of the case, replaced
- * by FILE), cells (FILE as data.id with the case's boun.dat).  Model files replace
- * those of tests/data/manual/bar20 (the manual's 20-node bar).  The reader runs once;
+ * by FILE), cells (FILE as data.id with the case's boun.dat), restart (FILE as a restart
+ * file of the case, read into its solver; the harness first rewrites the checksum so
+ * that the fuzzer gets past it to the fields: the checksum test itself is in
+ * tests/test_restart.c).  Model files replace those of tests/data/manual/bar20 (the
+ * manual's 20-node bar); the restart kind reads the case $NMAP_FUZZ_CASE (run.sh makes
+ * a J2 variant of bar20, so the history arrays are in the file) or bar20.  The reader runs once;
  * any exit other than a crash or a sanitizer report is a pass.  Errors must be
  * messages: the harness prints the message so a seed's effect can be inspected. */
 #include <stdio.h>
 #include <string.h>
+#include <stdlib.h>
+#include "case.h"
 #include "cells.h"
 #include "control.h"
 #include "error.h"
 #include "model.h"
 #include "prepro_mesh.h"
+#include "restart.h"
+#include "run.h"
 
 #define CASE_DIR "tests/data/manual/bar20"
 
@@ -37,6 +45,66 @@ static int model_one(const char *kind, const char *file)
     rc = nm_model_read(&f, &c, &m);
     if (rc == NM_OK) nm_model_free(&m);
     nm_control_free(&c);
+    return rc;
+}
+
+/* FILE with its checksum (FNV-1a 64 of the bytes before the 16-byte trailer) made
+ * right, written to out; 0 on success. */
+static int fix_checksum(const char *file, const char *out)
+{
+    FILE *f = fopen(file, "rb");
+    unsigned char *b;
+    long len;
+    if (!f) return -1;
+    fseek(f, 0, SEEK_END);
+    len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    b = malloc(len > 0 ? (size_t)len : 1);
+    if (!b || (len > 0 && fread(b, 1, (size_t)len, f) != (size_t)len)) { fclose(f); free(b); return -1; }
+    fclose(f);
+    if (len >= 16) {
+        unsigned long long h = 0xcbf29ce484222325ULL;
+        long k;
+        for (k = 0; k < len - 16; k++) {
+            h ^= b[k];
+            h *= 0x100000001b3ULL;
+        }
+        memcpy(b + len - 16, &h, sizeof h);
+    }
+    f = fopen(out, "wb");
+    if (!f) { free(b); return -1; }
+    if (len > 0) fwrite(b, 1, (size_t)len, f);
+    fclose(f);
+    free(b);
+    return 0;
+}
+
+/* The restart reader on FILE, for the case nmap would run with its default options. */
+static int restart_one(const char *file)
+{
+    const char *dir = getenv("NMAP_FUZZ_CASE");
+    nm_case cs;
+    nm_case_options co = {0, 0, 0, 0, 0.0};
+    nm_run_options ro;
+    nm_restart_key key;
+    nm_restart_run run;
+    nm_solver s;
+    char fixed[1200];
+    int rc;
+    if (!dir || !*dir) dir = CASE_DIR;
+    if (nm_case_load(dir, &cs) != NM_OK || nm_case_discretize(&cs, &co) != NM_OK) return 2;
+    memset(&ro, 0, sizeof ro);
+    ro.vtk = 1;
+    ro.bc_mode = NM_BC_COEFFICIENT;
+    ro.dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
+    snprintf(fixed, sizeof fixed, "%s.fixed", file);
+    if (nm_run_restart_key(&cs, &ro, &key) != NM_OK || fix_checksum(file, fixed) != 0) { nm_case_free(&cs); return 2; }
+    if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, ro.dt, ro.bc_mode) != NM_OK) { nm_case_free(&cs); return 2; }
+    rc = nm_restart_read(fixed, &key, &s, &run);
+    if (rc == NM_OK) nm_restart_run_free(&run);
+    remove(fixed);
+    nm_solver_free(&s);
+    nm_case_free(&cs);
     return rc;
 }
 
@@ -71,6 +139,8 @@ int main(int argc, char **argv)
         if (rc == NM_OK) nm_cells_free(&cl);
         nm_model_free(&m);
         nm_control_free(&c);
+    } else if (strcmp(kind, "restart") == 0) {
+        rc = restart_one(file);
     } else {
         rc = model_one(kind, file);
     }

@@ -5,7 +5,7 @@
 # end it prints execs, paths and crashes from afl's fuzzer_stats.  Every crash must be
 # copied to tests/data/broken/fuzz/ and become a row of tests/bad_input.
 set -e
-R=${1:?reader: gmsh shape patran control coor id bound nforce initial dila cells}
+R=${1:?reader: gmsh shape patran control coor id bound nforce initial dila cells restart}
 S=${2:-600}
 B=build-fuzz
 SEEDS=$B/seeds-$R
@@ -25,6 +25,16 @@ case $R in
   initial) cp $M/Input_initial.dat "$SEEDS"/ ;;
   dila)    cp $M/Input_dila.dat "$SEEDS"/ ;;
   cells)   cp $M/data.id "$SEEDS"/ ;;
+  restart) # bar20 with J2 plasticity (history arrays in the file); seeds from ./nmap runs of it
+           C=$B/case-restart
+           rm -rf "$C" && mkdir -p "$C" && cp $M/* "$C"/
+           sed -i 's/^1              1 2$/1              3 2/; s/^1 29.0000E+6 0.0000E+00 0.73395E-03 0.00000E+00$/1 29.0E+6 0.3 0.5 1.0E+5 3.0E+4 1.0 1.0E-12 0.73395E-03 0.0/' "$C/NMAP_Input.dat"
+           [ -x ./nmap ] || make nmap > /dev/null
+           ./nmap --quiet --max-steps 7 -o "$C/out" "$C" > /dev/null
+           cp "$C/out/restart_0000000007.nmr" "$SEEDS"/a.nmr
+           ./nmap --quiet --max-steps 40 -o "$C/out" "$C" > /dev/null
+           cp "$C/out/restart_0000000040.nmr" "$SEEDS"/b.nmr
+           export NMAP_FUZZ_CASE="$C" ;;
   *) echo "unknown reader $R" >&2; exit 2 ;;
 esac
 # resume when a previous run left its queue
