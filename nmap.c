@@ -261,6 +261,11 @@ int main(int argc, char **argv)
         ropt.bar = &bar;
     }
     rc = nm_run(&cs, &ropt, &rep);
+    if (rc != NM_OK && nm_error_kind() == NM_KIND_INPUT) {   /* a refused restart file: nothing ran */
+        if (o.verify_bar) nm_barcheck_free(&bar);
+        nm_par_finalize();
+        return fail_case(&cs, NM_EXIT_INPUT);
+    }
 
     /* epilog: check and report */
     nm_report_summary(stdout, &cs, &rep, nm_wall_seconds() - t_start);
@@ -270,7 +275,6 @@ int main(int argc, char **argv)
     }
     nm_case_free(&cs);
     nm_par_finalize();
-    if (rc != NM_OK && nm_error_kind() == NM_KIND_INPUT) return fail(NULL, NM_EXIT_INPUT);   /* a refused restart file */
     if (rc != NM_OK) return fail("run stopped", NM_EXIT_RUN);
     return NM_EXIT_OK;
 }

@@ -79,7 +79,9 @@ static int fix_checksum(const char *file, const char *out)
     return 0;
 }
 
-/* The restart reader on FILE, for the case nmap would run with its default options. */
+/* The restart reader on FILE, for the case nmap would run with its default options.
+ * The case is loaded and the solver set up before afl's fork server starts (deferred
+ * initialization, __AFL_INIT): each input then costs only the read. */
 static int restart_one(const char *file)
 {
     const char *dir = getenv("NMAP_FUZZ_CASE");
@@ -97,10 +99,14 @@ static int restart_one(const char *file)
     ro.vtk = 1;
     ro.bc_mode = NM_BC_COEFFICIENT;
     ro.dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
-    snprintf(fixed, sizeof fixed, "%s.fixed", file);
-    if (nm_run_restart_key(&cs, &ro, &key) != NM_OK || fix_checksum(file, fixed) != 0) { nm_case_free(&cs); return 2; }
+    if (nm_run_restart_key(&cs, &ro, &key) != NM_OK) { nm_case_free(&cs); return 2; }
     if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, ro.dt, ro.bc_mode) != NM_OK) { nm_case_free(&cs); return 2; }
-    rc = nm_restart_read(fixed, &key, &s, &run);
+#ifdef __AFL_HAVE_MANUAL_CONTROL
+    __AFL_INIT();
+#endif
+    snprintf(fixed, sizeof fixed, "%s.fixed", file);
+    if (fix_checksum(file, fixed) != 0) rc = 2;
+    else rc = nm_restart_read(fixed, &key, &s, &run);
     if (rc == NM_OK) nm_restart_run_free(&run);
     remove(fixed);
     nm_solver_free(&s);
