@@ -20,14 +20,6 @@ int nm_case_refuse_unsupported(const nm_control *c)
     if (c->lsupadj == 1 && c->lsemi != 1)
         return nm_fail(p, 0, "LSUPADJ = 1 (support adjustment at the IBOXSW searches) acts in the semi-Lagrangian "
                              "path only; set LSEMI = 1 or LSUPADJ = 0");
-    /* restart files (restart.h): the semi-Lagrangian state is not written yet */
-    if (c->lnew == 0 && c->lsemi == 1)
-        return nm_fail(p, c->logical_line, "card Logical Parameters: LNEW = 0 (restart of a previous run) of the "
-                       "semi-Lagrangian path (LSEMI = 1) is not implemented in this version; set LNEW = 1");
-    if (c->iinterout > 0 && c->lsemi == 1)
-        return nm_fail(p, c->output_line, "card Output Control: IINTEROUT = %d (restart files) of the "
-                       "semi-Lagrangian path (LSEMI = 1) is not implemented in this version; set it to 0",
-                       c->iinterout);
     return NM_OK;
 }
 

@@ -11,6 +11,7 @@
 #include "output.h"
 #include "platform.h"
 #include "restart.h"
+#include "semilag.h"
 
 /* ------------------------------------------------------------------ field tables */
 
@@ -27,10 +28,13 @@ enum {
     RS_VAR_CHAR,   /* char * whose length is in the file (the reader allocates) */
     RS_VAR_INT,    /* int * of length run.vtk_nfiles (the reader allocates) */
     RS_VAR_DBL,    /* double * likewise */
+    RS_SZ,         /* size_t, restored (written as unsigned long long) */
     RS_SUB         /* a nested struct with its own table */
 };
-/* Lengths of the arrays, in terms of the case. */
-enum { LEN_1, LEN_N, LEN_N1, LEN_3N, LEN_6N, LEN_9N, LEN_HIST, LEN_VTK };
+/* Lengths of the arrays, in terms of the case (LEN_NNZ: the candidate rows' entries,
+ * off[n] of the rows just read; LEN_SPHIST: 6 histories per point and one spare, as
+ * force_semilag.c allocates them). */
+enum { LEN_1, LEN_N, LEN_N1, LEN_3N, LEN_6N, LEN_9N, LEN_18N, LEN_36N, LEN_HIST, LEN_SPHIST, LEN_VTK, LEN_NNZ };
 
 typedef struct rs_field {
     const char *name;
@@ -54,7 +58,7 @@ static const rs_field solver_table[] = {
     NOT(nm_solver, sm, "the case's operator (built again)"),
     FLD(nm_solver, n, RS_CHK_INT, LEN_1),
     FLD(nm_solver, bc_mode, RS_CHK_INT, LEN_1),
-    NOT(nm_solver, sl, "module 3, written after the run loop's state"),
+    NOT(nm_solver, sl, "modules 3 and 5, written after the run loop's state"),
     FLD(nm_solver, t, RS_DBL, LEN_1),
     FLD(nm_solver, dt, RS_DBL, LEN_1),
     FLD(nm_solver, step, RS_INT, LEN_1),
@@ -136,11 +140,75 @@ static const rs_field key_table[] = {
     END
 };
 
-static const rs_field *const tables[] = { solver_table, energy_table, run_table, NULL, key_table };
-static const char *const module_names[] = { "solver", "energy", "run", "semilag", "key" };
-static const size_t struct_sizes[] = { sizeof(nm_solver), sizeof(nm_energy), sizeof(nm_restart_run), 0,
-                                       sizeof(nm_restart_key) };
-#define NMODULES 5
+/* Module 3: the semi-Lagrangian state (semilag.h nm_semilag_state). */
+static const rs_field semilag_table[] = {
+    FLD(nm_semilag_state, x, RS_DARR, LEN_3N),
+    FLD(nm_semilag_state, a, RS_DARR, LEN_3N),
+    FLD(nm_semilag_state, ainv, RS_DARR, LEN_3N),
+    FLD(nm_semilag_state, a0, RS_DARR, LEN_3N),
+    FLD(nm_semilag_state, ell0, RS_DARR, LEN_N),
+    FLD(nm_semilag_state, vol, RS_DARR, LEN_N),
+    FLD(nm_semilag_state, vol0, RS_DARR, LEN_N),
+    FLD(nm_semilag_state, h, RS_DARR, LEN_N),
+    FLD(nm_semilag_state, dprev, RS_DARR, LEN_3N),
+    SUB(nm_semilag_state, cand, 6),
+    FLD(nm_semilag_state, since, RS_INT, LEN_1),
+    FLD(nm_semilag_state, first, RS_INT, LEN_1),
+    FLD(nm_semilag_state, sstab, RS_DARR, LEN_18N),
+    FLD(nm_semilag_state, spts, RS_DARR, LEN_36N),
+    FLD(nm_semilag_state, sphist, RS_DARR, LEN_SPHIST),
+    FLD(nm_semilag_state, fstab, RS_DARR, LEN_3N),
+    NOT(nm_semilag_state, fstab_old, "swapped with fstab and overwritten in every force evaluation"),
+    FLD(nm_semilag_state, restimates, RS_INT, LEN_1),
+    FLD(nm_semilag_state, since_estimate, RS_INT, LEN_1),
+    FLD(nm_semilag_state, estimate_due, RS_INT, LEN_1),
+    FLD(nm_semilag_state, dt_crit_last, RS_DBL, LEN_1),
+    FLD(nm_semilag_state, alpha, RS_DBL, LEN_1),
+    FLD(nm_semilag_state, hc_min, RS_DBL, LEN_1),
+    END
+};
+
+/* Module 5: the semi-Lagrangian statistics (nm_semilag_stats): no number depends on
+ * them, but the summary of a resumed run equals the straight run's with them. */
+static const rs_field stats_table[] = {
+    FLD(nm_semilag_stats, rows, RS_DBL, LEN_1),
+    FLD(nm_semilag_stats, cands, RS_DBL, LEN_1),
+    FLD(nm_semilag_stats, points, RS_DBL, LEN_1),
+    FLD(nm_semilag_stats, skipped, RS_DBL, LEN_1),
+    FLD(nm_semilag_stats, rows_last, RS_SZ, LEN_1),
+    FLD(nm_semilag_stats, early, RS_INT, LEN_1),
+    FLD(nm_semilag_stats, dt_min, RS_DBL, LEN_1),
+    FLD(nm_semilag_stats, dt_max, RS_DBL, LEN_1),
+    END
+};
+
+/* Module 6: the candidate lists (semilag.h nm_slcand): their order decides the sums. */
+static const rs_field cand_table[] = {
+    FLD(nm_slcand, n, RS_CHK_INT, LEN_1),
+    NOT(nm_slcand, kern, "ISPLINE of the case"),
+    SUB(nm_slcand, rows, 7),
+    FLD(nm_slcand, xs, RS_DARR, LEN_3N),
+    FLD(nm_slcand, hs, RS_DARR, LEN_N),
+    FLD(nm_slcand, margin, RS_DBL, LEN_1),
+    FLD(nm_slcand, searches, RS_INT, LEN_1),
+    END
+};
+
+/* Module 7: compressed rows (neighbor.h nm_csr), checked on reading. */
+static const rs_field csr_table[] = {
+    FLD(nm_csr, n, RS_CHK_INT, LEN_1),
+    FLD(nm_csr, off, RS_VAR_INT, LEN_N1),
+    FLD(nm_csr, idx, RS_VAR_INT, LEN_NNZ),
+    END
+};
+
+static const rs_field *const tables[] = { solver_table, energy_table, run_table, semilag_table, key_table,
+                                          stats_table, cand_table, csr_table };
+static const char *const module_names[] = { "solver", "energy", "run", "semilag", "key", "stats", "cand", "rows" };
+static const size_t struct_sizes[] = { sizeof(nm_solver), sizeof(nm_energy), sizeof(nm_restart_run),
+                                       sizeof(nm_semilag_state), sizeof(nm_restart_key), sizeof(nm_semilag_stats),
+                                       sizeof(nm_slcand), sizeof(nm_csr) };
+#define NMODULES 8
 
 int nm_restart_table_entry(int module, int k, const char **name, size_t *offset, size_t *size)
 {
@@ -166,6 +234,7 @@ typedef struct {
     int n;
     int hist_total;   /* hist_off[n] of the solver (0 without history) */
     int vtk_nfiles;   /* of the run module, once its count is known */
+    size_t nnz;       /* entries of the candidate rows, once their offsets are known */
 } rs_len;
 
 static size_t length_of(int len, const rs_len *L)
@@ -177,8 +246,12 @@ static size_t length_of(int len, const rs_len *L)
     case LEN_3N: return 3 * n;
     case LEN_6N: return 6 * n;
     case LEN_9N: return 9 * n;
+    case LEN_18N: return 18 * n;
+    case LEN_36N: return 36 * n;
     case LEN_HIST: return (size_t)L->hist_total;
+    case LEN_SPHIST: return 6 * (size_t)L->hist_total + 1;
     case LEN_VTK: return (size_t)L->vtk_nfiles;
+    case LEN_NNZ: return L->nnz;
     default: return 1;
     }
 }
@@ -313,6 +386,11 @@ static void put_table(rs_sink *k, int module, const void *base, rs_len *L)
         case RS_INT: case RS_CHK_INT: put_record(k, mod, f->name, 'i', p, 1, sizeof(int)); break;
         case RS_DBL: case RS_CHK_DBL: put_record(k, mod, f->name, 'd', p, 1, sizeof(double)); break;
         case RS_U64: put_record(k, mod, f->name, 'u', p, 1, sizeof(unsigned long long)); break;
+        case RS_SZ: {
+            unsigned long long v = (unsigned long long)*(const size_t *)p;
+            put_record(k, mod, f->name, 'u', &v, 1, sizeof v);
+            break;
+        }
         case RS_DARR: case RS_VAR_DBL: {
             const double *a = *(double *const *)p;
             put_record(k, mod, f->name, 'd', a, a ? length_of(f->len, L) : 0, sizeof(double));
@@ -331,6 +409,10 @@ static void put_table(rs_sink *k, int module, const void *base, rs_len *L)
         case RS_SUB: put_table(k, f->sub, p, L); break;
         }
         if (module == 2 && f->off == offsetof(nm_restart_run, vtk_nfiles)) L->vtk_nfiles = *(const int *)p;
+        if (module == 7 && f->off == offsetof(nm_csr, off)) {
+            const nm_csr *c = base;
+            L->nnz = c->off ? (size_t)c->off[c->n] : 0;
+        }
     }
 }
 
@@ -351,9 +433,14 @@ static void put_all(rs_sink *k, const nm_restart_key *key, const nm_solver *s, c
     L.n = s->n;
     L.hist_total = s->hist_off ? s->hist_off[s->n] : 0;
     L.vtk_nfiles = 0;
+    L.nnz = 0;
     put_table(k, 4, key, &L);
     put_table(k, 0, s, &L);
     put_table(k, 2, run, &L);
+    if (s->sl) {
+        put_table(k, 3, &s->sl->st, &L);
+        put_table(k, 5, &s->sl->stats, &L);
+    }
 }
 
 #define TRAILER_BYTES (8 + 8)
@@ -570,6 +657,14 @@ static int take_field(rs_src *r, int module, const rs_field *f, char *base, rs_l
         *(double *)p = v;
         return NM_OK;
     }
+    case RS_SZ: {
+        unsigned long long v = 0;
+        if (take_record(r, mod, f->name, 'u', &cnt, sizeof v) || expect_count(r, mod, f->name, cnt, 1) ||
+            take(r, &v, sizeof v, f->name))
+            return NM_ERR;
+        *(size_t *)p = (size_t)v;
+        return NM_OK;
+    }
     case RS_U64: {
         unsigned long long v = 0;
         if (take_record(r, mod, f->name, 'u', &cnt, sizeof v) || expect_count(r, mod, f->name, cnt, 1) ||
@@ -617,11 +712,31 @@ static int take_field(rs_src *r, int module, const rs_field *f, char *base, rs_l
         if (take_record(r, mod, f->name, f->kind == RS_VAR_INT ? 'i' : 'd', &cnt, elem) ||
             expect_count(r, mod, f->name, cnt, want))
             return NM_ERR;
-        a = nm_alloc(want + 1, elem, "restart: output series");
+        a = nm_alloc(want + 1, elem, "restart: arrays of variable length");
+        nm_free(*(void **)p);   /* what the resuming run's start allocated (candidate rows) */
         *(void **)p = a;
         return take(r, a, want * elem, f->name);
     }
     }
+    return NM_OK;
+}
+
+/* Compressed rows as read: offsets from 0, non-decreasing, ending within the file; the
+ * indices nodes of the case. */
+static int check_rows(rs_src *r, const nm_csr *c, int after_idx, rs_len *L)
+{
+    int i;
+    if (!after_idx) {
+        if (c->off[0] != 0) return bad(r, "rows.off", "the first offset is not 0", NULL);
+        for (i = 0; i < c->n; i++)
+            if (c->off[i + 1] < c->off[i]) return bad(r, "rows.off", "the offsets decrease", NULL);
+        if ((size_t)c->off[c->n] > (r->len - r->pos) / sizeof(int))
+            return bad(r, "rows.off", "more row entries than the file holds", NULL);
+        L->nnz = (size_t)c->off[c->n];
+        return NM_OK;
+    }
+    for (i = 0; i < c->off[c->n]; i++)
+        if (c->idx[i] < 0 || c->idx[i] >= L->n) return bad(r, "rows.idx", "a candidate that is not a node of the case", NULL);
     return NM_OK;
 }
 
@@ -630,6 +745,8 @@ static int take_table(rs_src *r, int module, void *base, rs_len *L)
     const rs_field *f;
     for (f = tables[module]; f->name; f++) {
         if (take_field(r, module, f, base, L) != NM_OK) return NM_ERR;
+        if (module == 7 && f->off != offsetof(nm_csr, n) && check_rows(r, base, f->off == offsetof(nm_csr, idx), L))
+            return NM_ERR;
         if (module == 2 && f->off == offsetof(nm_restart_run, vtk_nfiles)) {
             int nf = *(int *)((char *)base + f->off);
             if (nf < 0 || (size_t)nf > r->len / sizeof(int))
@@ -755,11 +872,15 @@ int nm_restart_read(const char *path, const nm_restart_key *key, nm_solver *s, n
     L.n = s->n;
     L.hist_total = s->hist_off ? s->hist_off[s->n] : 0;
     L.vtk_nfiles = 0;
+    L.nnz = 0;
     rc = check_frame(&r, filelen);
     if (rc == NM_OK) rc = check_header(&r, key, s);
     if (rc == NM_OK) rc = take_table(&r, 4, &k, &L);
     if (rc == NM_OK) rc = take_table(&r, 0, s, &L);
     if (rc == NM_OK) rc = take_table(&r, 2, run, &L);
+    if (rc == NM_OK && s->sl) rc = take_table(&r, 3, &s->sl->st, &L);
+    if (rc == NM_OK && s->sl) rc = take_table(&r, 5, &s->sl->stats, &L);
+    if (rc == NM_OK && s->sl) nm_semilag_mark_rows(s->sl, s->mdl);   /* from the restored lists */
     if (rc == NM_OK && r.pos != r.len) rc = bad(&r, "end", "bytes left after the last record", NULL);
     nm_free(b);
     if (rc != NM_OK) {

@@ -232,13 +232,6 @@ static void release_stop_signals(const nm_stop_signals *g)
     if (g->old_term != SIG_ERR) signal(SIGTERM, g->old_term);
 }
 
-/* Restart files act on the Lagrangian path; the semi-Lagrangian state comes with its
- * split into a state struct (docs/notes/restart.md). */
-static int restart_supported(const nm_solver *s)
-{
-    return s->sl == NULL;
-}
-
 /* The set of the current state: the solver's and the run loop's (o->rs plus the
  * report's counters and the .vtu series), status NM_RESTART_*. */
 static int restart_save(const nm_solver *s, nm_outstate *o, const nm_run_options *opt, const nm_run_report *rep,
@@ -272,9 +265,6 @@ static int restart_resume(nm_case *cs, const nm_run_options *opt, nm_solver *s, 
     if (opt->bar)
         return nm_fail(p, cs->ctl.logical_line, "LNEW = 0 (restart): --verify=wavebar samples a run from its first "
                        "step and cannot follow a restart; run the case with LNEW = 1");
-    if (!restart_supported(s))
-        return nm_fail(p, cs->ctl.logical_line, "LNEW = 0 (restart) of the semi-Lagrangian path (LSEMI = 1) is not "
-                       "implemented in this version; set LNEW = 1");
     if (nm_restart_find(opt->outdir, path, sizeof path) != NM_OK) return NM_ERR;
     if (nm_restart_read(path, &o->key, s, &in) != NM_OK) return NM_ERR;
     rep->outputs = in.outputs;
@@ -333,13 +323,6 @@ static int restart_after_step(const nm_solver *s, nm_outstate *o, const nm_run_o
     int every = s->ctl->iinterout, sig;
     if (g->test_step >= 0 && s->step == g->test_step) raise(SIGTERM);
     sig = stop_signal;
-    if (!restart_supported(s)) {
-        if (!sig) return 0;
-        nm_fail(NULL, 0, "stopped by %s after step %d (t = %.6g); no restart file (the semi-Lagrangian path "
-                "writes none in this version)", sig == SIGINT ? "SIGINT" : "SIGTERM", s->step, s->t);
-        nm_error_mark(NM_KIND_RUN);
-        return 1;
-    }
     if (sig) {
         if (restart_save(s, o, opt, rep, NM_RESTART_OK_STATE, path, sizeof path) != NM_OK) return -1;
         nm_fail(NULL, 0, "stopped by %s after step %d (t = %.6g); the state is in %s: set LNEW = 0 in "
@@ -362,7 +345,7 @@ static void write_failure_state(nm_case *cs, nm_solver *s, nm_outstate *o, const
     snprintf(saved, sizeof saved, "%s", nm_errmsg());
     nm_clear_error();
     wrote = write_outputs(cs, s, o, opt) == NM_OK;
-    if (wrote && !io && restart_supported(s) &&
+    if (wrote && !io &&
         restart_save(s, o, opt, rep, NM_RESTART_FAILED, path, sizeof path) == NM_OK) {
         nm_clear_error();
         nm_fail(NULL, 0, "%s\n  the state at step %d was written to %s (and to %s, which is not resumable)", saved,

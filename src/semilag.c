@@ -292,6 +292,12 @@ static void mark_frozen_rows(nm_semilag *sl)
     }
 }
 
+void nm_semilag_mark_rows(nm_semilag *sl, const nm_model *m)
+{
+    if (sl->wk.frozen_node) mark_frozen_rows(sl);
+    if (sl->wk.mixed_row) mark_mixed_rows(sl, m);
+}
+
 int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt)
 {
     int due, rc = NM_OK;
@@ -308,8 +314,7 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
     if (due) {
         rc = search_now(sl, m, v, dt);
         sl->st.since = 0;
-        if (rc == NM_OK && sl->wk.frozen_node) mark_frozen_rows(sl);
-        if (rc == NM_OK && sl->wk.mixed_row) mark_mixed_rows(sl, m);
+        if (rc == NM_OK) nm_semilag_mark_rows(sl, m);
         /* at every search, early ones included: in an impact the early searches mark the
          * fast rearrangement of the particles, exactly when the step must follow (the
          * coarse Taylor bar goes unstable when the estimate is kept for IBOXSW steps) */

@@ -201,6 +201,10 @@ void nm_semilag_destroy(nm_semilag *sl);
  * margin.  v: velocities for the margin rule.  Returns NM_OK / NM_ERR. */
 int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt);
 
+/* Mark the frozen and mixed rows (nm_semilag_work) from the candidate lists: after
+ * every search, and after a restart file restored the lists (restart.c). */
+void nm_semilag_mark_rows(nm_semilag *sl, const nm_model *m);
+
 /* Stable-step re-estimate from the rows of a force evaluation (force_semilag.c calls
  * these while sl->estimate_due): start the capture, append point L's row (nnb nodes nb,
  * smoothed gradients grad, cell volume V; nnb = 0 for a skipped point), then run the

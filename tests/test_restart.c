@@ -26,7 +26,9 @@
 /* ---------------------------------------------------------------- helpers */
 
 /* Every member of module m's struct is in its table: sorted by offset, the entries tile
- * the struct with no gap larger than the alignment padding before the next member. */
+ * the struct, with a gap only where padding can be (fewer than 8 bytes, before a member
+ * at a multiple of 8).  (A member that fits wholly into such padding would go unseen;
+ * every other added member leaves a gap this check reports.) */
 static void check_table_covers(int m)
 {
     const char *name[128];
@@ -41,9 +43,8 @@ static void check_table_covers(int m)
             name[j - 1] = tn; off[j - 1] = to; size[j - 1] = ts;
         }
     for (i = 0; i < n; i++) {
-        size_t align = size[i] >= 8 ? 8 : size[i];
-        size_t want = (end + align - 1) / align * align;
-        CHECK(off[i] == want, "module %d: member '%s' at offset %lu, the table's members end at %lu: a member "
+        int padding = off[i] > end && off[i] - end < 8 && off[i] % 8 == 0;
+        CHECK(off[i] == end || padding, "module %d: member '%s' at offset %lu, the table's members end at %lu: a member "
               "between them is missing from restart.c's table", m, name[i], (unsigned long)off[i],
               (unsigned long)end);
         end = off[i] + size[i];
@@ -109,6 +110,10 @@ NM_TEST(restart_tables_cover_every_state_member)
     check_table_covers(1);   /* nm_energy */
     check_table_covers(2);   /* nm_restart_run */
     check_table_covers(4);   /* nm_restart_key */
+    check_table_covers(3);   /* nm_semilag_state */
+    check_table_covers(5);   /* nm_semilag_stats */
+    check_table_covers(6);   /* nm_slcand */
+    check_table_covers(7);   /* nm_csr */
 }
 
 /* ---------------------------------------------------------------- wave bar */
@@ -216,6 +221,54 @@ NM_TEST(restart_lagrangian_taylor_bar_resumes_to_the_same_bytes)
         CHECK(nmap_run(args, b, log) == 0, "part %d (see %s)", i + 1, log);
     }
     CHECK(same_results(outa, outb), "%s and %s differ", outa, outb);
+}
+
+/* The semi-Lagrangian Taylor bar (examples/taylor_bar/make_case.sh NR 3 at scale 2.0:
+ * 741 bar and 1,156 plate particles, J2, level-set kernel contact ICONTACT 2) with TIMS(3)
+ * 1e-6 so that the step follows the estimate (9.9e-8 to 1.26e-7 over the 60 steps),
+ * IOUTFREQ 20: 60 steps straight equal 27 + restart + 33 (5 neighbour searches, 4 of
+ * them early, stable-step re-estimates, contact; 4 and 3 with SNNI7), with the options:
+ * the default (NSNI, gradient stabilization with stress points: the stress points'
+ * stresses and histories are state) and ARGS. */
+static void semilag_taylor_restart(const char *name, const char *args, const char *sed, int searches)
+{
+    char a[512], b[1024], log[1024], outa[1024], outb[1024], argv2[256];
+    int i;
+    nm_test_path(a, sizeof a, name);
+    CHECK(nm_test_system("rm -rf '%s' && sh examples/taylor_bar/make_case.sh 3 '%s' %s 2.0 > '%s.log' 2>&1 && "
+                         "sed -i 's/^500 1 1 1 1 1 0 0$/20 1 1 1 1 1 0 0/; s/^0.000000E+00 4.5E-05 1.0E-7$/0.000000E+00 "
+                         "4.5E-05 1.0E-6/; %s' '%s/case/NMAP_Input.dat' && grep -q '^20 1 1 1 1 1 0 0$' '%s/case/NMAP_Input.dat' "
+                         "&& grep -q '4.5E-05 1.0E-6$' '%s/case/NMAP_Input.dat' && cp -r '%s/case' '%s/b'",
+                         a, a, nm_test_nmap, a, sed, a, a, a, a, a) == 0, "%s: case (see %s.log)", name, a);
+    snprintf(b, sizeof b, "%s/b", a);
+    snprintf(outa, sizeof outa, "%s/case/out", a);
+    snprintf(outb, sizeof outb, "%s/b/out", a);
+    snprintf(log, sizeof log, "%s/a.log", a);
+    snprintf(argv2, sizeof argv2, "%s --max-steps 60", args);
+    CHECK(nm_test_system("%s --quiet %s -o '%s' '%s/case' > '%s' 2>&1", nm_test_nmap, argv2, outa, a, log) == 0,
+          "%s: straight run (see %s)", name, log);
+    for (i = 0; i < 2; i++) {
+        if (i == 1) CHECK(set_lnew(b, 0) == 0, "LNEW = 0");
+        snprintf(argv2, sizeof argv2, "%s --max-steps %d", args, i == 0 ? 27 : 60);
+        snprintf(log, sizeof log, "%s/b%d.log", a, i);
+        CHECK(nmap_run(argv2, b, log) == 0, "%s: part %d (see %s)", name, i + 1, log);
+    }
+    CHECK(nm_test_system("grep -q 'semi-Lagrangian: %d neighbour searches, neighbour lists rebuilt early' '%s/a.log'",
+                         searches, a) == 0, "%s: not the %d searches expected (see %s/a.log)", name, searches, a);
+    CHECK(same_results(outa, outb), "%s: %s and %s differ", name, outa, outb);
+}
+
+NM_TEST(restart_semilag_taylor_bar_resumes_to_the_same_bytes)
+{
+    semilag_taylor_restart("rs_sl_nsni", "", "s/^0 0 0 0$/0 0 0 0/", 5);
+}
+
+/* The same with the manual's 7-point SNNI, the sub-cell stabilization and LSUPADJ = 1
+ * (the supports re-levelled at each search: initial supports and spacings are state). */
+NM_TEST(restart_semilag_snni7_lsupadj_resumes_to_the_same_bytes)
+{
+    semilag_taylor_restart("rs_sl_snni7", "--integration=snni7 --stabilize=subcell",
+                           "s/^1 0 0 0 1 0 2$/1 0 0 1 1 0 2/", 4);
 }
 
 /* ---------------------------------------------------------------- every material */
