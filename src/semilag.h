@@ -99,7 +99,7 @@ double nm_slcand_margin(int n, const double *v, const double *h, double dt, int 
 void nm_slcand_free(nm_slcand *c);
 
 /* The semi-Lagrangian path's data in three parts, so that what a restart must carry is
- * one struct (docs/notes/restart_plan.md):
+ * one struct (docs/notes/restart.md):
  *   nm_semilag_state  everything that decides the next step's bits;
  *   nm_semilag_stats  counters for the run summary only (they decide no number);
  *   nm_semilag_work   scratch and arrays re-derived from the state (rows of the current

@@ -446,3 +446,30 @@ NM_TEST(restart_without_a_set_is_refused)
     CHECK(rc == 2 && t && strstr(t, "LNEW = 0 (restart): no restart file"), "rc %d: %s", rc, t ? t : "");
     free(t);
 }
+
+/* A run that fails (the 20-node bar at 3 x the stable step: det F <= 0 at step 5) exits 3
+ * and leaves restart_failed.nmr, named in the message; that set is never resumed, even
+ * under a numbered name ("field status", exit status 2). */
+NM_TEST(restart_failed_run_leaves_a_set_that_is_not_resumed)
+{
+    char a[512], log[600];
+    char *t;
+    int rc;
+    nm_test_path(a, sizeof a, "rs_failed");
+    nm_test_system("rm -rf '%s' && mkdir -p '%s' && cp " BAR20 "/* '%s'/ && sed -i "
+                   "'s/^0.000000E+00 5.000E-04 0.2000E-08$/0.000000E+00 5.000E-04 0.5000E-06/' '%s/NMAP_Input.dat'",
+                   a, a, a, a);
+    snprintf(log, sizeof log, "%s.log", a);
+    rc = nmap_run("--dt-safety 3 --max-steps 2000", a, log);
+    t = nm_test_read_file(log);
+    CHECK(rc == 3 && t && strstr(t, "restart_failed.nmr, which is not resumable"), "rc %d: %s", rc, t ? t : "");
+    free(t);
+    CHECK(file_exists(a, "out/restart_failed.nmr"), "no restart_failed.nmr");
+    CHECK(nm_test_system("ls '%s/out' | grep -q '^restart_[0-9]'", a) != 0, "a failed run wrote a numbered set");
+    nm_test_system("cp '%s/out/restart_failed.nmr' '%s/out/restart_0000000005.nmr'", a, a);
+    CHECK(set_lnew(a, 0) == 0, "LNEW = 0");
+    rc = nmap_run("--dt-safety 3 --max-steps 2000", a, log);
+    t = nm_test_read_file(log);
+    CHECK(rc == 2 && t && strstr(t, "field status: written at a failure in step"), "rc %d: %s", rc, t ? t : "");
+    free(t);
+}
