@@ -16,6 +16,7 @@
 #include "harness.h"
 #include "case.h"
 #include "error.h"
+#include "material.h"
 #include "mem.h"
 #include "restart.h"
 #include "run.h"
@@ -358,7 +359,14 @@ NM_TEST(restart_every_material_model_resumes_to_the_same_bytes)
                     "0.22674E+04 0.00010E+00 0.12000E+04 1 1 0.68927E+04" },
         { 5, "midm", NULL }
     };
-    int m;
+    int m, type;
+    for (type = 0; type <= 64; type++) {   /* a model registered later needs a row here */
+        const nm_material_class *cls = nm_material_class_of(type);
+        int listed = 0;
+        for (m = 0; m < 5; m++) listed |= mat[m].type == type;
+        CHECK(!cls || listed, "material type %d (%s) has no row in this test: add its parameters", type,
+              cls ? cls->name : "");
+    }
     for (m = 0; m < 5; m++) {
         char dir[512], outa[600], outb[600], set[700];
         const char *params = mat[m].params ? mat[m].params : mat[3].params;
