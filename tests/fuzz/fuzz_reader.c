@@ -9,7 +9,8 @@
  * that the fuzzer gets past it to the fields: the checksum test itself is in
  * tests/test_restart.c).  Model files replace those of tests/data/manual/bar20 (the
  * manual's 20-node bar); the restart kind reads the case $NMAP_FUZZ_CASE (run.sh makes
- * a J2 variant of bar20, so the history arrays are in the file) or bar20.  The reader runs once;
+ * J2 variants of bar20, Lagrangian or semi-Lagrangian, so the history arrays and the
+ * semi-Lagrangian state are in the file) or bar20.  The reader runs once;
  * any exit other than a crash or a sanitizer report is a pass.  Errors must be
  * messages: the harness prints the message so a seed's effect can be inspected. */
 #include <stdio.h>
@@ -23,6 +24,7 @@
 #include "prepro_mesh.h"
 #include "restart.h"
 #include "run.h"
+#include "semilag.h"
 
 #define CASE_DIR "tests/data/manual/bar20"
 
@@ -91,6 +93,7 @@ static int restart_one(const char *file)
     nm_restart_key key;
     nm_restart_run run;
     nm_solver s;
+    nm_semilag_options slo;
     char fixed[1200];
     int rc;
     if (!dir || !*dir) dir = CASE_DIR;
@@ -100,7 +103,13 @@ static int restart_one(const char *file)
     ro.bc_mode = NM_BC_COEFFICIENT;
     ro.dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
     if (nm_run_restart_key(&cs, &ro, &key) != NM_OK) { nm_case_free(&cs); return 2; }
-    if (nm_solver_init(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, ro.dt, ro.bc_mode) != NM_OK) { nm_case_free(&cs); return 2; }
+    memset(&slo, 0, sizeof slo);   /* as nm_run sets them up (run.c) */
+    slo.dt_safety = nm_default_dt_safety(&cs.ctl);
+    slo.dt_crit0 = cs.dt.dt_crit;
+    if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, ro.dt, ro.bc_mode, &slo) != NM_OK) {
+        nm_case_free(&cs);
+        return 2;
+    }
 #ifdef __AFL_HAVE_MANUAL_CONTROL
     __AFL_INIT();
 #endif
