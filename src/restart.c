@@ -1,6 +1,6 @@
 /* restart.c - restart files: the field tables of each module's state, the writer, the
  * reader, the case hash and the set rotation (restart.h; format in docs/notes/restart.md).
- * Calls: platform (nm_out_*, nm_open_read_regular, nm_dir_each, nm_remove_file), output
+ * Calls: platform (nm_out_*, nm_open_read_regular, nm_list_dir, nm_remove_file), output
  * (nm_output_is_result_name), error, mem.  Doubles are written as their bytes, never
  * through printf, so a resumed run continues from exactly the bits it stopped at. */
 #include <stdio.h>
@@ -103,6 +103,7 @@ static const rs_field energy_table[] = {
     FLD(nm_energy, damping, RS_DBL, LEN_1),
     FLD(nm_energy, kinetic0, RS_DBL, LEN_1),
     FLD(nm_energy, stabilization, RS_DBL, LEN_1),
+    FLD(nm_energy, hourglass, RS_DBL, LEN_1),
     FLD(nm_energy, error, RS_DBL, LEN_1),
     END
 };
@@ -137,6 +138,7 @@ static const rs_field key_table[] = {
     FLD(nm_restart_key, stab_coef, RS_CHK_DBL, LEN_1),
     FLD(nm_restart_key, dt_safety, RS_CHK_DBL, LEN_1),
     FLD(nm_restart_key, dt, RS_CHK_DBL, LEN_1),
+    FLD(nm_restart_key, hourglass, RS_CHK_DBL, LEN_1),
     END
 };
 
@@ -159,6 +161,9 @@ static const rs_field semilag_table[] = {
     FLD(nm_semilag_state, sphist, RS_DARR, LEN_SPHIST),
     FLD(nm_semilag_state, fstab, RS_DARR, LEN_3N),
     NOT(nm_semilag_state, fstab_old, "swapped with fstab and overwritten in every force evaluation"),
+    FLD(nm_semilag_state, hg, RS_DARR, LEN_3N),
+    FLD(nm_semilag_state, fhg, RS_DARR, LEN_3N),
+    NOT(nm_semilag_state, fhg_old, "swapped with fhg and overwritten in every force evaluation"),
     FLD(nm_semilag_state, restimates, RS_INT, LEN_1),
     FLD(nm_semilag_state, since_estimate, RS_INT, LEN_1),
     FLD(nm_semilag_state, estimate_due, RS_INT, LEN_1),
@@ -465,7 +470,7 @@ static int set_step(const char *name)
     return (int)v;
 }
 
-static void note_set(const char *name, void *arg)
+static void note_set(void *arg, const char *name)
 {
     rs_scan *sc = arg;
     int st = set_step(name);
@@ -478,7 +483,7 @@ static void note_set(const char *name, void *arg)
     }
 }
 
-static void drop_old_set(const char *name, void *arg)
+static void drop_old_set(void *arg, const char *name)
 {
     rs_scan *sc = arg;
     int st = set_step(name);
@@ -492,10 +497,10 @@ static void rotate_sets(const char *dir, int written)
     memset(&sc, 0, sizeof sc);
     sc.newest = sc.second = -1;
     sc.dir = dir;
-    nm_dir_each(dir, note_set, &sc);
+    if (nm_list_dir(dir, note_set, &sc) != NM_OK) nm_clear_error();
     sc.keep_a = written;
     sc.keep_b = sc.newest != written ? sc.newest : sc.second;
-    nm_dir_each(dir, drop_old_set, &sc);
+    if (nm_list_dir(dir, drop_old_set, &sc) != NM_OK) nm_clear_error();
 }
 
 int nm_restart_write(const char *dir, const nm_restart_key *key, const nm_solver *s,
@@ -529,7 +534,7 @@ int nm_restart_find(const char *dir, char *path, size_t cap)
     rs_scan sc;
     memset(&sc, 0, sizeof sc);
     sc.newest = sc.second = -1;
-    nm_dir_each(dir, note_set, &sc);
+    if (nm_list_dir(dir, note_set, &sc) != NM_OK) nm_clear_error();   /* no directory: no set */
     if (sc.newest < 0) {
         nm_fail(dir, 0, "LNEW = 0 (restart): no restart file restart_<step>.nmr in this directory "
                                "(a run writes one every IINTEROUT steps, at a --max-steps cut and when stopped "
@@ -938,7 +943,7 @@ static int result_step(const char *name, int *vtu)
     return -1;
 }
 
-static void remove_later(const char *name, void *arg)
+static void remove_later(void *arg, const char *name)
 {
     rs_prep *pp = arg;
     size_t n = strlen(name);
@@ -964,11 +969,11 @@ int nm_restart_prepare_dir(const char *dir, int step, int ioutfreq, int vtk_nfil
     pp.step = step;
     pp.vtk_nfiles = vtk_nfiles;
     pp.ioutfreq = ioutfreq > 0 ? ioutfreq : 1;
-    nm_dir_each(dir, remove_later, &pp);
+    if (nm_list_dir(dir, remove_later, &pp) != NM_OK) return NM_ERR;
     return pp.refused ? NM_ERR : NM_OK;
 }
 
-static void remove_restart_file(const char *name, void *arg)
+static void remove_restart_file(void *arg, const char *name)
 {
     rs_prep *pp = arg;
     size_t n = strlen(name);
@@ -983,6 +988,6 @@ int nm_restart_clear_dir(const char *dir)
     rs_prep pp;
     memset(&pp, 0, sizeof pp);
     pp.dir = dir;
-    nm_dir_each(dir, remove_restart_file, &pp);
+    if (nm_list_dir(dir, remove_restart_file, &pp) != NM_OK) return NM_ERR;
     return pp.refused ? NM_ERR : NM_OK;
 }

@@ -40,7 +40,7 @@ typedef struct nm_restart_key {
     unsigned long long case_hash;
     int n;
     int bc_mode, integration, stabilize, tangent, vci, vtk;
-    double stab_coef, dt_safety, dt;
+    double stab_coef, dt_safety, dt, hourglass;
 } nm_restart_key;
 
 /* The run loop's own state (run.c): what the summary and the outputs of a resumed run

@@ -24,16 +24,27 @@ typedef struct {
     int *body_id, *mat_id;
 } nm_outstate;
 
+/* history.csv: one row per step; the "hourglass" column only in runs with the
+ * particle-mode control (hourglass.h), so that the other runs keep their bytes. */
+static int with_hourglass(const nm_solver *s)
+{
+    return s->sl && s->sl->hg_coef > 0.0;
+}
+
 /* history.csv.tmp with its header line, or, resuming, with the rows the restart file
  * carries (o->rs.history, which starts with the header). */
-static int open_history(nm_outstate *o, const char *dir)
+static int open_history(nm_outstate *o, const char *dir, const nm_solver *s)
 {
-    static const char head[] = "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization\n";
     char path[1200];
     snprintf(path, sizeof path, "%s/history.csv", dir);
     if (nm_out_open(&o->history_file, path) != NM_OK) return NM_ERR;
     o->history = o->history_file.fp;
-    if (o->rs.history_len == 0) nm_restart_run_append(&o->rs, head, sizeof head - 1);
+    if (o->rs.history_len == 0) {
+        char head[160];
+        int k = snprintf(head, sizeof head, "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization%s\n",
+                         with_hourglass(s) ? ",hourglass" : "");
+        nm_restart_run_append(&o->rs, head, (size_t)k);
+    }
     fwrite(o->rs.history, 1, o->rs.history_len, o->history);
     return NM_OK;
 }
@@ -42,10 +53,13 @@ static int open_history(nm_outstate *o, const char *dir)
 static void write_history_row(nm_outstate *o, const nm_solver *s)
 {
     char row[400];
-    int k = snprintf(row, sizeof row, "%d,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.3e,%.9e\n", s->step, s->t, s->dt,
+    int k = snprintf(row, sizeof row, "%d,%.9e,%.9e,%.9e,%.9e,%.9e,%.9e,%.3e,%.9e", s->step, s->t, s->dt,
                      s->en.kinetic, s->en.internal, s->en.external, s->en.damping, s->en.error,
                      s->en.stabilization);
-    if (k < 0 || (size_t)k >= sizeof row) k = (int)strlen(row);
+    if (k < 0 || (size_t)k >= sizeof row - 24) k = (int)strlen(row);
+    if (with_hourglass(s)) k += snprintf(row + k, sizeof row - (size_t)k, ",%.9e", s->en.hourglass);
+    row[k++] = '\n';
+    row[k] = '\0';
     fputs(row, o->history);
     nm_restart_run_append(&o->rs, row, (size_t)k);
 }
@@ -193,11 +207,6 @@ int nm_run_fastest_node(const nm_solver *s, double *speed)
     return best;
 }
 
-double nm_default_dt_safety(const nm_control *c)
-{
-    return c->lsemi == 1 ? 0.5 : 0.9;
-}
-
 /* ---------------------------------------------------------------- restart files
  * (restart.h, docs/notes/restart.md): every IINTEROUT steps, at a --max-steps cut and at
  * SIGINT / SIGTERM a resumable set; at a failure restart_failed.nmr (not resumable);
@@ -299,7 +308,8 @@ int nm_run_restart_key(const nm_case *cs, const nm_run_options *opt, nm_restart_
     k->vci = opt->vci;
     k->vtk = opt->vtk;
     k->stab_coef = opt->stab_coef;
-    k->dt_safety = opt->dt_safety > 0.0 ? opt->dt_safety : nm_default_dt_safety(&cs->ctl);
+    k->dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi);
+    k->hourglass = opt->hourglass;
     k->dt = opt->dt;
     return NM_OK;
 }
@@ -387,7 +397,8 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     slo.tangent = opt->tangent;
     slo.vci = opt->vci;
     slo.stab_coef = opt->stab_coef;
-    slo.dt_safety = opt->dt_safety > 0.0 ? opt->dt_safety : nm_default_dt_safety(&cs->ctl);
+    slo.hourglass = opt->hourglass;
+    slo.dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi);
     slo.dt_crit0 = cs->dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode, &slo) != NM_OK)
         return NM_ERR;
@@ -405,7 +416,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         nm_solver_free(&s);
         return NM_ERR;
     }
-    rc = open_history(&o, opt->outdir);
+    rc = open_history(&o, opt->outdir, &s);
     if (rc == NM_OK) rc = write_start_files(cs, opt);
     if (rc == NM_OK && cs->ctl.lnew != 0) {
         rc = write_outputs(cs, &s, &o, opt);
@@ -470,6 +481,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         rep->integration = s.sl->integ;
         rep->stabilize = s.sl->stab ? s.sl->stab : NM_STAB_NONE;
         rep->tangent = s.sl->tangent;
+        rep->hourglass = s.sl->hg_coef;
         if (s.sl->stats.points > 0.0) {
             double built = s.sl->stats.points - s.sl->stats.skipped;
             rep->mean_row = built > 0.0 ? s.sl->stats.rows / built : 0.0;
