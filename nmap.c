@@ -229,7 +229,9 @@ int main(int argc, char **argv)
     copt.stabilize = o.stabilize;
     copt.stab_coef = o.stab_coef;
     if (nm_case_discretize(&cs, &copt) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
-    if (!o.check && nm_output_prepare_dir(o.outdir, stdout) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
+    /* LNEW = 0 keeps the earlier run's results: nm_run removes only those after its restart set */
+    if (!o.check && cs.ctl.lnew != 0 && nm_output_prepare_dir(o.outdir, stdout) != NM_OK)
+        return fail_case(&cs, NM_EXIT_IO);
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
     o.dt_safety = nm_dt_safety(o.dt_safety, cs.ctl.lsemi);
     /* the step count must fit the int counter (refused before it is computed) */
@@ -267,6 +269,11 @@ int main(int argc, char **argv)
         ropt.bar = &bar;
     }
     rc = nm_run(&cs, &ropt, &rep);
+    if (rc != NM_OK && nm_error_kind() == NM_KIND_INPUT) {   /* a refused restart file: nothing ran */
+        if (o.verify_bar) nm_barcheck_free(&bar);
+        nm_par_finalize();
+        return fail_case(&cs, NM_EXIT_INPUT);
+    }
 
     /* epilog: check and report */
     nm_report_summary(stdout, &cs, &rep, nm_wall_seconds() - t_start);

@@ -102,7 +102,7 @@ double nm_slcand_margin(int n, const double *v, const double *h, double dt, int 
 void nm_slcand_free(nm_slcand *c);
 
 /* The semi-Lagrangian path's data in three parts, so that what a restart must carry is
- * one struct (docs/notes/restart_plan.md):
+ * one struct (docs/notes/restart.md):
  *   nm_semilag_state  everything that decides the next step's bits;
  *   nm_semilag_stats  counters for the run summary only (they decide no number);
  *   nm_semilag_work   scratch and arrays re-derived from the state (rows of the current
@@ -208,6 +208,10 @@ void nm_semilag_destroy(nm_semilag *sl);
  * IBOXSW steps (or at the first call), an early one when the drift bound exceeds the
  * margin.  v: velocities for the margin rule.  Returns NM_OK / NM_ERR. */
 int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt);
+
+/* Mark the frozen and mixed rows (nm_semilag_work) from the candidate lists: after
+ * every search, and after a restart file restored the lists (restart.c). */
+void nm_semilag_mark_rows(nm_semilag *sl, const nm_model *m);
 
 /* Stable-step re-estimate from the rows of a force evaluation (force_semilag.c calls
  * these while sl->estimate_due): start the capture, append point L's row (nnb nodes nb,
