@@ -12,9 +12,6 @@
 #include "timestep.h"
 #include "timers.h"
 
-/* The particle-mode control's coefficient with the one-point NSNI integration (hourglass.h;
- * chosen in VALIDATION.md 4c).  The 7-point SNNI runs without it, as NMAP 1.0. */
-#define NM_HOURGLASS_DEFAULT 0.03
 #define SL_SLACK 1e-9   /* relative slack of the reach tests (round-off of the coordinates) */
 
 void nm_slcand_free(nm_slcand *c)
@@ -341,11 +338,11 @@ double nm_semilag_stable_dt(const nm_semilag *sl)
 int nm_semilag_resolve_options(nm_semilag_options *o)
 {
     if (o->integration == NM_INTEG_DEFAULT) o->integration = NM_INTEG_NSNI;
-    if (o->stabilize == NM_STAB_DEFAULT) o->stabilize = NM_STAB_NONE;   /* NSNI: the particle-mode control instead */
+    if (o->stabilize == NM_STAB_DEFAULT)
+        o->stabilize = o->integration == NM_INTEG_NSNI ? NM_STAB_GRADIENT : NM_STAB_NONE;
     if (o->tangent == NM_TAN_DEFAULT) o->tangent = o->stabilize == NM_STAB_GRADIENT ? NM_TAN_POINTS : NM_TAN_CURRENT;
     if (!(o->stab_coef > 0.0)) o->stab_coef = 1.0;
-    if (o->hourglass == 0.0) o->hourglass = o->integration == NM_INTEG_NSNI ? NM_HOURGLASS_DEFAULT : -1.0;
-    if (!(o->hourglass > 0.0)) o->hourglass = -1.0;
+    if (!(o->hourglass > 0.0)) o->hourglass = -1.0;   /* off unless asked for (VALIDATION.md 4c) */
     if (o->integration != NM_INTEG_NSNI && o->integration != NM_INTEG_SNNI7)
         return nm_fail(NULL, 0, "semi-Lagrangian integration %d: expected NSNI or SNNI7", o->integration);
     if (o->vci && o->integration != NM_INTEG_NSNI)

@@ -64,8 +64,8 @@ typedef struct nm_semilag_options {
     int stabilize;      /* NM_STAB_* */
     int tangent;        /* NM_TAN_* */
     double stab_coef;   /* coefficient c of the stabilization (0: the default 1) */
-    double hourglass;   /* coefficient c of the particle-mode control (hourglass.h): 0 the
-                         * default, > 0 this value, < 0 off */
+    double hourglass;   /* coefficient c of the particle-mode control (hourglass.h): > 0 this
+                         * value, else off (the default) */
     int vci;            /* NSNI: 1 turns the interior integration correction on (force_semilag.c) */
     double dt_safety;   /* adaptive step = safety * alpha * min h/c; 0 keeps dt fixed */
     double dt_crit0;    /* stable step of the initial operator (case.c) */

@@ -51,7 +51,7 @@ typedef struct {
                               * one with the elastic tangent where the case asks for it) */
 } nm_verify_case;
 
-enum { NM_VS_DEFAULT = 0, NM_VS_SNNI7 = 1, NM_VS_GRADIENT = 2 };   /* GRADIENT: NSNI, --stabilize=gradient --hourglass 0 */
+enum { NM_VS_DEFAULT = 0, NM_VS_SNNI7 = 1, NM_VS_HOURGLASS = 2 };   /* HOURGLASS: NSNI, --stabilize=none --hourglass 0.03 */
 
 extern const nm_verify_case nm_verify_cases[];
 extern const int nm_verify_ncases;

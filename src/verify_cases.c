@@ -72,15 +72,15 @@ static int make_case(const nm_verify_ctx *ctx, const char *name, const char *sha
 }
 
 /* The semi-Lagrangian integration of a case's scheme (NM_VS_*; verify.h), sub-cell
- * stabilization (elastic tangent) when subcell is set; NM_VS_GRADIENT is NSNI with the
- * gradient stabilization and no particle-mode control (the tension remedy). */
+ * stabilization (elastic tangent) when subcell is set; NM_VS_HOURGLASS is NSNI with the
+ * particle-mode control (c = 0.03) instead of the gradient stabilization. */
 static void scheme_options(int scheme, int subcell, int *integration, int *stabilize, int *tangent, double *hourglass)
 {
     *integration = scheme == NM_VS_SNNI7 ? NM_INTEG_SNNI7 : NM_INTEG_DEFAULT;
     *stabilize = scheme == NM_VS_SNNI7 ? (subcell ? NM_STAB_SUBCELL : NM_STAB_NONE)
-               : scheme == NM_VS_GRADIENT ? NM_STAB_GRADIENT : NM_STAB_DEFAULT;
+               : scheme == NM_VS_HOURGLASS ? NM_STAB_NONE : NM_STAB_DEFAULT;
     *tangent = scheme == NM_VS_SNNI7 && subcell ? NM_TAN_ELASTIC : NM_TAN_DEFAULT;
-    *hourglass = scheme == NM_VS_GRADIENT ? -1.0 : 0.0;
+    *hourglass = scheme == NM_VS_HOURGLASS ? 0.03 : 0.0;
 }
 
 static int load_case_scheme(const char *dir, nm_case *cs, int scheme, int subcell)

@@ -9,7 +9,6 @@
 
 #define WB "free-end u, relative L2 over the history vs d'Alembert"
 #define SL_STAB "semi-Lagrangian SNNI + sub-cell stabilization"
-#define TENSION_DEFAULT_TOL 3.5   /* measured 3.17 (a tear; the remedy row: 1.79) */
 
 const nm_verify_case nm_verify_cases[] = {
     /* ---- quick (CI) and full */
@@ -80,8 +79,8 @@ const nm_verify_case nm_verify_cases[] = {
     {"cat_contrast_1e6_momentum", 1, NM_VC_TWOBODY, {1.0e6, 1, 0, 2}, 1, NM_VO_ERROR, "the same: change of the total momentum / (m_A v0)", 1.0e-12, 0, 0, NM_VS_DEFAULT},
     {"cat_massratio_1e6", 1, NM_VC_TWOBODY, {1, 1.0e6, 0, 2}, 0, NM_VO_ERROR, "light block onto a free block 1e6 times denser, ICONTACT 2, default NSNI: energy-balance error (largest)", 1.0e-2, 0, 0, NM_VS_DEFAULT},
     {"cat_massratio_1e6_momentum", 1, NM_VC_TWOBODY, {1, 1.0e6, 0, 2}, 1, NM_VO_ERROR, "the same: change of the total momentum / (m_A v0)", 1.0e-12, 0, 0, NM_VS_DEFAULT},
-    {"cat_tension_nsni", 1, NM_VC_TENSION, {2.0, 0, 0, 0}, 0, NM_VO_ERROR, "semi-Lagrangian block pulled to 2 x its length, default NSNI (particle-mode control): largest layer gap / mean gap (a tear)", TENSION_DEFAULT_TOL, 0, 0, NM_VS_DEFAULT},
-    {"cat_tension_gradient", 1, NM_VC_TENSION, {2.0, 0, 0, 0}, 0, NM_VO_ERROR, "semi-Lagrangian block pulled to 2 x its length, NSNI --stabilize=gradient --hourglass 0 (the remedy): largest layer gap / mean gap", 1.9, 0, 0, NM_VS_GRADIENT},
+    {"cat_tension_nsni", 1, NM_VC_TENSION, {2.0, 0, 0, 0}, 0, NM_VO_ERROR, "semi-Lagrangian block pulled to 2 x its length, default NSNI: largest layer gap / mean gap", 1.9, 0, 0, NM_VS_DEFAULT},
+    {"cat_tension_hourglass", 1, NM_VC_TENSION, {2.0, 0, 0, 0}, 0, NM_VO_ERROR, "semi-Lagrangian block pulled to 2 x its length, NSNI --stabilize=none --hourglass 0.03: largest layer gap / mean gap (a tear, measured 3.17)", 3.5, 0, 0, NM_VS_HOURGLASS},
     {"cat_tension_snni7", 1, NM_VC_TENSION, {2.0, 0, 0, 0}, 0, NM_VO_ERROR, "semi-Lagrangian block pulled to 2 x its length, --integration=snni7: largest layer gap / mean gap (a tear)", 3.1, 0, 0, NM_VS_SNNI7},
     /* ---- material-point paths (mat_*.c): rows are added by the materials work, kind
      * NM_VC_MATPOINT, one per model and path (uniaxial strain, pure shear, ...). */

@@ -323,11 +323,12 @@ static double layer_gap_ratio(const double *X, const double *x, int n)
  * spacings) stretched quasi-statically to 1.5 times its length (x = 0 fixed in x, x = 0.5
  * prescribed +0.25).  A tear between two particle layers shows as one layer gap much
  * larger than the others.  Three runs: the manual's 7-point SNNI, the default one-point
- * NSNI with the particle-mode control, and NSNI with the gradient stabilization instead
- * (the remedy, --stabilize=gradient --hourglass 0).  Measured (VALIDATION.md 4c): the first two tear (largest
- * gap 2.44 and 2.54 times the mean); the remedy stretches every gap, though not alike
- * (1.40: a neck, not a tear) - asserted below 1.5; the tears are printed, not asserted. */
-NM_TEST(semilag_block_stretched_by_half_tears_without_the_gradient_stabilization)
+ * NSNI (gradient stabilization) and NSNI with the particle-mode control instead
+ * (--stabilize=none --hourglass 0.03).  Measured (VALIDATION.md 4c): the first and the
+ * third tear (largest gap 2.44 and 2.5 times the mean); the default stretches every gap,
+ * though not alike (1.40: a neck, not a tear) - asserted below 1.5; the tears are
+ * printed, not asserted. */
+NM_TEST(semilag_block_stretched_by_half_does_not_tear)
 {
     char ctl[512], dir[512], text[4096];
     double ratio[3] = {0, 0, 0};
@@ -354,9 +355,9 @@ NM_TEST(semilag_block_stretched_by_half_tears_without_the_gradient_stabilization
         if (nm_test_load_case(dir, &cs) != NM_OK) { CHECK(0, "case: %s", nm_errmsg()); return; }
         memset(&so, 0, sizeof so);
         so.integration = pass == 0 ? NM_INTEG_SNNI7 : NM_INTEG_DEFAULT;
-        if (pass == 2) {   /* the remedy: --stabilize=gradient --hourglass 0 (the earlier default) */
-            so.stabilize = NM_STAB_GRADIENT;
-            so.hourglass = -1.0;
+        if (pass == 2) {   /* --stabilize=none --hourglass 0.03 */
+            so.stabilize = NM_STAB_NONE;
+            so.hourglass = 0.03;
         }
         so.dt_safety = 0.5;
         so.dt_crit0 = cs.dt.dt_crit;
@@ -375,6 +376,6 @@ NM_TEST(semilag_block_stretched_by_half_tears_without_the_gradient_stabilization
         nm_case_free(&cs);
     }
     fprintf(stderr, "  block stretched to 1.5 x: largest layer gap / mean gap %.3g (SNNI 7-point), %.3g (NSNI default), "
-            "%.3g (NSNI, gradient stabilization)\n", ratio[0], ratio[1], ratio[2]);
-    CHECK(ratio[2] < 1.5, "NSNI with the gradient stabilization: largest layer gap %.3g times the mean (a tear)", ratio[2]);
+            "%.3g (NSNI, particle-mode control)\n", ratio[0], ratio[1], ratio[2]);
+    CHECK(ratio[1] < 1.5, "NSNI: largest layer gap %.3g times the mean (a tear)", ratio[1]);
 }

@@ -142,15 +142,15 @@ NM_TEST(catalogue_two_bodies_stiffness_contrast_and_mass_ratio)
     catalogue_sized("cat_massratio_1e6", -1, 0, "cat_massratio_1e6_momentum");
 }
 
-/* Tension to failure: pulled to twice its length, the 7-point SNNI and the default NSNI
- * (particle-mode control) open one layer gap (a tear: 2.94 and 3.17 times the mean), NSNI
- * with the gradient stabilization instead necks (1.79).  NMAP_TEST_LIGHT: pulled to 1.5
- * times (half the steps; the same tolerances). */
+/* Tension to failure: pulled to twice its length, the 7-point SNNI and NSNI with the
+ * particle-mode control instead of the gradient stabilization open one layer gap (a tear:
+ * 2.94 and 3.17 times the mean), the default NSNI necks (1.79).  NMAP_TEST_LIGHT: pulled
+ * to 1.5 times (half the steps; the same tolerances). */
 NM_TEST(catalogue_tension_semilagrangian_tear)
 {
     double stretch = nm_test_light() ? 1.5 : 2.0;
     catalogue_sized("cat_tension_nsni", 0, stretch, NULL);
-    catalogue_sized("cat_tension_gradient", 0, stretch, NULL);
+    catalogue_sized("cat_tension_hourglass", 0, stretch, NULL);
     catalogue_sized("cat_tension_snni7", 0, stretch, NULL);
 }
 
