@@ -7,9 +7,18 @@
 # CC and CFLAGS may be given on the command line.  DETFLAGS keeps results bit-identical
 # across compilers (no FMA contraction); it is added to every compile.
 
+# `make MPI=1 ...` builds the optional MPI version with mpicc into build-mpi/ (binary
+# build-mpi/nmap): NM_USE_MPI is seen by src/parallel.c alone.  Without it, no MPI anywhere.
+MPI     ?= 0
+ifeq ($(MPI),1)
+CC       = mpicc
+BUILD   ?= build-mpi
+NMAP    ?= build-mpi/nmap
+MPIFLAGS = -DNM_USE_MPI
+endif
 CC      ?= cc
 CFLAGS  ?= -std=c99 -pedantic -Wall -Wextra -O3
-DETFLAGS = -ffp-contract=off
+DETFLAGS = -ffp-contract=off $(MPIFLAGS)
 LDLIBS   = -lm
 BUILD   ?= build
 NMAP    ?= ./nmap
@@ -21,7 +30,7 @@ TSRC     = $(sort $(wildcard tests/test_*.c))
 TOBJ     = $(TSRC:tests/%.c=$(BUILD)/%.o)
 LIB      = $(BUILD)/libnmap.a
 
-.PHONY: all test sanitize run bench check-vtk verify plots clean
+.PHONY: all test sanitize run bench check-vtk verify plots clean test-mpi
 all: $(NMAP)
 
 $(BUILD)/%.o: src/%.c $(HDR) | $(BUILD)
@@ -78,6 +87,11 @@ plots: $(NMAP)
 bench: $(NMAP)
 	sh bench/run.sh $(NMAP)
 
+# The MPI build against the serial one, byte for byte, on 1, 2 and 3 ranks (tests/mpi/run.sh;
+# says "skipped" and succeeds when mpicc or mpirun is missing).
+test-mpi: $(NMAP)
+	sh tests/mpi/run.sh $(NMAP)
+
 # Needs python3-vtk9 (installed by .ci/run): ParaView's own reader opens our .vtu/.pvd.
 check-vtk: $(NMAP)
 	sh tests/check_vtk.sh $(NMAP)
@@ -86,7 +100,7 @@ check-vtk: $(NMAP)
 	sh tests/check_vtk.sh $(BUILD)/cases/vtkbar/out
 
 clean:
-	rm -rf build build-san build-O0 build-fuzz nmap
+	rm -rf build build-san build-O0 build-fuzz build-mpi nmap
 
 # Fuzzing (not part of `make test`): `make fuzz-build` builds the afl++ harness
 # build-fuzz/fuzz_reader (afl-cc with ASan+UBSan); `make fuzz READER=gmsh SECONDS=600`

@@ -220,7 +220,9 @@ int main(int argc, char **argv)
     copt.stabilize = o.stabilize;
     copt.stab_coef = o.stab_coef;
     if (nm_case_discretize(&cs, &copt) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
-    if (!o.check && nm_output_prepare_dir(o.outdir, stdout) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
+    if (!o.check && nm_par_rank() == 0 && nm_output_prepare_dir(o.outdir, stdout) != NM_OK)
+        return fail_case(&cs, NM_EXIT_IO);
+    nm_par_barrier();   /* MPI: rank 0 alone prepares and writes the output directory */
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
     if (!(o.dt_safety > 0.0)) o.dt_safety = nm_default_dt_safety(&cs.ctl);
     {   /* the step count must fit the int counter (refused before it is computed) */
@@ -251,6 +253,11 @@ int main(int argc, char **argv)
     ropt.vci = o.vci;
     ropt.stab_coef = o.stab_coef;
     ropt.dt_safety = o.dt_safety;
+    if (o.verify_bar && nm_par_size() > 1) {
+        fprintf(stderr, "error: --verify=wavebar runs on one rank only (its history file is written as it runs)\n");
+        nm_case_free(&cs);
+        return NM_EXIT_INPUT;
+    }
     if (o.verify_bar) {
         char csv[1200];
         if (nm_make_dir(o.outdir) != NM_OK) return fail_case(&cs, NM_EXIT_IO);

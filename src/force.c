@@ -8,13 +8,20 @@
  * written with eq. 12 and V_L = J_L V0_L, is the same as
  *     f_iI = sum_L V0_L P_ij(L) b_jI(X_L),   P = J sigma F^-T,
  * which is what is computed: pass 1 (strain and stress) gathers F at every point and
- * updates the stress; pass 2 (force assembly) scatters P b to the nodes in a fixed order
- * (deterministic).
+ * updates the stress; pass 2 (force assembly) gathers, for each node I, the terms
+ * V0_L P_L b_I(X_L) of the points L whose row holds I, in ascending L from 0.0 (issue 12):
+ * the order of the earlier scatter, so the bytes did not change, and they do not depend on
+ * how the points are distributed.  With MPI (parallel.h, distribute.h) each rank runs
+ * pass 1 on its points, the Piola stresses are shared, each rank gathers the forces of
+ * its nodes (node I is owned with point I) and the forces are shared.
  */
 #include <math.h>
 #include <string.h>
+#include "distribute.h"
 #include "error.h"
 #include "kinematics.h"
+#include "mem.h"
+#include "platform.h"
 #include "solver.h"
 #include "timers.h"
 
@@ -73,39 +80,104 @@ static int update_point(nm_solver *s, int L, const double Fnew[9])
     return NM_OK;
 }
 
-static void scatter_forces(const nm_smooth *sm, int n, const double *P, double *fint)
+/* f_I = sum_{L in T(I), ascending} V0_L P_L b_I(X_L) for the nodes I of this rank. */
+static void gather_forces(const nm_smooth *sm, nm_dist *dist, const double *P, double *fint)
 {
-    int L, k;
-    memset(fint, 0, 3 * (size_t)n * sizeof(double));
-    for (L = 0; L < n; L++) {
-        const double *PL = P + 9 * L;
-        double V0 = sm->vol[L];
-        for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
-            const double *g = sm->grad + 3 * k;
-            double *f = fint + 3 * sm->nb.idx[k];
-            f[0] += V0 * (PL[0] * g[0] + PL[1] * g[1] + PL[2] * g[2]);
-            f[1] += V0 * (PL[3] * g[0] + PL[4] * g[1] + PL[5] * g[2]);
-            f[2] += V0 * (PL[6] * g[0] + PL[7] * g[1] + PL[8] * g[2]);
+    const int *mine;
+    int j, t, count, measuring = nm_dist_measuring(dist);
+    mine = nm_par_map_mine(&dist->map, &count);
+    for (j = 0; j < count; j++) {
+        int I = mine[j];
+        double f0 = 0.0, f1 = 0.0, f2 = 0.0, t0 = measuring ? nm_wall_seconds() : 0.0;
+        for (t = dist->tr.off[I]; t < dist->tr.off[I + 1]; t++) {
+            int L = dist->tr.idx[t];
+            const double *PL = P + 9 * L, *g = sm->grad + 3 * dist->tent[t];
+            double V0 = sm->vol[L];
+            f0 += V0 * (PL[0] * g[0] + PL[1] * g[1] + PL[2] * g[2]);
+            f1 += V0 * (PL[3] * g[0] + PL[4] * g[1] + PL[5] * g[2]);
+            f2 += V0 * (PL[6] * g[0] + PL[7] * g[1] + PL[8] * g[2]);
         }
+        fint[3 * I + 0] = f0;
+        fint[3 * I + 1] = f1;
+        fint[3 * I + 2] = f2;
+        if (measuring) nm_dist_cost(dist, I, nm_wall_seconds() - t0, 1);
     }
+}
+
+/* The points of this rank: cut by row length first (a row's entries dominate both
+ * passes; the constant stands for the material update), then by measured cost. */
+static nm_dist *lagrangian_dist(nm_solver *s)
+{
+    const nm_csr *nb = &s->sm->nb;
+    double *w;
+    int L;
+    if (s->dist) return s->dist;
+    s->dist = nm_alloc(1, sizeof(nm_dist), "point distribution");
+    w = nm_alloc((size_t)s->n + 1, sizeof(double), "point weights");
+    for (L = 0; L < s->n; L++) w[L] = (double)(nb->off[L + 1] - nb->off[L]) + 8.0;
+    nm_dist_init(s->dist, s->n, s->mdl->X, w);
+    nm_free(w);
+    nm_dist_transpose(s->dist, nb, s->n);
+    return s->dist;
+}
+
+/* Pass 1 on the points of this rank: F, stress update, P. */
+static int stress_pass(nm_solver *s, nm_dist *dist, const double *d)
+{
+    const int *mine;
+    int j, count, measuring = nm_dist_measuring(dist);
+    mine = nm_par_map_mine(&dist->map, &count);
+    for (j = 0; j < count; j++) {
+        int L = mine[j];
+        double Fnew[9], t0 = measuring ? nm_wall_seconds() : 0.0;
+        gather_deformation_gradient(s->sm, L, d, Fnew);
+        if (update_point(s, L, Fnew) != NM_OK) return NM_ERR;
+        nm_piola_from_cauchy(s->F + 9 * L, s->sig + 6 * L, s->P + 9 * L);
+        if (measuring) nm_dist_cost(dist, L, nm_wall_seconds() - t0, 0);
+    }
+    return NM_OK;
+}
+
+void nm_force_share_points(nm_solver *s)
+{
+    nm_par_map *m;
+    if (!s->dist || s->dist->map.nranks == 1) return;
+    m = &s->dist->map;
+    if (s->F) nm_par_share_rows(m, s->F, 9, NULL);
+    nm_par_share_rows(m, s->sig, 6, NULL);
+    nm_par_share_rows(m, s->eps, 6, NULL);
+    if (s->hist) nm_par_share_rows(m, s->hist, 0, s->hist_off);
+}
+
+int nm_force_owns_point(const nm_solver *s, int L)
+{
+    return !s->dist || nm_dist_mine(s->dist, L);
+}
+
+void nm_force_dist_free(nm_solver *s)
+{
+    if (!s->dist) return;
+    nm_dist_free(s->dist);
+    nm_free(s->dist);
+    s->dist = NULL;
 }
 
 int nm_force_lagrangian(nm_solver *s, const double *d, double *fint)
 {
-    int L;
+    nm_dist *dist = lagrangian_dist(s);
+    int rc;
     nm_timer_start(NM_T_STRESS);
-    for (L = 0; L < s->n; L++) {
-        double Fnew[9];
-        gather_deformation_gradient(s->sm, L, d, Fnew);
-        if (update_point(s, L, Fnew) != NM_OK) {
-            nm_timer_stop(NM_T_STRESS);
-            return NM_ERR;
-        }
-        nm_piola_from_cauchy(s->F + 9 * L, s->sig + 6 * L, s->P + 9 * L);
-    }
+    rc = stress_pass(s, dist, d);
     nm_timer_stop(NM_T_STRESS);
+    if (nm_par_agree(rc) != NM_OK) return NM_ERR;
+    nm_par_share_rows(&dist->map, s->P, 9, NULL);
     nm_timer_start(NM_T_FORCE);
-    scatter_forces(s->sm, s->n, s->P, fint);
+    gather_forces(s->sm, dist, s->P, fint);
     nm_timer_stop(NM_T_FORCE);
+    nm_par_share_rows(&dist->map, fint, 3, NULL);
+    if (nm_dist_step_done(dist)) {   /* the measured cut: the point state moves with it */
+        nm_force_share_points(s);
+        nm_dist_recut(dist, s->mdl->X);
+    }
     return NM_OK;
 }

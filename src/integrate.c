@@ -24,6 +24,7 @@
 #include "kinematics.h"
 #include "linalg.h"
 #include "mem.h"
+#include "parallel.h"
 #include "semilag.h"
 #include "solver.h"
 #include "timers.h"
@@ -267,10 +268,12 @@ static void update_lagrangian_bound(nm_solver *s)
     for (L = 0; L < s->n; L++) {
         const double *F = s->F + 9 * L;
         double J = nm_det3(F), r;
+        if (!nm_force_owns_point(s, L)) continue;   /* F is current on its rank only */
         if (!(J > 0.0)) continue;   /* force.c stops the run on det F <= 0 */
         r = nm_smallest_singular_value(F) / sqrt(J);
         if (r < worst) worst = r;
     }
+    worst = nm_par_min(worst);
     if (worst > 1.0) worst = 1.0;
     s->lag_dt_bound = 0.95 * s->lag_safety * s->lag_dt_crit0 * worst;
     if (!s->variable_dt && s->lag_dt_bound < s->dt) {
@@ -412,5 +415,6 @@ void nm_solver_free(nm_solver *s)
     nm_free(s->v_node);
     nm_free(s->work);
     nm_semilag_destroy(s->sl);
+    nm_force_dist_free(s);
     memset(s, 0, sizeof *s);
 }

@@ -1,10 +1,251 @@
-/* parallel.c - serial implementation of parallel.h.  This file alone will hold the MPI
- * calls of the distributed force assembly (make MPI=1). */
+/* parallel.c - parallel.h: the replicated-model exchanges, with MPI (make MPI=1, which
+ * defines NM_USE_MPI) or with one rank (the default build, pure C99: every exchange is a
+ * no-op).  The only file that includes <mpi.h>.
+ *
+ * Sharing rows: each rank packs the rows it owns in ascending order, MPI_Allgatherv
+ * concatenates the packs in rank order, and every rank unpacks all of them, so the
+ * arrays end byte-identical on every rank.  Reductions gather first and combine in rank
+ * order, never with MPI_Allreduce's unspecified order. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "error.h"
+#include "mem.h"
 #include "parallel.h"
+#include "platform.h"
+#ifdef NM_USE_MPI
+#include <mpi.h>
+#endif
 
-int nm_par_init(int *argc, char ***argv) { (void)argc; (void)argv; return 0; }
+static double comm_seconds, comm_bytes;
+
+#ifdef NM_USE_MPI
+static int par_rank, par_size = 1, par_up;
+
+static void finalize_at_exit(void) { nm_par_finalize(); }
+
+int nm_par_init(int *argc, char ***argv)
+{
+    int flag = 0;
+    MPI_Initialized(&flag);
+    if (!flag && MPI_Init(argc, argv) != MPI_SUCCESS) return NM_ERR;
+    par_up = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &par_rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &par_size);
+    atexit(finalize_at_exit);   /* every exit path, also the prolog's refusals */
+    if (par_rank > 0) {         /* one voice: rank 0 prints, the others stay silent */
+        if (!freopen("/dev/null", "w", stdout)) return NM_ERR;
+        if (!freopen("/dev/null", "w", stderr)) return NM_ERR;
+    }
+    return NM_OK;
+}
+
+void nm_par_finalize(void)
+{
+    int done = 0;
+    if (!par_up) return;
+    MPI_Finalized(&done);
+    if (!done) {
+        fflush(stdout);
+        MPI_Finalize();
+    }
+    par_up = 0;
+}
+
+void nm_par_abort(int status)
+{
+    if (par_up && par_size > 1) MPI_Abort(MPI_COMM_WORLD, status);
+}
+
+int nm_par_rank(void) { return par_rank; }
+int nm_par_size(void) { return par_size; }
+int nm_par_built_with_mpi(void) { return 1; }
+
+void nm_par_barrier(void)
+{
+    double t0 = nm_wall_seconds();
+    if (par_up) MPI_Barrier(MPI_COMM_WORLD);
+    comm_seconds += nm_wall_seconds() - t0;
+}
+
+void nm_par_allgather(const double *mine, int n, double *all)
+{
+    double t0 = nm_wall_seconds();
+    if (par_up && par_size > 1)
+        MPI_Allgather((void *)mine, n, MPI_DOUBLE, all, n, MPI_DOUBLE, MPI_COMM_WORLD);
+    else
+        memmove(all, mine, (size_t)n * sizeof(double));
+    comm_seconds += nm_wall_seconds() - t0;
+    comm_bytes += (double)n * (double)(par_size - 1) * sizeof(double);
+}
+
+/* Concatenate every rank's pack (counts[r] doubles, the same table on every rank). */
+static void allgatherv(const double *send, int nsend, double *recv, const int *counts)
+{
+    int *cnt = nm_alloc(2 * (size_t)par_size, sizeof(int), "exchange counts"), *dis = cnt + par_size, r;
+    double t0 = nm_wall_seconds();
+    for (r = 0; r < par_size; r++) {
+        cnt[r] = counts[r];
+        dis[r] = r ? dis[r - 1] + cnt[r - 1] : 0;
+        if (r != par_rank) comm_bytes += (double)cnt[r] * sizeof(double);
+    }
+    MPI_Allgatherv((void *)send, nsend, MPI_DOUBLE, recv, cnt, dis, MPI_DOUBLE, MPI_COMM_WORLD);
+    comm_seconds += nm_wall_seconds() - t0;
+    nm_free(cnt);
+}
+
+/* The lowest failing rank's message, recorded on the ranks that have none. */
+static void share_message(int from)
+{
+    char msg[2048];
+    double t0 = nm_wall_seconds();
+    memset(msg, 0, sizeof msg);
+    if (par_rank == from) snprintf(msg, sizeof msg, "%s", nm_errmsg());
+    MPI_Bcast(msg, (int)sizeof msg, MPI_CHAR, from, MPI_COMM_WORLD);
+    comm_seconds += nm_wall_seconds() - t0;
+    if (par_rank != from && !nm_errmsg()[0]) nm_fail(NULL, 0, "%s", msg);
+}
+
+int nm_par_agree(int rc)
+{
+    double mine = rc != NM_OK ? 1.0 : 0.0, *all;
+    int r, from = -1;
+    if (!par_up || par_size == 1) return rc;
+    all = nm_alloc((size_t)par_size, sizeof(double), "error flags");
+    nm_par_allgather(&mine, 1, all);
+    for (r = 0; r < par_size && from < 0; r++)
+        if (all[r] != 0.0) from = r;
+    nm_free(all);
+    if (from < 0) return NM_OK;
+    share_message(from);
+    return NM_ERR;
+}
+#else
+int nm_par_init(int *argc, char ***argv) { (void)argc; (void)argv; return NM_OK; }
 void nm_par_finalize(void) {}
+void nm_par_abort(int status) { (void)status; }
 int nm_par_rank(void) { return 0; }
 int nm_par_size(void) { return 1; }
 int nm_par_built_with_mpi(void) { return 0; }
-void nm_par_sum(double *x, int n) { (void)x; (void)n; }
+void nm_par_barrier(void) {}
+void nm_par_allgather(const double *mine, int n, double *all)
+{
+    memmove(all, mine, (size_t)n * sizeof(double));
+}
+int nm_par_agree(int rc) { return rc; }
+#endif
+
+void nm_par_sum(double *x, int n)
+{
+    int size = nm_par_size(), r, i;
+    double *all;
+    if (size == 1 || n <= 0) return;
+    all = nm_alloc((size_t)size * (size_t)n, sizeof(double), "reduction");
+    nm_par_allgather(x, n, all);
+    for (i = 0; i < n; i++) {
+        x[i] = 0.0;
+        for (r = 0; r < size; r++) x[i] += all[(size_t)r * n + i];
+    }
+    nm_free(all);
+}
+
+/* min (sign 1) or max (sign -1) of x over the ranks. */
+static double extreme(double x, double sign)
+{
+    int size = nm_par_size(), r;
+    double *all, best = x;
+    if (size == 1) return x;
+    all = nm_alloc((size_t)size, sizeof(double), "reduction");
+    nm_par_allgather(&x, 1, all);
+    for (r = 0; r < size; r++)
+        if (sign * all[r] < sign * best || all[r] != all[r]) best = all[r];
+    nm_free(all);
+    return best;
+}
+
+double nm_par_min(double x) { return extreme(x, 1.0); }
+double nm_par_max(double x) { return extreme(x, -1.0); }
+
+void nm_par_map_build(nm_par_map *m, int n, const int *owner, int nranks)
+{
+    int L, r, *fill;
+    memset(m, 0, sizeof *m);
+    m->n = n;
+    m->nranks = nranks;
+    m->owner = nm_alloc(2 * (size_t)n + (size_t)nranks + 3, sizeof(int), "point owners");
+    m->rows = m->owner + n + 1;          /* one block: owner, rows, off */
+    m->off = m->rows + n + 1;
+    for (L = 0; L < n; L++) {
+        m->owner[L] = owner[L];
+        m->off[owner[L] + 1]++;
+    }
+    for (r = 0; r < nranks; r++) m->off[r + 1] += m->off[r];
+    fill = nm_alloc((size_t)nranks, sizeof(int), "rank fill");
+    for (L = 0; L < n; L++) m->rows[m->off[owner[L]] + fill[owner[L]]++] = L;
+    nm_free(fill);
+}
+
+void nm_par_map_free(nm_par_map *m)
+{
+    nm_free(m->owner);   /* also rows and off */
+    nm_free(m->buf);
+    memset(m, 0, sizeof *m);
+}
+
+const int *nm_par_map_mine(const nm_par_map *m, int *count)
+{
+    int r = m->nranks > 1 ? nm_par_rank() : 0;
+    *count = m->off[r + 1] - m->off[r];
+    return m->rows + m->off[r];
+}
+
+#ifdef NM_USE_MPI
+static int row_len(int L, int stride, const int *row_off)
+{
+    return row_off ? row_off[L + 1] - row_off[L] : stride;
+}
+
+static double *row_ptr(double *data, int L, int stride, const int *row_off)
+{
+    return data + (row_off ? (size_t)row_off[L] : (size_t)stride * L);
+}
+
+void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off)
+{
+    int r, j, *counts;
+    size_t total = 0, pos, mine_at = 0;
+    if (m->nranks == 1 || par_size == 1) return;
+    counts = nm_alloc((size_t)par_size, sizeof(int), "exchange counts");
+    for (r = 0; r < par_size; r++) {
+        for (j = m->off[r]; j < m->off[r + 1]; j++) counts[r] += row_len(m->rows[j], stride, row_off);
+        if (r < par_rank) mine_at += (size_t)counts[r];
+        total += (size_t)counts[r];
+    }
+    if (2 * total > m->cap) {
+        m->buf = nm_realloc(m->buf, 2 * total + 1, sizeof(double), "exchange buffer");
+        m->cap = 2 * total + 1;
+    }
+    pos = total + mine_at;   /* the send pack lives after the receive area */
+    for (j = m->off[par_rank]; j < m->off[par_rank + 1]; j++) {
+        int L = m->rows[j], len = row_len(L, stride, row_off);
+        memcpy(m->buf + pos, row_ptr(data, L, stride, row_off), (size_t)len * sizeof(double));
+        pos += (size_t)len;
+    }
+    allgatherv(m->buf + total + mine_at, counts[par_rank], m->buf, counts);
+    for (r = 0, pos = 0; r < par_size; r++)
+        for (j = m->off[r]; j < m->off[r + 1]; j++) {
+            int L = m->rows[j], len = row_len(L, stride, row_off);
+            if (r != par_rank) memcpy(row_ptr(data, L, stride, row_off), m->buf + pos, (size_t)len * sizeof(double));
+            pos += (size_t)len;
+        }
+    nm_free(counts);
+}
+#else
+void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off)
+{
+    (void)m; (void)data; (void)stride; (void)row_off;
+}
+#endif
+
+double nm_par_comm_seconds(void) { return comm_seconds; }
+double nm_par_comm_bytes(void) { return comm_bytes; }

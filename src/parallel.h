@@ -1,15 +1,61 @@
-/* parallel.h - the only interface to MPI.  In the default (serial) build every function
- * has a working serial body; `make MPI=1` (a later issue) compiles parallel.c against
- * <mpi.h>.  Physics files call these and never include <mpi.h>. */
+/* parallel.h - the only interface to MPI (manual ch. 1: "Code parallelization was
+ * performed using the Message Passing Interface technique ... limited to neighboring node
+ * searches ... and calculation of the internal force vector").
+ *
+ * The default build compiles parallel.c without MPI: one rank, every exchange a no-op.
+ * `make MPI=1` compiles the same file with -DNM_USE_MPI against <mpi.h>; no other file
+ * includes <mpi.h> or tests the macro.  The model is replicated: every rank holds the whole
+ * nodal state and every point's arrays, computes only the points it owns (nm_par_map) and
+ * then shares the rows it computed, so each rank ends a step with the same bytes.
+ * Reductions are deterministic: values are gathered to every rank and combined there in
+ * rank order (or, for min/max, exactly).  docs/notes/mpi.md. */
 #ifndef NM_PARALLEL_H
 #define NM_PARALLEL_H
 
 int nm_par_init(int *argc, char ***argv);
 void nm_par_finalize(void);
+/* Stop every rank at once (after an error printed by the caller); serial: nothing. */
+void nm_par_abort(int status);
 int nm_par_rank(void);
 int nm_par_size(void);
 int nm_par_built_with_mpi(void);
-/* Sum n doubles across ranks in place (serial: nothing to do). */
+void nm_par_barrier(void);
+
+/* Sum n doubles across ranks in place, in rank order on every rank (serial: nothing). */
 void nm_par_sum(double *x, int n);
+/* The smallest / largest x over the ranks (exact, so order-free). */
+double nm_par_min(double x);
+double nm_par_max(double x);
+/* all[r * n + i] = value i of rank r, on every rank (all holds size * n doubles). */
+void nm_par_allgather(const double *mine, int n, double *all);
+/* NM_OK on every rank when rc is NM_OK on every rank; otherwise NM_ERR everywhere, and
+ * ranks without an error message of their own record the lowest failing rank's message,
+ * so rank 0 prints the same text the serial build would. */
+int nm_par_agree(int rc);
+
+/* Ownership of n rows (integration points, or nodes) by the ranks. */
+typedef struct {
+    int n, nranks;
+    int *owner;      /* [n] rank of row L */
+    int *off;        /* [nranks + 1] */
+    int *rows;       /* [n] rows of rank r at rows[off[r] .. off[r+1]), ascending */
+    double *buf;     /* exchange buffer (grown on demand) */
+    size_t cap;      /* its capacity in doubles */
+} nm_par_map;
+
+/* Build from owner[n] (values in 0 .. nranks-1; copied). */
+void nm_par_map_build(nm_par_map *m, int n, const int *owner, int nranks);
+void nm_par_map_free(nm_par_map *m);
+/* The rows of this rank and their count. */
+const int *nm_par_map_mine(const nm_par_map *m, int *count);
+/* Every rank has filled the rows it owns of data: row L is data[stride L .. stride L +
+ * stride) or, with row_off (stride ignored), data[row_off[L] .. row_off[L+1]).  Afterwards
+ * every rank holds every row.  Serial (or one rank): nothing to do. */
+void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off);
+
+/* Communication so far on this rank: seconds spent in exchanges and reductions, and
+ * bytes received. */
+double nm_par_comm_seconds(void);
+double nm_par_comm_bytes(void);
 
 #endif

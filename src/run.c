@@ -5,6 +5,7 @@
 #include "error.h"
 #include "mem.h"
 #include "output.h"
+#include "parallel.h"
 #include "platform.h"
 #include "run.h"
 #include "semilag.h"
@@ -51,6 +52,8 @@ static int write_outputs(nm_case *cs, nm_solver *s, nm_outstate *o, const nm_run
     const nm_control *c = &cs->ctl;
     nm_fields f;
     int i, rc = NM_OK;
+    nm_force_share_points(s);   /* MPI: rank 0 writes, and needs every point's state */
+    if (nm_par_rank() != 0) return nm_par_agree(NM_OK);
     nm_timer_start(NM_T_OUTPUT);
     nm_solver_nodal_fields(s);
     for (i = 0; i < 3 * s->n; i++) o->x[i] = cs->mdl.X[i] + s->u_node[i];
@@ -79,7 +82,7 @@ static int write_outputs(nm_case *cs, nm_solver *s, nm_outstate *o, const nm_run
     if (opt->vtk && rc == NM_OK) rc = nm_vtk_write_step(&o->vtk, &f);
     write_history_row(o->history, s);
     nm_timer_stop(NM_T_OUTPUT);
-    return rc;
+    return nm_par_agree(rc);
 }
 
 static int write_start_files(nm_case *cs, const nm_run_options *opt)
@@ -210,8 +213,9 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         s.sm = NULL;
     }
     init_outstate(&o, cs, &s, opt);
-    rc = open_history(&o, opt->outdir);
-    if (rc == NM_OK) rc = write_start_files(cs, opt);
+    rc = nm_par_rank() == 0 ? open_history(&o, opt->outdir) : NM_OK;   /* MPI: rank 0 writes */
+    if (rc == NM_OK && nm_par_rank() == 0) rc = write_start_files(cs, opt);
+    rc = nm_par_agree(rc);
     if (rc == NM_OK) rc = write_outputs(cs, &s, &o, opt);
     if (rc == NM_OK) rep->outputs++;
     if (opt->bar) nm_barcheck_sample(opt->bar, &s);

@@ -46,6 +46,9 @@ typedef struct {
     /* semi-Lagrangian state (LSEMI = 1, owned); NULL in a Lagrangian run, which
      * allocates none of it */
     struct nm_semilag *sl;
+    /* the integration points this rank computes (distribute.h, parallel.h; force.c
+     * builds it at the first force, one rank in the serial build) */
+    struct nm_dist *dist;
 
     /* time */
     double t, dt;              /* current time and step */
@@ -109,6 +112,12 @@ void nm_solver_free(nm_solver *s);
  *   f_I = sum_L V0_L P_L b_I(X_L),  P = J sigma F^-T  (eq. 27 pulled back with eq. 12).
  * Updates F, sig, eps, hist in place. */
 int nm_force_lagrangian(nm_solver *s, const double *d, double *fint);
+/* The distributed build (parallel.h): 1 when this rank computes point L (always 1 with
+ * one rank); share every point's F, stress, strain and history with every rank (before
+ * output: rank 0 writes them); free the distribution. */
+int nm_force_owns_point(const nm_solver *s, int L);
+void nm_force_share_points(nm_solver *s);
+void nm_force_dist_free(nm_solver *s);
 
 /* Internal force of the semi-Lagrangian SNNI discretization (force_semilag.c): shape
  * functions and cells on x = X + d, incremental Hughes-Winget update, cell volumes

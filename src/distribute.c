@@ -1,0 +1,103 @@
+/* distribute.c - distribute.h. */
+#include <string.h>
+#include "distribute.h"
+#include "mem.h"
+#include "partition.h"
+
+static void cut(nm_dist *d, const double *x, const double *w)
+{
+    int *part = nm_alloc((size_t)d->n + 1, sizeof(int), "point parts");
+    int nr = nm_par_size();
+    nm_partition_rcb(d->n, x, w, nr, part);
+    nm_par_map_free(&d->map);
+    nm_par_map_build(&d->map, d->n, part, nr);
+    if (w) {
+        double imb = nm_partition_imbalance(d->n, w, nr, part);
+        if (d->measured < 0 || d->measured >= NM_DIST_MEASURE) d->imbalance_measured = imb;
+        else d->imbalance_model = imb;
+    }
+    nm_free(part);
+}
+
+void nm_dist_init(nm_dist *d, int n, const double *x, const double *w)
+{
+    memset(d, 0, sizeof *d);
+    d->n = n;
+    d->measured = nm_par_size() > 1 ? 0 : -1;
+    if (d->measured == 0) d->cost = nm_alloc(2 * (size_t)n + 1, sizeof(double), "point costs");
+    cut(d, x, w);
+}
+
+void nm_dist_free(nm_dist *d)
+{
+    nm_par_map_free(&d->map);
+    nm_free(d->cost);
+    nm_csr_free(&d->tr);
+    nm_free(d->tent);
+    memset(d, 0, sizeof *d);
+}
+
+int nm_dist_mine(const nm_dist *d, int L)
+{
+    return d->map.nranks == 1 || d->map.owner[L] == nm_par_rank();
+}
+
+int nm_dist_measuring(const nm_dist *d)
+{
+    return d->measured >= 0 && d->measured < NM_DIST_MEASURE;
+}
+
+/* cost[0..n): the smallest step time of each point so far; cost[n..2n): this step's. */
+void nm_dist_cost(nm_dist *d, int L, double seconds, int pass)
+{
+    double *step = d->cost + d->n;
+    step[L] = pass == 0 ? seconds : step[L] + seconds;
+}
+
+int nm_dist_step_done(nm_dist *d)
+{
+    const double *step = d->cost + d->n;
+    const int *mine;
+    int j, count;
+    if (!nm_dist_measuring(d)) return 0;
+    mine = nm_par_map_mine(&d->map, &count);
+    for (j = 0; j < count; j++) {
+        int L = mine[j];
+        if (d->measured == 0 || step[L] < d->cost[L]) d->cost[L] = step[L];
+    }
+    d->measured++;
+    return d->measured == NM_DIST_MEASURE;
+}
+
+void nm_dist_recut(nm_dist *d, const double *x)
+{
+    nm_par_share_rows(&d->map, d->cost, 1, NULL);
+    cut(d, x, d->cost);
+}
+
+void nm_dist_transpose(nm_dist *d, const nm_csr *rows, int ncols)
+{
+    int L, k, I, nnz = rows->off[rows->n];
+    int *fill;
+    if (d->tr.n != ncols || !d->tr.off) {
+        nm_free(d->tr.off);
+        d->tr.off = nm_alloc((size_t)ncols + 1, sizeof(int), "transpose offsets");
+        d->tr.n = ncols;
+    } else {
+        memset(d->tr.off, 0, ((size_t)ncols + 1) * sizeof(int));
+    }
+    nm_free(d->tr.idx);
+    nm_free(d->tent);
+    d->tr.idx = nm_alloc((size_t)nnz + 1, sizeof(int), "transpose points");
+    d->tent = nm_alloc((size_t)nnz + 1, sizeof(int), "transpose entries");
+    for (k = 0; k < nnz; k++) d->tr.off[rows->idx[k] + 1]++;
+    for (I = 0; I < ncols; I++) d->tr.off[I + 1] += d->tr.off[I];
+    fill = nm_alloc((size_t)ncols + 1, sizeof(int), "transpose fill");
+    for (L = 0; L < rows->n; L++)   /* ascending L: each node's list is in point order */
+        for (k = rows->off[L]; k < rows->off[L + 1]; k++) {
+            int at = d->tr.off[rows->idx[k]] + fill[rows->idx[k]]++;
+            d->tr.idx[at] = L;
+            d->tent[at] = k;
+        }
+    nm_free(fill);
+}

@@ -1,0 +1,50 @@
+/* distribute.h - which integration points this rank computes, and the per-node gather
+ * that makes the assembled force independent of that choice.
+ *
+ * The points are cut by recursive coordinate bisection (partition.h), first weighted by
+ * a model of their cost (row length), then once more by their measured cost: during the
+ * first NM_DIST_MEASURE steps every rank times each point it computes, the times are
+ * shared, and the points are bisected again by the smallest time each point took
+ * (robust to preemption on a shared machine).  With one rank nothing is measured.
+ *
+ * The gather (issue 12): f_I = sum over the points L whose row holds I, in ascending L,
+ * starting from 0.0 - the order of the serial scatter, so the bytes are those of the
+ * scatter and do not depend on the number of ranks. */
+#ifndef NM_DISTRIBUTE_H
+#define NM_DISTRIBUTE_H
+
+#include "neighbor.h"
+#include "parallel.h"
+
+#define NM_DIST_MEASURE 3
+
+typedef struct nm_dist {
+    nm_par_map map;   /* point -> rank */
+    int n;
+    double *cost;     /* [n] smallest measured seconds of each point this rank computed */
+    int measured;     /* steps measured so far (-1: measuring is off) */
+    double imbalance_model, imbalance_measured;   /* predicted max/mean of the two cuts */
+    /* the transpose of the point rows: node I's entries at tr.off[I] .. tr.off[I+1],
+     * tr.idx = the points (ascending), tent = the entry index k in the point rows */
+    nm_csr tr;
+    int *tent;
+} nm_dist;
+
+/* Cut n points at x[3n] with weights w (NULL: unit) among the ranks. */
+void nm_dist_init(nm_dist *d, int n, const double *x, const double *w);
+void nm_dist_free(nm_dist *d);
+/* 1 when this rank computes point L. */
+int nm_dist_mine(const nm_dist *d, int L);
+/* While measuring: record that point L took `seconds` in this step's pass `pass` (0 for
+ * the first pass of a step, which starts a new minimum candidate; later passes add). */
+int nm_dist_measuring(const nm_dist *d);
+void nm_dist_cost(nm_dist *d, int L, double seconds, int pass);
+/* Called once per step after the passes: counts the step; returns 1 when the measured
+ * cut is due now (the caller then shares every point array with the current map and
+ * calls nm_dist_recut). */
+int nm_dist_step_done(nm_dist *d);
+void nm_dist_recut(nm_dist *d, const double *x);
+/* Rebuild the transpose of the rows (ncols nodes). */
+void nm_dist_transpose(nm_dist *d, const nm_csr *rows, int ncols);
+
+#endif
