@@ -21,6 +21,7 @@
 #include "platform.h"
 #include "prepro.h"
 #include "report.h"
+#include "report_ranks.h"
 #include "run.h"
 #include "semilag.h"
 #include "solver.h"
@@ -269,6 +270,7 @@ int main(int argc, char **argv)
 
     /* epilog: check and report */
     nm_report_summary(stdout, &cs, &rep, nm_wall_seconds() - t_start);
+    nm_ranks_print(stdout, rep.wall);   /* MPI build only: per-rank shares and times */
     if (o.verify_bar) {
         nm_barcheck_report(stdout, &bar, rep.wall);
         nm_barcheck_free(&bar);

@@ -169,8 +169,7 @@ int nm_force_lagrangian(nm_solver *s, const double *d, double *fint)
     nm_timer_start(NM_T_STRESS);
     rc = stress_pass(s, dist, d);
     nm_timer_stop(NM_T_STRESS);
-    if (nm_par_agree(rc) != NM_OK) return NM_ERR;
-    nm_par_share_rows(&dist->map, s->P, 9, NULL);
+    if (nm_par_share_rows_agree(&dist->map, s->P, 9, NULL, rc) != NM_OK) return NM_ERR;
     nm_timer_start(NM_T_FORCE);
     gather_forces(s->sm, dist, s->P, fint);
     nm_timer_stop(NM_T_FORCE);

@@ -210,13 +210,15 @@ static double *row_ptr(double *data, int L, int stride, const int *row_off)
     return data + (row_off ? (size_t)row_off[L] : (size_t)stride * L);
 }
 
-void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off)
+/* One flag per rank rides after its rows (1.0: this rank failed). */
+int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc)
 {
-    int r, j, *counts;
+    int r, j, *counts, from = -1;
     size_t total = 0, pos, mine_at = 0;
-    if (m->nranks == 1 || par_size == 1) return;
+    if (m->nranks == 1 || par_size == 1) return rc;
     counts = nm_alloc((size_t)par_size, sizeof(int), "exchange counts");
     for (r = 0; r < par_size; r++) {
+        counts[r] = 1;
         for (j = m->off[r]; j < m->off[r + 1]; j++) counts[r] += row_len(m->rows[j], stride, row_off);
         if (r < par_rank) mine_at += (size_t)counts[r];
         total += (size_t)counts[r];
@@ -231,16 +233,33 @@ void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_o
         memcpy(m->buf + pos, row_ptr(data, L, stride, row_off), (size_t)len * sizeof(double));
         pos += (size_t)len;
     }
+    m->buf[pos] = rc != NM_OK ? 1.0 : 0.0;
     allgatherv(m->buf + total + mine_at, counts[par_rank], m->buf, counts);
-    for (r = 0, pos = 0; r < par_size; r++)
+    for (r = 0, pos = 0; r < par_size; r++) {
         for (j = m->off[r]; j < m->off[r + 1]; j++) {
             int L = m->rows[j], len = row_len(L, stride, row_off);
             if (r != par_rank) memcpy(row_ptr(data, L, stride, row_off), m->buf + pos, (size_t)len * sizeof(double));
             pos += (size_t)len;
         }
+        if (m->buf[pos++] != 0.0 && from < 0) from = r;
+    }
     nm_free(counts);
+    if (from < 0) return NM_OK;
+    share_message(from);
+    return NM_ERR;
+}
+
+void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off)
+{
+    (void)nm_par_share_rows_agree(m, data, stride, row_off, NM_OK);
 }
 #else
+int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc)
+{
+    (void)m; (void)data; (void)stride; (void)row_off;
+    return rc;
+}
+
 void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off)
 {
     (void)m; (void)data; (void)stride; (void)row_off;

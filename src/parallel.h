@@ -52,6 +52,8 @@ const int *nm_par_map_mine(const nm_par_map *m, int *count);
  * stride) or, with row_off (stride ignored), data[row_off[L] .. row_off[L+1]).  Afterwards
  * every rank holds every row.  Serial (or one rank): nothing to do. */
 void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off);
+/* The same, and nm_par_agree(rc) in the same exchange (one collective, not two). */
+int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc);
 
 /* Communication so far on this rank: seconds spent in exchanges and reductions, and
  * bytes received. */

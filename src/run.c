@@ -7,6 +7,7 @@
 #include "output.h"
 #include "parallel.h"
 #include "platform.h"
+#include "report_ranks.h"
 #include "run.h"
 #include "semilag.h"
 #include "timers.h"
@@ -299,6 +300,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     }
     if (close_history(&o) != NM_OK) rc = NM_ERR;   /* also after a failed run: the rows so far */
     free_outstate(&o);
+    nm_ranks_note(&s);   /* MPI: this rank's share for the summary */
     nm_solver_free(&s);
     return rc;
 }
