@@ -1,4 +1,5 @@
 /* distribute.c - distribute.h. */
+#include <stdlib.h>
 #include <string.h>
 #include "distribute.h"
 #include "mem.h"
@@ -8,7 +9,8 @@ static void cut(nm_dist *d, const double *x, const double *w)
 {
     int *part = nm_alloc((size_t)d->n + 1, sizeof(int), "point parts");
     int nr = nm_par_size();
-    nm_partition_rcb(d->n, x, w, nr, part);
+    const char *empty = getenv("NMAP_EMPTY_RANK");   /* test hook: this rank owns nothing */
+    nm_partition_rcb(d->n, x, w, nr, empty ? atoi(empty) : -1, part);
     nm_par_map_free(&d->map);
     nm_par_map_build(&d->map, d->n, part, nr);
     if (w) {

@@ -6,6 +6,8 @@
  * first NM_DIST_MEASURE steps every rank times each point it computes, the times are
  * shared, and the points are bisected again by the smallest time each point took
  * (robust to preemption on a shared machine).  With one rank nothing is measured.
+ * The environment variable NMAP_EMPTY_RANK=r leaves rank r without points (a test of
+ * that decomposition: tests/mpi/run.sh).
  *
  * The gather (issue 12): f_I = sum over the points L whose row holds I, in ascending L,
  * starting from 0.0 - the order of the serial scatter, so the bytes are those of the
@@ -24,6 +26,8 @@ typedef struct nm_dist {
     double *cost;     /* [n] smallest measured seconds of each point this rank computed */
     int measured;     /* steps measured so far (-1: measuring is off) */
     double imbalance_model, imbalance_measured;   /* predicted max/mean of the two cuts */
+    double step_bytes;   /* bytes this rank received in the per-force exchanges */
+    int forces;          /* force evaluations */
     /* the transpose of the point rows: node I's entries at tr.off[I] .. tr.off[I+1],
      * tr.idx = the points (ascending), tent = the entry index k in the point rows */
     nm_csr tr;

@@ -165,6 +165,7 @@ void nm_force_dist_free(nm_solver *s)
 int nm_force_lagrangian(nm_solver *s, const double *d, double *fint)
 {
     nm_dist *dist = lagrangian_dist(s);
+    double bytes0 = nm_par_comm_bytes();
     int rc;
     nm_timer_start(NM_T_STRESS);
     rc = stress_pass(s, dist, d);
@@ -174,6 +175,8 @@ int nm_force_lagrangian(nm_solver *s, const double *d, double *fint)
     gather_forces(s->sm, dist, s->P, fint);
     nm_timer_stop(NM_T_FORCE);
     nm_par_share_rows(&dist->map, fint, 3, NULL);
+    dist->step_bytes += nm_par_comm_bytes() - bytes0;
+    dist->forces++;
     if (nm_dist_step_done(dist)) {   /* the measured cut: the point state moves with it */
         nm_force_share_points(s);
         nm_dist_recut(dist, s->mdl->X);

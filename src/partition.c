@@ -1,5 +1,4 @@
 /* partition.c - partition.h: recursive coordinate bisection. */
-#include <stdlib.h>
 #include <string.h>
 #include "mem.h"
 #include "partition.h"
@@ -68,11 +67,10 @@ static void bisect(rcb_ctx *c, int *idx, int n, int first, int np)
     bisect(c, idx + cut, n - cut, first + nlow, np - nlow);
 }
 
-void nm_partition_rcb(int n, const double *x, const double *w, int nparts, int *part)
+void nm_partition_rcb(int n, const double *x, const double *w, int nparts, int empty, int *part)
 {
     rcb_ctx c;
-    const char *env = getenv("NMAP_EMPTY_RANK");
-    int i, empty = env && nparts > 1 ? atoi(env) : -1;
+    int i;
     if (n <= 0) return;
     c.x = x;
     c.w = w;
@@ -80,7 +78,7 @@ void nm_partition_rcb(int n, const double *x, const double *w, int nparts, int *
     c.idx = nm_alloc(2 * (size_t)n, sizeof(int), "bisection order");
     c.tmp = c.idx + n;
     for (i = 0; i < n; i++) c.idx[i] = i;
-    if (empty >= 0 && empty < nparts) {
+    if (nparts > 1 && empty >= 0 && empty < nparts) {
         bisect(&c, c.idx, n, 0, nparts - 1);
         for (i = 0; i < n; i++)
             if (part[i] >= empty) part[i]++;

@@ -7,10 +7,10 @@
 #define NM_PARTITION_H
 
 /* part[L] in 0 .. nparts-1 for the n points at x[3n] with weights w[n] (w NULL: unit
- * weights; weights must be >= 0).  When the environment variable NMAP_EMPTY_RANK names
- * a part (0-based) and nparts > 1, that part gets no point and the others share them
- * (a test hook: a decomposition in which one rank owns nothing). */
-void nm_partition_rcb(int n, const double *x, const double *w, int nparts, int *part);
+ * weights; weights must be >= 0).  When empty names a part (0 .. nparts-1) and nparts > 1,
+ * that part gets no point and the others share them (a decomposition in which one rank
+ * owns nothing; -1: none). */
+void nm_partition_rcb(int n, const double *x, const double *w, int nparts, int empty, int *part);
 
 /* The largest part weight over the mean part weight (1 = perfect balance). */
 double nm_partition_imbalance(int n, const double *w, int nparts, const int *part);

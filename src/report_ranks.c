@@ -6,12 +6,41 @@
 #include "report_ranks.h"
 #include "timers.h"
 
-enum { C_POINTS, C_SEARCH, C_SHAPE, C_STRESS, C_FORCE, C_COMM, C_LOOP, C_BYTES, C_N };
+enum { C_POINTS, C_SEARCH, C_SHAPE, C_STRESS, C_FORCE, C_COMM, C_LOOP, C_BYTES, C_GNODES, C_GPOINTS, C_SBYTES,
+       C_FORCES, C_N };
 
 static struct {
     int have;
     double points, total, imb_model, imb_measured;
+    double ghost_nodes, ghost_points, step_bytes, forces;
 } note;
+
+/* For the ghost-layer decomposition on paper (docs/notes/mpi.md): the nodes other ranks
+ * own that this rank's point rows read (their d is needed), and the points other ranks
+ * own whose rows hold this rank's nodes (their P is needed for the gather). */
+static void count_ghosts(const nm_solver *s)
+{
+    const nm_csr *nb = &s->sm->nb;
+    const nm_dist *d = s->dist;
+    unsigned char *seen = nm_alloc((size_t)s->n + 1, 2, "ghost marks");
+    const int *mine;
+    int j, k, count;
+    mine = nm_par_map_mine(&d->map, &count);
+    for (j = 0; j < count; j++) {
+        int L = mine[j];
+        for (k = nb->off[L]; k < nb->off[L + 1]; k++)
+            if (!nm_dist_mine(d, nb->idx[k]) && !seen[nb->idx[k]]) {
+                seen[nb->idx[k]] = 1;
+                note.ghost_nodes += 1.0;
+            }
+        for (k = d->tr.off[L]; k < d->tr.off[L + 1]; k++)
+            if (!nm_dist_mine(d, d->tr.idx[k]) && !seen[s->n + 1 + d->tr.idx[k]]) {
+                seen[s->n + 1 + d->tr.idx[k]] = 1;
+                note.ghost_points += 1.0;
+            }
+    }
+    nm_free(seen);
+}
 
 void nm_ranks_note(const nm_solver *s)
 {
@@ -23,6 +52,9 @@ void nm_ranks_note(const nm_solver *s)
         note.total = (double)s->dist->n;
         note.imb_model = s->dist->imbalance_model;
         note.imb_measured = s->dist->imbalance_measured;
+        note.step_bytes = s->dist->step_bytes;
+        note.forces = (double)s->dist->forces;
+        if (!s->sl && s->sm) count_ghosts(s);
     }
     note.points = (double)count;
 }
@@ -48,6 +80,23 @@ static double busy_imbalance(const double *all, int size)
     return sum > 0.0 ? top * (double)size / sum : 1.0;
 }
 
+/* Bytes per step: what the replicated exchange moves (9 + 3 doubles of every point and
+ * node another rank owns, plus a flag per rank and exchange) against what a ghost-layer
+ * decomposition would (3 doubles per ghost node, 9 per ghost point). */
+static void print_volumes(FILE *f, const double *all, int size, double total)
+{
+    int r;
+    fprintf(f, "exchange per force and rank, bytes: replicated 8 x (12 x points of the other ranks + 2 x (ranks - 1));\n"
+               "  a ghost-layer decomposition would need 8 x (3 x ghost nodes + 9 x ghost points) (docs/notes/mpi.md)\n");
+    for (r = 0; r < size; r++) {
+        const double *v = all + (size_t)r * C_N;
+        double repl = 8.0 * (12.0 * (total - v[C_POINTS]) + 2.0 * (size - 1));
+        fprintf(f, "  rank %3d replicated %.6g, measured %.6g (mean of %.0f forces); ghost nodes %.0f, ghost points "
+                   "%.0f: %.6g\n", r, repl, v[C_FORCES] > 0.0 ? v[C_SBYTES] / v[C_FORCES] : 0.0, v[C_FORCES],
+                v[C_GNODES], v[C_GPOINTS], 8.0 * (3.0 * v[C_GNODES] + 9.0 * v[C_GPOINTS]));
+    }
+}
+
 void nm_ranks_print(FILE *f, double loop)
 {
     int size = nm_par_size(), r;
@@ -62,6 +111,10 @@ void nm_ranks_print(FILE *f, double loop)
     mine[C_COMM] = nm_par_comm_seconds();
     mine[C_LOOP] = loop;
     mine[C_BYTES] = nm_par_comm_bytes();
+    mine[C_GNODES] = note.ghost_nodes;
+    mine[C_GPOINTS] = note.ghost_points;
+    mine[C_SBYTES] = note.step_bytes;
+    mine[C_FORCES] = note.forces;
     all = nm_alloc((size_t)size * C_N, sizeof(double), "rank report");
     nm_par_allgather(mine, C_N, all);
     fprintf(f, "ranks: %d (MPI); integration points, their share, seconds in neighbour search, shape functions,\n"
@@ -72,6 +125,7 @@ void nm_ranks_print(FILE *f, double loop)
     }
     fprintf(f, "load imbalance (largest / mean busy time): %.3f; predicted by the cut: %.3f on the cost model, "
                "%.3f on the measured costs\n", busy_imbalance(all, size), note.imb_model, note.imb_measured);
+    print_volumes(f, all, size, note.total);
     if (serial && atof(serial) > 0.0 && slowest > 0.0)
         fprintf(f, "parallel efficiency: serial time loop %.4g s / (%d x %.4g s) = %.1f %%\n", atof(serial), size,
                 slowest, 100.0 * atof(serial) / ((double)size * slowest));
