@@ -61,11 +61,9 @@ int nm_par_rank(void) { return par_rank; }
 int nm_par_size(void) { return par_size; }
 int nm_par_built_with_mpi(void) { return 1; }
 
-void nm_par_barrier(void)
+void nm_par_barrier(void)   /* a wait for the prolog, not an exchange: not counted */
 {
-    double t0 = nm_wall_seconds();
     if (par_up) MPI_Barrier(MPI_COMM_WORLD);
-    comm_seconds += nm_wall_seconds() - t0;
 }
 
 void nm_par_allgather(const double *mine, int n, double *all)

@@ -2,9 +2,10 @@
 # make test-mpi: the MPI build (make MPI=1, build-mpi/nmap) against the serial build, byte
 # for byte (every output file: DISP/SIGEP, VTK, history.csv, NodalMass ...), on 1, 2 and
 # 3 ranks, for the wave bar (Lagrangian SCNI), a coarse Taylor bar (semi-Lagrangian,
-# contact with the plate) and two elastic bars in contact (tests/mpi/two_bars.*; on 2
-# ranks the bisection puts one bar on each rank, so the contact pair is split across
-# ranks).  Also: the wave bar on 3 ranks with rank 1 owning no point (NMAP_EMPTY_RANK).
+# contact with the plate) and two elastic bars in contact (tests/mpi/two_bars.*; once the
+# semi-Lagrangian points are distributed, 2 ranks put one bar on each rank, the contact
+# pair split across ranks: checked below, SKIP while every rank computes every point).
+# Also: the wave bar on 3 ranks with rank 1 owning no point (NMAP_EMPTY_RANK).
 # Says "skipped" and succeeds when mpicc, mpirun or <mpi.h> is missing.
 #   sh tests/mpi/run.sh [SERIAL_NMAP]
 set -u
