@@ -13,6 +13,7 @@ static struct {
     int have;
     double points, total, imb_model, imb_measured;
     double ghost_nodes, ghost_points, step_bytes, forces;
+    int replicated;   /* the semi-Lagrangian path: every rank computed every point */
 } note;
 
 /* For the ghost-layer decomposition on paper (docs/notes/mpi.md): the nodes other ranks
@@ -47,6 +48,7 @@ void nm_ranks_note(const nm_solver *s)
     int count = s->n;
     note.have = 1;
     note.total = (double)s->n;
+    note.replicated = !s->dist;
     if (s->dist) {
         (void)nm_par_map_mine(&s->dist->map, &count);
         note.total = (double)s->dist->n;
@@ -123,9 +125,14 @@ void nm_ranks_print(FILE *f, double loop)
         print_rank(f, r, all + (size_t)r * C_N, note.total);
         if (all[(size_t)r * C_N + C_LOOP] > slowest) slowest = all[(size_t)r * C_N + C_LOOP];
     }
-    fprintf(f, "load imbalance (largest / mean busy time): %.3f; predicted by the cut: %.3f on the cost model, "
-               "%.3f on the measured costs\n", busy_imbalance(all, size), note.imb_model, note.imb_measured);
-    print_volumes(f, all, size, note.total);
+    if (note.replicated) {
+        fprintf(f, "every rank computed every point (the semi-Lagrangian path is not distributed); "
+                   "busy-time imbalance %.3f\n", busy_imbalance(all, size));
+    } else {
+        fprintf(f, "load imbalance (largest / mean busy time): %.3f; predicted by the cut: %.3f on the cost model, "
+                   "%.3f on the measured costs\n", busy_imbalance(all, size), note.imb_model, note.imb_measured);
+        print_volumes(f, all, size, note.total);
+    }
     if (serial && atof(serial) > 0.0 && slowest > 0.0)
         fprintf(f, "parallel efficiency: serial time loop %.4g s / (%d x %.4g s) = %.1f %%\n", atof(serial), size,
                 slowest, 100.0 * atof(serial) / ((double)size * slowest));

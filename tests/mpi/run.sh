@@ -11,7 +11,7 @@
 set -u
 NMAP=${1:-./nmap}
 if ! command -v mpicc > /dev/null 2>&1 || ! command -v mpirun > /dev/null 2>&1 \
-   || ! printf '#include <mpi.h>\n' | mpicc -E - > /dev/null 2>&1; then
+   || ! printf '#include <mpi.h>\n' | mpicc -x c -E - > /dev/null 2>&1; then
     echo "test-mpi: skipped (mpicc, mpirun or mpi.h not found; install openmpi-bin and libopenmpi-dev)"
     exit 0
 fi
