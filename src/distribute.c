@@ -26,7 +26,12 @@ void nm_dist_init(nm_dist *d, int n, const double *x, const double *w)
     memset(d, 0, sizeof *d);
     d->n = n;
     d->measured = nm_par_size() > 1 ? 0 : -1;
-    if (d->measured == 0) d->cost = nm_alloc(2 * (size_t)n + 1, sizeof(double), "point costs");
+    if (d->measured == 0) {
+        int L;
+        d->cost = nm_alloc(3 * (size_t)n + 1, sizeof(double), "point costs");
+        d->model = d->cost + 2 * (size_t)n;
+        for (L = 0; L < n; L++) d->model[L] = w ? w[L] : 1.0;
+    }
     cut(d, x, w);
 }
 
@@ -71,9 +76,25 @@ int nm_dist_step_done(nm_dist *d)
     return d->measured == NM_DIST_MEASURE;
 }
 
+/* Scale each rank's measured costs to its points' model weight (distribute.h). */
+static void normalize_per_rank(nm_dist *d)
+{
+    int r, j;
+    for (r = 0; r < d->map.nranks; r++) {
+        double meas = 0.0, model = 0.0;
+        for (j = d->map.off[r]; j < d->map.off[r + 1]; j++) {
+            meas += d->cost[d->map.rows[j]];
+            model += d->model[d->map.rows[j]];
+        }
+        if (meas > 0.0)
+            for (j = d->map.off[r]; j < d->map.off[r + 1]; j++) d->cost[d->map.rows[j]] *= model / meas;
+    }
+}
+
 void nm_dist_recut(nm_dist *d, const double *x)
 {
     nm_par_share_rows(&d->map, d->cost, 1, NULL);
+    normalize_per_rank(d);
     cut(d, x, d->cost);
 }
 

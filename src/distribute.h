@@ -5,7 +5,11 @@
  * a model of their cost (row length), then once more by their measured cost: during the
  * first NM_DIST_MEASURE steps every rank times each point it computes, the times are
  * shared, and the points are bisected again by the smallest time each point took
- * (robust to preemption on a shared machine).  With one rank nothing is measured.
+ * (robust to preemption on a shared machine).  Each rank's measured costs are scaled so
+ * that they add up to its points' model weight: the measurement decides how the cost is
+ * spread over the points, not how fast the rank that happened to measure them was (on a
+ * shared machine that differs from one moment to the next).  With one rank nothing is
+ * measured.
  * The environment variable NMAP_EMPTY_RANK=r leaves rank r without points (a test of
  * that decomposition: tests/mpi/run.sh).
  *
@@ -24,6 +28,7 @@ typedef struct nm_dist {
     nm_par_map map;   /* point -> rank */
     int n;
     double *cost;     /* [n] smallest measured seconds of each point this rank computed */
+    double *model;    /* [n] the cost model's weights (NULL: unit) */
     int measured;     /* steps measured so far (-1: measuring is off) */
     double imbalance_model, imbalance_measured;   /* predicted max/mean of the two cuts */
     double step_bytes;   /* bytes this rank received in the per-force exchanges */
