@@ -34,7 +34,7 @@ typedef struct {
     const char *case_dir;
     char outdir[1024];
     int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps, integration, stabilize, tangent, vci;
-    double dt_safety, stab_coef;
+    double dt_safety, stab_coef, hourglass;
 } nm_options;
 
 static void usage(FILE *f)
@@ -76,6 +76,9 @@ static void usage(FILE *f)
         "  --vci             with nsni: correct the interior test functions so that the\n"
         "                    linear patch test holds on any particle arrangement (off by\n"
         "                    default: the correction is not momentum-conserving)\n"
+        "  --hourglass C     with nsni: the particle-mode control, a penalty on each particle's\n"
+        "                    departure from the RK interpolant of its neighbours, stiffness\n"
+        "                    C (lambda + 2G) V / h^2 (default 0.05; 0 turns it off)\n"
         "  --no-vtk          do not write .vtu/.pvd files\n"
         "  --quiet           no progress line\n"
         "  --help, --version\n"
@@ -113,7 +116,7 @@ static int parse_options(int argc, char **argv, nm_options *o)
     int i;
     memset(o, 0, sizeof *o);
     o->vtk = 1;
-    o->dt_safety = 0.0;   /* 0: the path's default, nm_default_dt_safety() */
+    o->dt_safety = 0.0;   /* 0: the path's default, nm_dt_safety() */
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) { usage(stdout); exit(0); }
@@ -135,6 +138,12 @@ static int parse_options(int argc, char **argv, nm_options *o)
         }
         else if (strcmp(a, "--quiet") == 0) o->quiet = 1;
         else if (strcmp(a, "--vci") == 0) o->vci = 1;
+        else if (strcmp(a, "--hourglass") == 0 && i + 1 < argc) {
+            char *end;
+            double v = strtod(argv[++i], &end);
+            if (*end || !(v >= 0.0 && v <= 100.0)) { fprintf(stderr, "error: --hourglass: expected a number from 0 (off) to 100, found '%s'\n", argv[i]); return 2; }
+            o->hourglass = v > 0.0 ? v : -1.0;
+        }
         else if (strcmp(a, "--max-steps") == 0 && i + 1 < argc) {
             char *end;
             long v = strtol(argv[++i], &end, 10);
@@ -225,12 +234,10 @@ int main(int argc, char **argv)
         return fail_case(&cs, NM_EXIT_IO);
     nm_par_barrier();   /* MPI: rank 0 alone prepares and writes the output directory */
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
-    if (!(o.dt_safety > 0.0)) o.dt_safety = nm_default_dt_safety(&cs.ctl);
-    {   /* the step count must fit the int counter (refused before it is computed) */
-        double dt0 = o.dt_safety * cs.dt.dt_crit;
-        if (cs.ctl.tims[2] < dt0) dt0 = cs.ctl.tims[2];
-        if (nm_control_check_steps(&cs.ctl, dt0) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
-    }
+    o.dt_safety = nm_dt_safety(o.dt_safety, cs.ctl.lsemi);
+    /* the step count must fit the int counter (refused before it is computed) */
+    if (nm_control_check_steps(&cs.ctl, nm_dt_first(cs.ctl.tims[2], o.dt_safety, cs.dt.dt_crit)) != NM_OK)
+        return fail_case(&cs, NM_EXIT_INPUT);
     dt = nm_choose_timestep(stdout, &cs, o.dt_safety, &nstep);
     if (o.check) {
         nm_report_check(stdout, &cs, dt, nstep);
@@ -253,6 +260,7 @@ int main(int argc, char **argv)
     ropt.tangent = o.tangent;
     ropt.vci = o.vci;
     ropt.stab_coef = o.stab_coef;
+    ropt.hourglass = o.hourglass;
     ropt.dt_safety = o.dt_safety;
     if (o.verify_bar && nm_par_size() > 1) {
         fprintf(stderr, "error: --verify=wavebar runs on one rank only (its history file is written as it runs)\n");
