@@ -57,13 +57,19 @@ $(BUILD)/test_%.o: tests/test_%.c tests/harness.h $(HDR) | $(BUILD)
 $(BUILD)/nmap_tests: tests/main.c $(BUILD)/tests.inc $(TOBJ) $(LIB)
 	$(CC) $(CFLAGS) $(DETFLAGS) -Isrc -Itests -I$(BUILD) tests/main.c $(TOBJ) $(LIB) $(LDLIBS) -o $@
 
+# `make test` runs each test as its own process, TEST_JOBS at a time (tests/parallel.sh;
+# TEST_JOBS=1 runs them one after the other); `build/nmap_tests [FILTER]` runs them in one
+# process.  `make sanitize` sets NMAP_TEST_LIGHT=1: the heaviest tests run their cases at
+# a smaller size (fewer particles or steps), same tolerances, every assertion
+# (tests/harness.h nm_test_light).
+TEST_JOBS ?= 2
 test: $(NMAP) $(BUILD)/nmap_tests
-	$(BUILD)/nmap_tests --nmap $(NMAP)
+	sh tests/parallel.sh $(BUILD)/nmap_tests $(NMAP) build/test-tmp $(TEST_JOBS)
 
 SANFLAGS = -std=c99 -pedantic -Wall -Wextra -O1 -g -fno-omit-frame-pointer \
            -fsanitize=address,undefined -fno-sanitize-recover=undefined
 sanitize:
-	$(MAKE) BUILD=build-san NMAP=build-san/nmap CFLAGS="$(SANFLAGS)" test
+	NMAP_TEST_LIGHT=1 $(MAKE) BUILD=build-san NMAP=build-san/nmap CFLAGS="$(SANFLAGS)" test
 
 run: $(NMAP)
 	$(NMAP) prepro examples/wave_bar/bar.shape examples/wave_bar/NMAP_Input.dat -o $(BUILD)/cases/wave_bar
@@ -72,16 +78,20 @@ run: $(NMAP)
 verify: $(NMAP)
 	$(NMAP) verify --quick -o $(BUILD)/verify-quick
 
+# PLOT_CSV: the results the diagrams are drawn from; the committed figures are drawn from
+# docs/figures/verify_full.csv (`make plots PLOT_CSV=docs/figures/verify_full.csv`; what
+# it holds and which runs made it: VALIDATION.md 5b).
 VERIFY_FULL ?= $(BUILD)/verify-full
+PLOT_CSV ?= $(VERIFY_FULL)/results.csv
 plots: $(NMAP)
-	test -f $(VERIFY_FULL)/results.csv || nice $(NMAP) verify --full -o $(VERIFY_FULL)
+	test -f $(PLOT_CSV) || nice $(NMAP) verify --full -o $(VERIFY_FULL)
 	mkdir -p docs/figures
-	$(NMAP) plot $(VERIFY_FULL)/results.csv --plot wavebar -o docs/figures/wavebar.svg \
+	$(NMAP) plot $(PLOT_CSV) --plot wavebar -o docs/figures/wavebar.svg \
 	    --title "Wave bar: free-end displacement error against run time (t = 1e-4 s)" \
 	    --ylabel "relative L2 error of u(t) at the free end"
-	$(NMAP) plot $(VERIFY_FULL)/results.csv --plot taylor_height -o docs/figures/taylor_height.svg \
+	$(NMAP) plot $(PLOT_CSV) --plot taylor_height -o docs/figures/taylor_height.svg \
 	    --title "Taylor bar: final height error against run time" --ylabel "|H / 1.651 cm - 1|"
-	$(NMAP) plot $(VERIFY_FULL)/results.csv --plot taylor_radius -o docs/figures/taylor_radius.svg \
+	$(NMAP) plot $(PLOT_CSV) --plot taylor_radius -o docs/figures/taylor_radius.svg \
 	    --title "Taylor bar: impact-face radius error against run time" --ylabel "|R / 0.835 cm - 1|"
 
 bench: $(NMAP)

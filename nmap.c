@@ -78,7 +78,7 @@ static void usage(FILE *f)
         "                    default: the correction is not momentum-conserving)\n"
         "  --hourglass C     with nsni: the particle-mode control, a penalty on each particle's\n"
         "                    departure from the RK interpolant of its neighbours, stiffness\n"
-        "                    C (lambda + 2G) V / h^2 (default 0.05; 0 turns it off)\n"
+        "                    C (lambda + 2G) V / h^2 (default 0.03; 0 turns it off)\n"
         "  --no-vtk          do not write .vtu/.pvd files\n"
         "  --quiet           no progress line\n"
         "  --help, --version\n"
@@ -230,7 +230,8 @@ int main(int argc, char **argv)
     copt.stabilize = o.stabilize;
     copt.stab_coef = o.stab_coef;
     if (nm_case_discretize(&cs, &copt) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
-    if (!o.check && nm_par_rank() == 0 && nm_output_prepare_dir(o.outdir, stdout) != NM_OK)
+    /* LNEW = 0 keeps the earlier run's results: nm_run removes only those after its restart set */
+    if (!o.check && cs.ctl.lnew != 0 && nm_par_rank() == 0 && nm_output_prepare_dir(o.outdir, stdout) != NM_OK)
         return fail_case(&cs, NM_EXIT_IO);
     nm_par_barrier();   /* MPI: rank 0 alone prepares and writes the output directory */
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
@@ -275,6 +276,11 @@ int main(int argc, char **argv)
         ropt.bar = &bar;
     }
     rc = nm_run(&cs, &ropt, &rep);
+    if (rc != NM_OK && nm_error_kind() == NM_KIND_INPUT) {   /* a refused restart file: nothing ran */
+        if (o.verify_bar) nm_barcheck_free(&bar);
+        nm_par_finalize();
+        return fail_case(&cs, NM_EXIT_INPUT);
+    }
 
     /* epilog: check and report */
     nm_report_summary(stdout, &cs, &rep, nm_wall_seconds() - t_start);

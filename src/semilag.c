@@ -14,7 +14,7 @@
 
 /* The particle-mode control's coefficient with the one-point NSNI integration (hourglass.h;
  * chosen in VALIDATION.md 4c).  The 7-point SNNI runs without it, as NMAP 1.0. */
-#define NM_HOURGLASS_DEFAULT 0.05
+#define NM_HOURGLASS_DEFAULT 0.03
 #define SL_SLACK 1e-9   /* relative slack of the reach tests (round-off of the coordinates) */
 
 void nm_slcand_free(nm_slcand *c)
@@ -295,6 +295,12 @@ static void mark_frozen_rows(nm_semilag *sl)
     }
 }
 
+void nm_semilag_mark_rows(nm_semilag *sl, const nm_model *m)
+{
+    if (sl->wk.frozen_node) mark_frozen_rows(sl);
+    if (sl->wk.mixed_row) mark_mixed_rows(sl, m);
+}
+
 int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt)
 {
     int due, rc = NM_OK;
@@ -311,8 +317,7 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
     if (due) {
         rc = search_now(sl, m, v, dt);
         sl->st.since = 0;
-        if (rc == NM_OK && sl->wk.frozen_node) mark_frozen_rows(sl);
-        if (rc == NM_OK && sl->wk.mixed_row) mark_mixed_rows(sl, m);
+        if (rc == NM_OK) nm_semilag_mark_rows(sl, m);
         /* at every search, early ones included: in an impact the early searches mark the
          * fast rearrangement of the particles, exactly when the step must follow (the
          * coarse Taylor bar goes unstable when the estimate is kept for IBOXSW steps) */
@@ -336,8 +341,7 @@ double nm_semilag_stable_dt(const nm_semilag *sl)
 int nm_semilag_resolve_options(nm_semilag_options *o)
 {
     if (o->integration == NM_INTEG_DEFAULT) o->integration = NM_INTEG_NSNI;
-    if (o->stabilize == NM_STAB_DEFAULT)
-        o->stabilize = o->integration == NM_INTEG_NSNI ? NM_STAB_GRADIENT : NM_STAB_NONE;
+    if (o->stabilize == NM_STAB_DEFAULT) o->stabilize = NM_STAB_NONE;   /* NSNI: the particle-mode control instead */
     if (o->tangent == NM_TAN_DEFAULT) o->tangent = o->stabilize == NM_STAB_GRADIENT ? NM_TAN_POINTS : NM_TAN_CURRENT;
     if (!(o->stab_coef > 0.0)) o->stab_coef = 1.0;
     if (o->hourglass == 0.0) o->hourglass = o->integration == NM_INTEG_NSNI ? NM_HOURGLASS_DEFAULT : -1.0;

@@ -23,6 +23,9 @@ enum {                       /* what a case runs (verify_cases.c) */
     NM_VC_LONGRUN,           /* catalogue: free elastic block, p0 steps: energy drift */
     NM_VC_SPIN,              /* catalogue: free block spun at p0 rad/s: rigid-rotation stress */
     NM_VC_WAVENU,            /* catalogue: coarse wave bar with Poisson ratio p0 to t = p1 */
+    NM_VC_TWOBODY,           /* catalogue: block impact on a free block in contact:
+                                p = {E_B / E_A, rho_B / rho_A, step cap (0: none), ICONTACT} */
+    NM_VC_TENSION,           /* catalogue: semi-Lagrangian block pulled to p0 x its length */
     NM_VC_MATPOINT           /* material-point paths (mat_*.c): slot for the materials work */
 };
 
@@ -48,7 +51,7 @@ typedef struct {
                               * one with the elastic tangent where the case asks for it) */
 } nm_verify_case;
 
-enum { NM_VS_DEFAULT = 0, NM_VS_SNNI7 = 1 };
+enum { NM_VS_DEFAULT = 0, NM_VS_SNNI7 = 1, NM_VS_GRADIENT = 2 };   /* GRADIENT: NSNI, --stabilize=gradient --hourglass 0 */
 
 extern const nm_verify_case nm_verify_cases[];
 extern const int nm_verify_ncases;

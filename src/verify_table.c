@@ -9,6 +9,7 @@
 
 #define WB "free-end u, relative L2 over the history vs d'Alembert"
 #define SL_STAB "semi-Lagrangian SNNI + sub-cell stabilization"
+#define TENSION_DEFAULT_TOL 3.5   /* measured 3.17 (a tear; the remedy row: 1.79) */
 
 const nm_verify_case nm_verify_cases[] = {
     /* ---- quick (CI) and full */
@@ -42,11 +43,17 @@ const nm_verify_case nm_verify_cases[] = {
     {"taylor_sl_nr5_radius", 1, NM_VC_TAYLOR, {1, 5, 2.0, 0}, 1, NM_VO_ERROR, "Taylor bar, LSEMI 1, --integration=snni7, scale 2.0: face radius vs 0.835 cm", 3.5e-2, "taylor_radius", "semi-Lagrangian SNNI (body scale 2.0)", NM_VS_SNNI7},
     {"taylor_sl_nr7_height", 1, NM_VC_TAYLOR, {1, 7, 2.0, 0}, 0, NM_VO_ERROR, "Taylor bar, LSEMI 1, --integration=snni7, scale 2.0: height vs 1.651 cm", 1.0e-2, "taylor_height", "semi-Lagrangian SNNI (body scale 2.0)", NM_VS_SNNI7},
     {"taylor_sl_nr7_radius", 1, NM_VC_TAYLOR, {1, 7, 2.0, 0}, 1, NM_VO_ERROR, "Taylor bar, LSEMI 1, --integration=snni7, scale 2.0: face radius vs 0.835 cm", 3.5e-2, "taylor_radius", "semi-Lagrangian SNNI (body scale 2.0)", NM_VS_SNNI7},
+    {"wavebar_sl_nsni_h0.01_1T", 1, NM_VC_WAVEBAR, {1, 0.01, 1.0e-4, 0}, 0, NM_VO_ERROR, WB ", t = 1e-4, LSEMI 1, default NSNI (not run yet: tolerance provisional)", 6.0e-3, "wavebar", "semi-Lagrangian NSNI (default)", NM_VS_DEFAULT},
+    {"taylor_sl_nsni_nr5_height", 1, NM_VC_TAYLOR, {1, 5, 2.0, 0}, 0, NM_VO_ERROR, "Taylor bar, LSEMI 1, default NSNI, scale 2.0: height vs 1.651 cm", 1.0e-2, "taylor_height", "semi-Lagrangian NSNI (default, scale 2.0)", NM_VS_DEFAULT},
+    {"taylor_sl_nsni_nr5_radius", 1, NM_VC_TAYLOR, {1, 5, 2.0, 0}, 1, NM_VO_ERROR, "Taylor bar, LSEMI 1, default NSNI, scale 2.0: face radius vs 0.835 cm", 1.0e-1, "taylor_radius", "semi-Lagrangian NSNI (default, scale 2.0)", NM_VS_DEFAULT},
     /* ---- full: the stiff and extreme catalogue (VALIDATION.md section 6) */
     {"cat_nu0.49", 1, NM_VC_INCOMPRESSIBLE, {0.49, 0, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.49: mean sigma_zz vs (lambda + 2 mu) eps", 5.0e-3, 0, 0, NM_VS_DEFAULT},
     {"cat_nu0.499", 1, NM_VC_INCOMPRESSIBLE, {0.499, 0, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.499: mean sigma_zz", 5.0e-3, 0, 0, NM_VS_DEFAULT},
-    {"cat_nu0.4999", 1, NM_VC_INCOMPRESSIBLE, {0.4999, 0, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.4999: mean sigma_zz (DEFECT, reported: 0.75 low)", 0.8, 0, 0, NM_VS_DEFAULT},
+    {"cat_nu0.4999", 1, NM_VC_INCOMPRESSIBLE, {0.4999, 0, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.4999: mean sigma_zz (bifurcates above a pressure of about 5 G: 0.75 low, VALIDATION.md 6)", 0.8, 0, 0, NM_VS_DEFAULT},
     {"cat_nu0.4999_pressure", 1, NM_VC_INCOMPRESSIBLE, {0.4999, 0, 0, 0}, 1, NM_VO_ERROR, "confined compression nu 0.4999: pressure spread (max - min) / mean", 5.0e-2, 0, 0, NM_VS_DEFAULT},
+    {"cat_nu0.4999_lateral", 1, NM_VC_INCOMPRESSIBLE, {0.4999, 0, 0, 0}, 2, NM_VO_ERROR, "confined compression nu 0.4999: largest lateral motion / axial motion of the top (exact: 0; the bifurcated mode)", 14.0, 0, 0, NM_VS_DEFAULT},
+    {"cat_nu0.4999_eps3e-4", 1, NM_VC_INCOMPRESSIBLE, {0.4999, 3.0e-4, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.4999 at a tenth of the strain (pressure 0.5 MPa = 1.5 G): mean sigma_zz", 7.5e-3, 0, 0, NM_VS_DEFAULT},
+    {"cat_nu0.499_eps3e-2", 1, NM_VC_INCOMPRESSIBLE, {0.499, 3.0e-2, 0, 0}, 0, NM_VO_ERROR, "confined compression nu 0.499 at ten times the strain (pressure 5 MPa = 15 G): mean sigma_zz (bifurcates as nu 0.4999)", 0.8, 0, 0, NM_VS_DEFAULT},
     {"cat_wave_nu0.49", 1, NM_VC_WAVENU, {0.49, 1.0e-4, 0, 0}, 0, NM_VO_ERROR, "wave bar nu 0.49, t = 1e-4: energy-balance error (largest)", 5.0e-4, 0, 0, NM_VS_DEFAULT},
     {"cat_wave_nu0.499", 1, NM_VC_WAVENU, {0.499, 1.0e-4, 0, 0}, 0, NM_VO_ERROR, "wave bar nu 0.499, t = 1e-4: energy-balance error (largest)", 5.0e-4, 0, 0, NM_VS_DEFAULT},
     {"cat_dt0.9", 1, NM_VC_DTFACTOR, {0.9, 0, 0, 0}, 0, NM_VO_ERROR, "step 0.9 x critical, 2000 steps: largest (KE + W_int) / KE0", 1.5, 0, 0, NM_VS_DEFAULT},
@@ -65,6 +72,17 @@ const nm_verify_case nm_verify_cases[] = {
     {"cat_impact_1kms", 1, NM_VC_TAYLOR, {0, 3, 1.6501, 1000}, 2, NM_VO_ERROR, "Taylor bar NR 3, Lagrangian, 1 km/s: energy-balance error (largest)", 5.0e-3, 0, 0, NM_VS_DEFAULT},
     {"cat_impact_2kms", 1, NM_VC_TAYLOR, {0, 3, 1.6501, 2000}, 2, NM_VO_ERROR, "Taylor bar NR 3, Lagrangian, 2 km/s: energy-balance error", 1.0e-2, 0, 0, NM_VS_DEFAULT},
     {"cat_impact_5kms", 1, NM_VC_TAYLOR, {0, 3, 1.6501, 5000}, 0, NM_VO_STOPS, "Taylor bar NR 3, Lagrangian, 5 km/s: stops in the failing step (inverted volume)", 100, 0, 0, NM_VS_DEFAULT},
+    {"cat_contrast_1e3", 1, NM_VC_TWOBODY, {1.0e3, 1, 0, 2}, 0, NM_VO_ERROR, "soft block onto a free block 1e3 times stiffer, frictionless ICONTACT 2, default NSNI: energy-balance error (largest; DEFECT, reported)", 8.0e-2, 0, 0, NM_VS_DEFAULT},
+    {"cat_contrast_1e3_momentum", 1, NM_VC_TWOBODY, {1.0e3, 1, 0, 2}, 1, NM_VO_ERROR, "the same: change of the total momentum / (m_A v0)", 1.0e-12, 0, 0, NM_VS_DEFAULT},
+    {"cat_contrast_1e3_natural", 1, NM_VC_TWOBODY, {1.0e3, 1, 0, 1}, 0, NM_VO_ERROR, "the same with natural kernel contact (ICONTACT 1): energy-balance error (largest)", 5.0e-3, 0, 0, NM_VS_DEFAULT},
+    {"cat_contrast_1e3_snni7", 1, NM_VC_TWOBODY, {1.0e3, 1, 0, 2}, 0, NM_VO_ERROR, "the same (ICONTACT 2), --integration=snni7: energy-balance error (largest)", 2.0e-2, 0, 0, NM_VS_SNNI7},
+    {"cat_contrast_1e6", 1, NM_VC_TWOBODY, {1.0e6, 1, 0, 2}, 0, NM_VO_ERROR, "soft block onto a free block 1e6 times stiffer, ICONTACT 2, default NSNI: energy-balance error (largest)", 1.0e-2, 0, 0, NM_VS_DEFAULT},
+    {"cat_contrast_1e6_momentum", 1, NM_VC_TWOBODY, {1.0e6, 1, 0, 2}, 1, NM_VO_ERROR, "the same: change of the total momentum / (m_A v0)", 1.0e-12, 0, 0, NM_VS_DEFAULT},
+    {"cat_massratio_1e6", 1, NM_VC_TWOBODY, {1, 1.0e6, 0, 2}, 0, NM_VO_ERROR, "light block onto a free block 1e6 times denser, ICONTACT 2, default NSNI: energy-balance error (largest)", 1.0e-2, 0, 0, NM_VS_DEFAULT},
+    {"cat_massratio_1e6_momentum", 1, NM_VC_TWOBODY, {1, 1.0e6, 0, 2}, 1, NM_VO_ERROR, "the same: change of the total momentum / (m_A v0)", 1.0e-12, 0, 0, NM_VS_DEFAULT},
+    {"cat_tension_nsni", 1, NM_VC_TENSION, {2.0, 0, 0, 0}, 0, NM_VO_ERROR, "semi-Lagrangian block pulled to 2 x its length, default NSNI (particle-mode control): largest layer gap / mean gap (a tear)", TENSION_DEFAULT_TOL, 0, 0, NM_VS_DEFAULT},
+    {"cat_tension_gradient", 1, NM_VC_TENSION, {2.0, 0, 0, 0}, 0, NM_VO_ERROR, "semi-Lagrangian block pulled to 2 x its length, NSNI --stabilize=gradient --hourglass 0 (the remedy): largest layer gap / mean gap", 1.9, 0, 0, NM_VS_GRADIENT},
+    {"cat_tension_snni7", 1, NM_VC_TENSION, {2.0, 0, 0, 0}, 0, NM_VO_ERROR, "semi-Lagrangian block pulled to 2 x its length, --integration=snni7: largest layer gap / mean gap (a tear)", 3.1, 0, 0, NM_VS_SNNI7},
     /* ---- material-point paths (mat_*.c): rows are added by the materials work, kind
      * NM_VC_MATPOINT, one per model and path (uniaxial strain, pure shear, ...). */
 };
