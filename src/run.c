@@ -261,10 +261,12 @@ static int restart_save(const nm_solver *s, nm_outstate *o, const nm_run_options
     w.vtk_nfiles = o->vtk.nfiles;
     w.vtk_steps = o->vtk.steps;
     w.vtk_times = o->vtk.times;
+    nm_force_share_points((nm_solver *)s);   /* MPI: every point's state, then rank 0 writes */
+    if (nm_par_rank() != 0) return nm_par_agree(NM_OK);
     nm_timer_start(NM_T_OUTPUT);
     rc = nm_restart_write(opt->outdir, &o->key, s, &w, status, path, cap);
     nm_timer_stop(NM_T_OUTPUT);
-    return rc;
+    return nm_par_agree(rc);
 }
 
 /* LNEW = 0: the newest set of the output directory into the solver and the run state;
