@@ -59,6 +59,7 @@ static const rs_field solver_table[] = {
     FLD(nm_solver, n, RS_CHK_INT, LEN_1),
     FLD(nm_solver, bc_mode, RS_CHK_INT, LEN_1),
     NOT(nm_solver, sl, "modules 3 and 5, written after the run loop's state"),
+    NOT(nm_solver, dist, "MPI point distribution: rebuilt at the first force (force.c)"),
     FLD(nm_solver, t, RS_DBL, LEN_1),
     FLD(nm_solver, dt, RS_DBL, LEN_1),
     FLD(nm_solver, step, RS_INT, LEN_1),
