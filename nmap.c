@@ -21,6 +21,7 @@
 #include "platform.h"
 #include "prepro.h"
 #include "report.h"
+#include "report_ranks.h"
 #include "run.h"
 #include "semilag.h"
 #include "solver.h"
@@ -232,8 +233,9 @@ int main(int argc, char **argv)
     copt.stab_coef = o.stab_coef;
     if (nm_case_discretize(&cs, &copt) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
     /* LNEW = 0 keeps the earlier run's results: nm_run removes only those after its restart set */
-    if (!o.check && cs.ctl.lnew != 0 && nm_output_prepare_dir(o.outdir, stdout) != NM_OK)
+    if (!o.check && cs.ctl.lnew != 0 && nm_par_rank() == 0 && nm_output_prepare_dir(o.outdir, stdout) != NM_OK)
         return fail_case(&cs, NM_EXIT_IO);
+    nm_par_barrier();   /* MPI: rank 0 alone prepares and writes the output directory */
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
     o.dt_safety = nm_dt_safety(o.dt_safety, cs.ctl.lsemi);
     /* the step count must fit the int counter (refused before it is computed) */
@@ -263,6 +265,11 @@ int main(int argc, char **argv)
     ropt.stab_coef = o.stab_coef;
     ropt.hourglass = o.hourglass;
     ropt.dt_safety = o.dt_safety;
+    if (o.verify_bar && nm_par_size() > 1) {
+        fprintf(stderr, "error: --verify=wavebar runs on one rank only (its history file is written as it runs)\n");
+        nm_case_free(&cs);
+        return NM_EXIT_INPUT;
+    }
     if (o.verify_bar) {
         char csv[1200];
         if (nm_make_dir(o.outdir) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
@@ -279,6 +286,7 @@ int main(int argc, char **argv)
 
     /* epilog: check and report */
     nm_report_summary(stdout, &cs, &rep, nm_wall_seconds() - t_start);
+    nm_ranks_print(stdout, rep.wall);   /* MPI build only: per-rank shares and times */
     if (o.verify_bar) {
         nm_barcheck_report(stdout, &bar, rep.wall);
         nm_barcheck_free(&bar);

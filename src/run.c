@@ -7,7 +7,9 @@
 #include "error.h"
 #include "mem.h"
 #include "output.h"
+#include "parallel.h"
 #include "platform.h"
+#include "report_ranks.h"
 #include "restart.h"
 #include "run.h"
 #include "semilag.h"
@@ -80,6 +82,8 @@ static int write_outputs(nm_case *cs, nm_solver *s, nm_outstate *o, const nm_run
     const nm_control *c = &cs->ctl;
     nm_fields f;
     int i, rc = NM_OK;
+    nm_force_share_points(s);   /* MPI: rank 0 writes, and needs every point's state */
+    if (nm_par_rank() != 0) return nm_par_agree(NM_OK);
     nm_timer_start(NM_T_OUTPUT);
     nm_solver_nodal_fields(s);
     for (i = 0; i < 3 * s->n; i++) o->x[i] = cs->mdl.X[i] + s->u_node[i];
@@ -108,7 +112,7 @@ static int write_outputs(nm_case *cs, nm_solver *s, nm_outstate *o, const nm_run
     if (opt->vtk && rc == NM_OK) rc = nm_vtk_write_step(&o->vtk, &f);
     write_history_row(o, s);
     nm_timer_stop(NM_T_OUTPUT);
-    return rc;
+    return nm_par_agree(rc);
 }
 
 static int write_start_files(nm_case *cs, const nm_run_options *opt)
@@ -257,10 +261,12 @@ static int restart_save(const nm_solver *s, nm_outstate *o, const nm_run_options
     w.vtk_nfiles = o->vtk.nfiles;
     w.vtk_steps = o->vtk.steps;
     w.vtk_times = o->vtk.times;
+    nm_force_share_points((nm_solver *)s);   /* MPI: every point's state, then rank 0 writes */
+    if (nm_par_rank() != 0) return nm_par_agree(NM_OK);
     nm_timer_start(NM_T_OUTPUT);
     rc = nm_restart_write(opt->outdir, &o->key, s, &w, status, path, cap);
     nm_timer_stop(NM_T_OUTPUT);
-    return rc;
+    return nm_par_agree(rc);
 }
 
 /* LNEW = 0: the newest set of the output directory into the solver and the run state;
@@ -416,8 +422,9 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         nm_solver_free(&s);
         return NM_ERR;
     }
-    rc = open_history(&o, opt->outdir, &s);
-    if (rc == NM_OK) rc = write_start_files(cs, opt);
+    rc = nm_par_rank() == 0 ? open_history(&o, opt->outdir, &s) : NM_OK;   /* MPI: rank 0 writes */
+    if (rc == NM_OK && nm_par_rank() == 0) rc = write_start_files(cs, opt);
+    rc = nm_par_agree(rc);
     if (rc == NM_OK && cs->ctl.lnew != 0) {
         rc = write_outputs(cs, &s, &o, opt);
         if (rc == NM_OK) rep->outputs++;
@@ -498,6 +505,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     }
     if (close_history(&o) != NM_OK) rc = NM_ERR;   /* also after a failed run: the rows so far */
     free_outstate(&o);
+    nm_ranks_note(&s);   /* MPI: this rank's share for the summary */
     nm_solver_free(&s);
     return rc;
 }

@@ -1,0 +1,140 @@
+/* report_ranks.c - report_ranks.h. */
+#include <stdlib.h>
+#include "distribute.h"
+#include "mem.h"
+#include "parallel.h"
+#include "report_ranks.h"
+#include "timers.h"
+
+enum { C_POINTS, C_SEARCH, C_SHAPE, C_STRESS, C_FORCE, C_COMM, C_LOOP, C_BYTES, C_GNODES, C_GPOINTS, C_SBYTES,
+       C_FORCES, C_N };
+
+static struct {
+    int have;
+    double points, total, imb_model, imb_measured;
+    double ghost_nodes, ghost_points, step_bytes, forces;
+    int replicated;   /* the semi-Lagrangian path: every rank computed every point */
+} note;
+
+/* For the ghost-layer decomposition on paper (docs/notes/mpi.md): the nodes other ranks
+ * own that this rank's point rows read (their d is needed), and the points other ranks
+ * own whose rows hold this rank's nodes (their P is needed for the gather). */
+static void count_ghosts(const nm_solver *s)
+{
+    const nm_csr *nb = &s->sm->nb;
+    const nm_dist *d = s->dist;
+    unsigned char *seen = nm_alloc((size_t)s->n + 1, 2, "ghost marks");
+    const int *mine;
+    int j, k, count;
+    mine = nm_par_map_mine(&d->map, &count);
+    for (j = 0; j < count; j++) {
+        int L = mine[j];
+        for (k = nb->off[L]; k < nb->off[L + 1]; k++)
+            if (!nm_dist_mine(d, nb->idx[k]) && !seen[nb->idx[k]]) {
+                seen[nb->idx[k]] = 1;
+                note.ghost_nodes += 1.0;
+            }
+        for (k = d->tr.off[L]; k < d->tr.off[L + 1]; k++)
+            if (!nm_dist_mine(d, d->tr.idx[k]) && !seen[s->n + 1 + d->tr.idx[k]]) {
+                seen[s->n + 1 + d->tr.idx[k]] = 1;
+                note.ghost_points += 1.0;
+            }
+    }
+    nm_free(seen);
+}
+
+void nm_ranks_note(const nm_solver *s)
+{
+    int count = s->n;
+    note.have = 1;
+    note.total = (double)s->n;
+    note.replicated = !s->dist;
+    if (s->dist) {
+        (void)nm_par_map_mine(&s->dist->map, &count);
+        note.total = (double)s->dist->n;
+        note.imb_model = s->dist->imbalance_model;
+        note.imb_measured = s->dist->imbalance_measured;
+        note.step_bytes = s->dist->step_bytes;
+        note.forces = (double)s->dist->forces;
+        if (!s->sl && s->sm) count_ghosts(s);
+    }
+    note.points = (double)count;
+}
+
+static void print_rank(FILE *f, int r, const double *v, double total)
+{
+    fprintf(f, "  rank %3d %9.0f %6.1f %% %9.3f %9.3f %9.3f %9.3f %9.3f %9.3f %10.3g\n", r, v[C_POINTS],
+            total > 0.0 ? 100.0 * v[C_POINTS] / total : 0.0, v[C_SEARCH], v[C_SHAPE], v[C_STRESS],
+            v[C_FORCE], v[C_COMM], v[C_LOOP], v[C_BYTES]);
+}
+
+/* Largest over mean of the ranks' busy time (search + shape + stress + assembly). */
+static double busy_imbalance(const double *all, int size)
+{
+    double top = 0.0, sum = 0.0;
+    int r;
+    for (r = 0; r < size; r++) {
+        const double *v = all + (size_t)r * C_N;
+        double busy = v[C_SEARCH] + v[C_SHAPE] + v[C_STRESS] + v[C_FORCE];
+        sum += busy;
+        if (busy > top) top = busy;
+    }
+    return sum > 0.0 ? top * (double)size / sum : 1.0;
+}
+
+/* Bytes per step: what the replicated exchange moves (9 + 3 doubles of every point and
+ * node another rank owns, plus a flag per rank and exchange) against what a ghost-layer
+ * decomposition would (3 doubles per ghost node, 9 per ghost point). */
+static void print_volumes(FILE *f, const double *all, int size, double total)
+{
+    int r;
+    fprintf(f, "exchange per force and rank, bytes: replicated 8 x (12 x points of the other ranks + 2 x (ranks - 1));\n"
+               "  a ghost-layer decomposition would need 8 x (3 x ghost nodes + 9 x ghost points) (docs/notes/mpi.md)\n");
+    for (r = 0; r < size; r++) {
+        const double *v = all + (size_t)r * C_N;
+        double repl = 8.0 * (12.0 * (total - v[C_POINTS]) + 2.0 * (size - 1));
+        fprintf(f, "  rank %3d replicated %.6g, measured %.6g (mean of %.0f forces); ghost nodes %.0f, ghost points "
+                   "%.0f: %.6g\n", r, repl, v[C_FORCES] > 0.0 ? v[C_SBYTES] / v[C_FORCES] : 0.0, v[C_FORCES],
+                v[C_GNODES], v[C_GPOINTS], 8.0 * (3.0 * v[C_GNODES] + 9.0 * v[C_GPOINTS]));
+    }
+}
+
+void nm_ranks_print(FILE *f, double loop)
+{
+    int size = nm_par_size(), r;
+    double mine[C_N], *all, slowest = 0.0;
+    const char *serial = getenv("NMAP_SERIAL_LOOP_SECONDS");
+    if (!nm_par_built_with_mpi()) return;
+    mine[C_POINTS] = note.points;
+    mine[C_SEARCH] = nm_timer_total(NM_T_NEIGHBOR);
+    mine[C_SHAPE] = nm_timer_total(NM_T_SHAPE);
+    mine[C_STRESS] = nm_timer_total(NM_T_STRESS);
+    mine[C_FORCE] = nm_timer_total(NM_T_FORCE);
+    mine[C_COMM] = nm_par_comm_seconds();
+    mine[C_LOOP] = loop;
+    mine[C_BYTES] = nm_par_comm_bytes();
+    mine[C_GNODES] = note.ghost_nodes;
+    mine[C_GPOINTS] = note.ghost_points;
+    mine[C_SBYTES] = note.step_bytes;
+    mine[C_FORCES] = note.forces;
+    all = nm_alloc((size_t)size * C_N, sizeof(double), "rank report");
+    nm_par_allgather(mine, C_N, all);
+    fprintf(f, "ranks: %d (MPI); integration points, their share, seconds in neighbour search, shape functions,\n"
+               "  stress, assembly, communication and the whole time loop, bytes received:\n", size);
+    for (r = 0; r < size; r++) {
+        print_rank(f, r, all + (size_t)r * C_N, note.total);
+        if (all[(size_t)r * C_N + C_LOOP] > slowest) slowest = all[(size_t)r * C_N + C_LOOP];
+    }
+    if (note.replicated) {
+        fprintf(f, "every rank computed every point (the semi-Lagrangian path is not distributed); "
+                   "busy-time imbalance %.3f\n", busy_imbalance(all, size));
+    } else {
+        fprintf(f, "load imbalance (largest / mean busy time): %.3f; predicted by the cut: %.3f on the cost model, "
+                   "%.3f on the measured costs\n", busy_imbalance(all, size), note.imb_model, note.imb_measured);
+        print_volumes(f, all, size, note.total);
+    }
+    if (serial && atof(serial) > 0.0 && slowest > 0.0)
+        fprintf(f, "parallel efficiency: serial time loop %.4g s / (%d x %.4g s) = %.1f %%\n", atof(serial), size,
+                slowest, 100.0 * atof(serial) / ((double)size * slowest));
+    nm_free(all);
+}
