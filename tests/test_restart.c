@@ -262,7 +262,7 @@ static void semilag_taylor_restart(const char *name, const char *args, const cha
 
 NM_TEST(restart_semilag_taylor_bar_resumes_to_the_same_bytes)
 {
-    semilag_taylor_restart("rs_sl_nsni", "", "s/^0 0 0 0$/0 0 0 0/", 4);
+    semilag_taylor_restart("rs_sl_nsni", "", "s/^0 0 0 0$/0 0 0 0/", 5);
 }
 
 /* The same with the manual's 7-point SNNI, the sub-cell stabilization and LSUPADJ = 1
