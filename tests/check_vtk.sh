@@ -85,7 +85,7 @@ int main(int argc, char **argv)
 EOF
 cc=${CC:-cc}
 cd "$root"
-$cc -std=c99 -pedantic -Wall -Wextra -O1 -Isrc "$out/driver.c" src/output_vtk.c \
-    src/output_nmap.c src/platform.c src/error.c src/mem.c -lm -o "$out/driver"
+$cc -std=c99 -pedantic -Wall -Wextra -O1 -Isrc "$out/driver.c" src/*.c src/materials/*.c \
+    -lm -o "$out/driver"
 "$out/driver" "$out/out"
 exec "$py" "$here/check_vtk.py" "$out/out" --driver
