@@ -93,4 +93,12 @@ void nm_verify_print_table(FILE *f);
 
 int nm_verify_main(int argc, char **argv, const char *argv0);
 
+/* The Taylor bar's final geometry from a DISP file (nodes 1..n, X their initial
+ * positions): the extent along z of nodes 1..nbar, the largest radius of those that
+ * started in the lowest layer (the impact face) and, when gap != NULL, the lowest bar z
+ * minus the highest z of the nodes after nbar (the plate; +inf when there is none).
+ * NM_ERR naming the file when it cannot be read or holds another node count. */
+int nm_verify_taylor_geometry(const char *path, const double *X, int n, int nbar, double *height, double *face_r,
+                              double *gap);
+
 #endif

@@ -415,14 +415,14 @@ static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
 
 /* ------------------------------------------------------------------ Taylor bar */
 
-/* Final bar geometry from a DISP file: extent along z of nodes 1..nbar, and the largest
- * radius of the nodes that started in the lowest layer (the impact face). */
-static int bar_geometry(const char *path, const double *X, int n, int nbar, double *height, double *face_r)
+/* verify.h: the Taylor bar's final geometry from a DISP file. */
+int nm_verify_taylor_geometry(const char *path, const double *X, int n, int nbar, double *height, double *face_r,
+                              double *gap)
 {
     FILE *f = fopen(path, "r");
     char line[1024];
     int cnt = 0, i;
-    double zmin = HUGE_VAL, zmax = -HUGE_VAL, z0 = HUGE_VAL, rr = 0.0, *x;
+    double zmin = HUGE_VAL, zmax = -HUGE_VAL, z0 = HUGE_VAL, rr = 0.0, zplate = -HUGE_VAL, *x;
     if (!f) return nm_fail(path, 0, "cannot open");
     x = nm_alloc(3 * (size_t)n, sizeof(double), "Taylor geometry");
     if (!fgets(line, sizeof line, f)) cnt = -1;
@@ -440,6 +440,8 @@ static int bar_geometry(const char *path, const double *X, int n, int nbar, doub
     }
     for (i = 0; i < nbar; i++)
         if (X[3 * i + 2] < z0) z0 = X[3 * i + 2];
+    for (i = nbar; i < n; i++)
+        if (x[3 * i + 2] > zplate) zplate = x[3 * i + 2];
     for (i = 0; i < nbar; i++) {
         double z = x[3 * i + 2];
         if (z < zmin) zmin = z;
@@ -451,6 +453,7 @@ static int bar_geometry(const char *path, const double *X, int n, int nbar, doub
     }
     *height = zmax - zmin;
     *face_r = rr;
+    if (gap) *gap = zmin - zplate;
     nm_free(x);
     return NM_OK;
 }
@@ -515,7 +518,7 @@ static int case_taylor(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ve
     rc = run_loaded(&cs, out, 0.0, vc->scheme, 0, NULL, &rep);
     if (rc == NM_OK) {
         snprintf(disp, sizeof disp, "%s/DISP_%03d.OUT", out, rep.steps);
-        rc = bar_geometry(disp, X, cs.mdl.n, nbar, &Hf, &Rf);
+        rc = nm_verify_taylor_geometry(disp, X, cs.mdl.n, nbar, &Hf, &Rf, NULL);
     } else if (vc->outcome == NM_VO_STOPS) {
         r->stopped = 1;
         r->value[0] = rep.steps;

@@ -20,49 +20,15 @@
 #include "run.h"
 #include "semilag.h"
 #include "support.h"
+#include "verify.h"
 
-/* Final bar geometry from DISP file path: extent in z of nodes 1..nbar, largest radius
- * of the nodes whose initial z is the lowest (the impact face), lowest z of the bar and
- * highest z of the plate (nodes after nbar).  Returns 0 on success. */
+/* Final bar geometry from DISP file path (verify.h): 0 on success. */
 static int bar_geometry(const char *path, const double *X, int n, int nbar, double *height, double *face_r,
                         double *gap)
 {
-    FILE *f = fopen(path, "r");
-    char line[1024];
-    int cnt = 0, i;
-    double zmin = HUGE_VAL, zmax = -HUGE_VAL, z0 = HUGE_VAL, r = 0.0, zplate = -HUGE_VAL;
-    double *x;
-    if (!f) return -1;
-    x = calloc(3 * (size_t)n, sizeof(double));
-    if (!x || !fgets(line, sizeof line, f)) { fclose(f); free(x); return -1; }
-    while (fgets(line, sizeof line, f)) {
-        int id;
-        double p[3];
-        if (sscanf(line, "%d %lf %lf %lf", &id, &p[0], &p[1], &p[2]) != 4 || id < 1 || id > n) continue;
-        memcpy(x + 3 * (id - 1), p, sizeof p);
-        cnt++;
-    }
-    fclose(f);
-    if (cnt != n) { free(x); return -1; }
-    for (i = 0; i < nbar; i++) if (X[3 * i + 2] < z0) z0 = X[3 * i + 2];
-    for (i = 0; i < n; i++) {
-        double z = x[3 * i + 2];
-        if (i >= nbar) {
-            if (z > zplate) zplate = z;
-            continue;
-        }
-        if (z < zmin) zmin = z;
-        if (z > zmax) zmax = z;
-        if (fabs(X[3 * i + 2] - z0) < 1e-9) {
-            double ri = sqrt(x[3 * i] * x[3 * i] + x[3 * i + 1] * x[3 * i + 1]);
-            if (ri > r) r = ri;
-        }
-    }
-    *height = zmax - zmin;
-    *face_r = r;
-    *gap = zmin - zplate;
-    free(x);
-    return 0;
+    if (nm_verify_taylor_geometry(path, X, n, nbar, height, face_r, gap) == NM_OK) return 0;
+    nm_clear_error();
+    return -1;
 }
 
 /* NR = 3 (1,897 particles), 45 us, no stabilization, the library's default step safety
