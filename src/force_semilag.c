@@ -437,13 +437,12 @@ static void stabilization_reset(nm_semilag *sl, int L, const double *sig)
  * body's nodes with beta = 0, as for the stabilization: no shear across a contact) and
  * k_L = c rho c_L^2 V_L / h_L^2, rho c_L^2 = lambda + 2 G from the material's current
  * wave speed. */
-static void hourglass_increment(const nm_solver *s, nm_semilag *sl, const nm_material *mat, const double *hist, int L,
+static void hourglass_increment(nm_semilag *sl, const nm_material *mat, const double *hist, int L,
                                 int nnb, const int *nb, const double *psi, const double *d,
                                 const nm_contact_frame *fr, const double Q[9])
 {
     double duL[3], cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil, k;
     int j, i;
-    (void)s;
     if (nnb > sl->wk.hg_cap) {
         sl->wk.hg_cap = nnb + nnb / 2 + 16;
         sl->wk.hg_du = nm_realloc(sl->wk.hg_du, 3 * (size_t)sl->wk.hg_cap, sizeof(double), "particle-mode increments");
@@ -514,7 +513,7 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
         stabilization_strains(sl, nnb, nb, q, d, fr, 0.0, e);
         if ((rc = stabilization_increment(s, sl, mat, L, e, Q, &pre, sig)) != NM_OK) return rc;
     }
-    if (sl->hg_coef > 0.0) hourglass_increment(s, sl, mat, hist, L, nnb, nb, psi, d, fr, Q);
+    if (sl->hg_coef > 0.0) hourglass_increment(sl, mat, hist, L, nnb, nb, psi, d, fr, Q);
     cL = mat->cls->wave_speed ? mat->cls->wave_speed(mat, hist) : mat->c_dil;
     if (cL > 0.0 && sl->st.h[L] / cL < sl->st.hc_min) sl->st.hc_min = sl->st.h[L] / cL;
     return NM_OK;
