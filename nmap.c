@@ -33,7 +33,7 @@
 typedef struct {
     const char *case_dir;
     char outdir[1024];
-    int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps, integration, stabilize, tangent, vci, hg_filter;
+    int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps, integration, stabilize, tangent, vci, hg_filter, cnormal;
     double dt_safety, stab_coef, hourglass;
 } nm_options;
 
@@ -86,6 +86,10 @@ static void usage(FILE *f)
         "                    the neighbours' departures do not explain, so that a curved flow\n"
         "                    is not resisted (an experiment: at the default step it can blow\n"
         "                    up; hourglass.h, VALIDATION.md 4c)\n"
+        "  --contact-normal=N  ICONTACT 2, 3: the contact normal: levelset (eqs. 35-37, the\n"
+        "                    default of ICONTACT 2), orientation (the default of 3) or density,\n"
+        "                    the gradient of the two bodies' kernel densities, which does not\n"
+        "                    tilt where a face meets empty space (contact.h, VALIDATION.md 4c)\n"
         "  --no-vtk          do not write .vtu/.pvd files\n"
         "  --quiet           no progress line\n"
         "  --help, --version\n"
@@ -96,7 +100,7 @@ static void usage(FILE *f)
         "4 I/O failure (an output could not be written)\n");
 }
 
-/* --integration=, --stabilize=, --stab-tangent=: one table of the accepted words. */
+/* --integration=, --stabilize=, --stab-tangent=, --contact-normal=: one table of the accepted words. */
 static int parse_choice(const char *a, nm_options *o)
 {
     static const struct { const char *opt; int value; } words[] = {
@@ -104,17 +108,20 @@ static int parse_choice(const char *a, nm_options *o)
         {"--stabilize=none", NM_STAB_NONE}, {"--stabilize=subcell", NM_STAB_SUBCELL},
         {"--stabilize=gradient", NM_STAB_GRADIENT},
         {"--stab-tangent=current", NM_TAN_CURRENT}, {"--stab-tangent=elastic", NM_TAN_ELASTIC},
-        {"--stab-tangent=points", NM_TAN_POINTS}};
+        {"--stab-tangent=points", NM_TAN_POINTS},
+        {"--contact-normal=levelset", NM_CNORMAL_LEVELSET}, {"--contact-normal=orientation", NM_CNORMAL_ORIENTATION},
+        {"--contact-normal=density", NM_CNORMAL_DENSITY}};
     size_t i;
     for (i = 0; i < sizeof words / sizeof words[0]; i++)
         if (strcmp(a, words[i].opt) == 0) {
             if (strncmp(a, "--integration=", 14) == 0) o->integration = words[i].value;
             else if (strncmp(a, "--stabilize=", 12) == 0) o->stabilize = words[i].value;
+            else if (strncmp(a, "--contact-normal=", 17) == 0) o->cnormal = words[i].value;
             else o->tangent = words[i].value;
             return 0;
         }
     fprintf(stderr, "error: %s: expected --integration=nsni|snni7, --stabilize=none|subcell|gradient "
-                    "or --stab-tangent=current|elastic|points\n", a);
+                    "--stab-tangent=current|elastic|points or --contact-normal=levelset|orientation|density\n", a);
     return 2;
 }
 
@@ -135,7 +142,7 @@ static int parse_options(int argc, char **argv, nm_options *o)
         else if (strcmp(a, "--voronoi") == 0) o->force_voronoi = 1;
         else if (strcmp(a, "--no-vtk") == 0) o->vtk = 0;
         else if (strncmp(a, "--integration", 13) == 0 || strncmp(a, "--stabilize", 11) == 0
-                 || strncmp(a, "--stab-tangent", 14) == 0) {
+                 || strncmp(a, "--stab-tangent", 14) == 0 || strncmp(a, "--contact-normal", 16) == 0) {
             if (parse_choice(a, o) != 0) return 2;
         } else if (strcmp(a, "--stab-coef") == 0 && i + 1 < argc) {
             char *end;
@@ -269,6 +276,7 @@ int main(int argc, char **argv)
     ropt.tangent = o.tangent;
     ropt.vci = o.vci;
     ropt.hourglass_filter = o.hg_filter;
+    ropt.contact_normal = o.cnormal;
     ropt.stab_coef = o.stab_coef;
     ropt.hourglass = o.hourglass;
     ropt.dt_safety = o.dt_safety;

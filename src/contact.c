@@ -54,7 +54,20 @@
  *     list of |psi_k| (x_k - x_L)/|x_k - x_L| (the kernel-weighted mean direction from L
  *     to the other body; equal weights if every psi_k is 0; coincident nodes skipped).
  *     Needs the positions (nm_contact_set_positions).
- *   Each falls back to the other when undefined (counted in stats.fallbacks).
+ *   --contact-normal=density (nm_contact_set_normal_kind, session 6; docs/notes/contact.md):
+ *     n = grad(rho_other - rho_own)/|...| at x_L, rho_B(x) = sum_{k in B} V_k W(|x - x_k|/R)
+ *     over the nodes of L's row that cover x_L (psi or grad not zero), W the cubic B-spline
+ *     of radius R = 1.0001 max_k |x_k - x_L| over them (every one weighs), so that grad rho_B(x_L) = sum_{k in B} V_k |W'(q_k)|/R (x_k - x_L)/r_k.
+ *     The level set of eq. 35 is built from RK functions normalized over the row of both
+ *     bodies; where the row reaches empty space (at the rim of a face pressed on a plate)
+ *     that normalization tilts the normal towards the empty side (measured at the Taylor
+ *     bar's rim, VALIDATION.md 4c).  Raw kernel densities see empty space as empty, and
+ *     the difference is antisymmetric in the two bodies, so both sides of an interface
+ *     agree on the normal.  V_k is the particle's initial volume (its mass over its initial
+ *     density: the current volumes change inside the point loop, and the normal must not
+ *     depend on the order of the points); without volumes (nm_contact_set_volumes) V_k = 1.
+ *   Each falls back to the other when undefined (counted in stats.fallbacks); the density
+ *     normal falls back to the level set.
  * ICONTACT = 1 changes nothing: nm_contact_record_raw records the normal and tangential
  * force sent to each other body (level-set normal) for the statistics.
  *
@@ -78,6 +91,8 @@ struct nm_contact {
     double *tol;        /* [nbody] coincidence distance of the body's points */
     double stress_tol;  /* normal stresses within +-stress_tol count as zero in select */
     const double *x;    /* current positions (ICONTACT = 3), not owned, may be NULL */
+    const double *vol;  /* initial particle volumes (the density normal), not owned, may be NULL */
+    int normal_kind;    /* NM_CNORMAL_*: 0 the ICONTACT's own */
     nm_contact_stats st;
 };
 
@@ -133,6 +148,16 @@ void nm_contact_destroy(nm_contact *ct)
 void nm_contact_set_positions(nm_contact *ct, const double *x)
 {
     if (ct) ct->x = x;
+}
+
+void nm_contact_set_volumes(nm_contact *ct, const double *vol)
+{
+    if (ct) ct->vol = vol;
+}
+
+void nm_contact_set_normal_kind(nm_contact *ct, int kind)
+{
+    if (ct) ct->normal_kind = kind;
 }
 
 double nm_contact_mu(const nm_contact *ct, int body_a, int body_b)
@@ -254,6 +279,63 @@ static int orientation_normal(const nm_contact *ct, int L, int nnb, const int *n
     return 1;
 }
 
+/* |W'(q)| of the cubic B-spline W(q) = 2/3 - 4q^2 + 4q^3 (q <= 1/2), 4/3 (1 - q)^3 (q <= 1). */
+static double cubic_slope(double q)
+{
+    if (q <= 0.5) return 8.0 * q - 12.0 * q * q;
+    if (q < 1.0) return 4.0 * (1.0 - q) * (1.0 - q);
+    return 0.0;
+}
+
+/* Node k of L's row covers x_L (its shape value or gradient is not zero): the row may
+ * hold candidates that do not. */
+static int covers(const double *psi, const double *grad, int k)
+{
+    return psi[k] != 0.0 || grad[3 * k] != 0.0 || grad[3 * k + 1] != 0.0 || grad[3 * k + 2] != 0.0;
+}
+
+/* Kernel-density normal grad(rho_other - rho_own)/|...| (header) over the row nodes that
+ * cover x_L.  Returns 1 when defined. */
+static int density_normal(const nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
+                          const double *grad, double n[3])
+{
+    const double *x = ct->x, *xL;
+    double s[3] = {0.0, 0.0, 0.0}, wsum = 0.0, R = 0.0, sn;
+    int k, bL = ct->body[L];
+    if (!x) return 0;
+    xL = x + 3 * L;
+    for (k = 0; k < nnb; k++) {
+        const double *xk = x + 3 * nb[k];
+        double d0 = xk[0] - xL[0], d1 = xk[1] - xL[1], d2 = xk[2] - xL[2];
+        double r = sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+        if (covers(psi, grad, k) && r > R) R = r;
+    }
+    if (!(R > 0.0)) return 0;
+    R *= 1.0001;
+    for (k = 0; k < nnb; k++) {
+        const double *xk = x + 3 * nb[k];
+        double d[3], r, w;
+        if (!covers(psi, grad, k)) continue;
+        d[0] = xk[0] - xL[0];
+        d[1] = xk[1] - xL[1];
+        d[2] = xk[2] - xL[2];
+        r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (r <= 0.0) continue;
+        w = cubic_slope(r / R) * (ct->vol ? ct->vol[nb[k]] : 1.0);
+        wsum += w;
+        if (ct->body[nb[k]] == bL) w = -w;   /* - grad rho_own */
+        s[0] += w * d[0] / r;
+        s[1] += w * d[1] / r;
+        s[2] += w * d[2] / r;
+    }
+    sn = norm3(s);
+    if (!(sn > 1e-10 * wsum)) return 0;
+    n[0] = s[0] / sn;
+    n[1] = s[1] / sn;
+    n[2] = s[2] / sn;
+    return 1;
+}
+
 /* The normal of ICONTACT's kind, or the other kind when that one is undefined
  * (*fallback = 1).  Returns 1 when a normal was found. */
 static int pick_normal(const nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
@@ -261,7 +343,12 @@ static int pick_normal(const nm_contact *ct, int L, int nnb, const int *nb, cons
 {
     int bL = ct->body[L];
     *fallback = 0;
-    if (ct->icontact == 3) {
+    if (ct->normal_kind == NM_CNORMAL_DENSITY) {
+        if (density_normal(ct, L, nnb, nb, psi, grad, n)) return 1;
+        *fallback = 1;
+        return levelset_normal(ct, bL, nnb, nb, grad, n);
+    }
+    if (ct->normal_kind == NM_CNORMAL_ORIENTATION || (ct->normal_kind == NM_CNORMAL_DEFAULT && ct->icontact == 3)) {
         if (orientation_normal(ct, L, nnb, nb, psi, n)) return 1;
         *fallback = 1;
         return levelset_normal(ct, bL, nnb, nb, grad, n);

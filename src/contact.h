@@ -69,6 +69,16 @@ void nm_contact_begin_step(nm_contact *ct);   /* reset the per-step statistics *
  * falls back to the level-set normal and counts the point in stats.fallbacks. */
 void nm_contact_set_positions(nm_contact *ct, const double *x);
 
+/* Initial particle volumes [n] for the density normal's weights (pointer kept, not
+ * copied; constant over the run, so that the normal does not depend on the point order). */
+void nm_contact_set_volumes(nm_contact *ct, const double *vol);
+
+/* Which contact normal the kinematic contact and the statistics use: NM_CNORMAL_DEFAULT,
+ * the ICONTACT's own (2: level set, 3: nodal orientation), or one of the others whatever
+ * ICONTACT says (command line --contact-normal; contact.c's header has the formulas). */
+enum { NM_CNORMAL_DEFAULT = 0, NM_CNORMAL_LEVELSET = 1, NM_CNORMAL_ORIENTATION = 2, NM_CNORMAL_DENSITY = 3 };
+void nm_contact_set_normal_kind(nm_contact *ct, int kind);
+
 /* Statistics of one point treated by the kinematic contact of force_semilag.c
  * (ICONTACT 2, 3): F = V sigma g_other, the force L's integration would send to the other
  * bodies' nodes, of which n (n.F) + beta P_t F is transmitted (P_t = I - n n); mu of the

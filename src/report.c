@@ -164,7 +164,10 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
                     rep->free_last, rep->free_steps, rep->free_first_node + 1, rep->free_first_step);
         if (rep->contact)
             fprintf(f, "kernel contact: %.0f point-steps in contact, %.0f of them slipping; largest |F_t| / (mu |F_n|) "
-                       "%.6g\n", rep->contact_points, rep->contact_slips, rep->contact_ratio_max);
+                       "%.6g%s\n", rep->contact_points, rep->contact_slips, rep->contact_ratio_max,
+                    rep->contact_normal == NM_CNORMAL_LEVELSET ? "; level-set normal (--contact-normal)"
+                    : rep->contact_normal == NM_CNORMAL_ORIENTATION ? "; nodal-orientation normal (--contact-normal)"
+                    : rep->contact_normal == NM_CNORMAL_DENSITY ? "; kernel-density normal (--contact-normal)" : "");
         fprintf(f, "integration: %s\n", nm_semilag_integration_name(rep->integration));
         fprintf(f, "stabilization: %s; its work %.6g (part of the internal work)\n",
                 nm_semilag_stabilization_name(rep->stabilize, rep->tangent), rep->energy.stabilization);

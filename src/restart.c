@@ -137,6 +137,7 @@ static const rs_field key_table[] = {
     FLD(nm_restart_key, vci, RS_CHK_INT, LEN_1),
     FLD(nm_restart_key, vtk, RS_CHK_INT, LEN_1),
     FLD(nm_restart_key, hg_filter, RS_CHK_INT, LEN_1),
+    FLD(nm_restart_key, contact_normal, RS_CHK_INT, LEN_1),
     FLD(nm_restart_key, stab_coef, RS_CHK_DBL, LEN_1),
     FLD(nm_restart_key, dt_safety, RS_CHK_DBL, LEN_1),
     FLD(nm_restart_key, dt, RS_CHK_DBL, LEN_1),

@@ -39,7 +39,7 @@ enum { NM_RESTART_OK_STATE = 0, NM_RESTART_FAILED = 1 };
 typedef struct nm_restart_key {
     unsigned long long case_hash;
     int n;
-    int bc_mode, integration, stabilize, tangent, vci, vtk, hg_filter;
+    int bc_mode, integration, stabilize, tangent, vci, vtk, hg_filter, contact_normal;
     double stab_coef, dt_safety, dt, hourglass;
 } nm_restart_key;
 

@@ -317,6 +317,7 @@ int nm_run_restart_key(const nm_case *cs, const nm_run_options *opt, nm_restart_
     k->dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi);
     k->hourglass = opt->hourglass;
     k->hg_filter = opt->hourglass_filter;
+    k->contact_normal = opt->contact_normal;
     k->dt = opt->dt;
     return NM_OK;
 }
@@ -406,6 +407,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     slo.stab_coef = opt->stab_coef;
     slo.hourglass = opt->hourglass;
     slo.hourglass_filter = opt->hourglass_filter;
+    slo.contact_normal = opt->contact_normal;
     slo.dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi);
     slo.dt_crit0 = cs->dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode, &slo) != NM_OK)
@@ -492,6 +494,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         rep->tangent = s.sl->tangent;
         rep->hourglass = s.sl->hg_coef;
         rep->hourglass_filter = s.sl->hg_filter;
+        rep->contact_normal = opt->contact_normal;
         rep->free_last = s.sl->stats.free_now;
         rep->free_steps = s.sl->stats.free_steps;
         rep->free_first_node = s.sl->stats.free_first_node;

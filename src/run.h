@@ -27,6 +27,7 @@ typedef struct {
     double stab_coef;       /* its coefficient c (0: the default 1) */
     double hourglass;       /* particle-mode control coefficient (semilag.h: 0 default, < 0 off) */
     int hourglass_filter;   /* 1: its filtered form (hourglass.h) */
+    int contact_normal;     /* NM_CNORMAL_* (contact.h; 0: the ICONTACT's own) */
     double dt_safety;       /* dt = safety * alpha * min h/c each step (0: the default, nm_dt_safety) */
 } nm_run_options;
 
@@ -51,6 +52,7 @@ typedef struct {
     double skipped_fraction;            /* share of point evaluations skipped (frozen rows) */
     double hourglass;                   /* particle-mode control coefficient (0: off) */
     int hourglass_filter;               /* 1: filtered (hourglass.h) */
+    int contact_normal;                 /* NM_CNORMAL_* asked for (0: the ICONTACT's own) */
     int free_last;                      /* free particles (no integration point) in the last step */
     double free_steps;                  /* their point-steps over the run */
     int free_first_node, free_first_step;   /* 0-based node and step of the first (-1: none) */

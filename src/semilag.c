@@ -347,6 +347,8 @@ int nm_semilag_resolve_options(nm_semilag_options *o)
         return nm_fail(NULL, 0, "semi-Lagrangian integration %d: expected NSNI or SNNI7", o->integration);
     if (o->hourglass_filter && !(o->hourglass > 0.0))
         return nm_fail(NULL, 0, "the filtered particle-mode control (--hourglass-filter) needs a coefficient (--hourglass C)");
+    if (o->contact_normal < NM_CNORMAL_DEFAULT || o->contact_normal > NM_CNORMAL_DENSITY)
+        return nm_fail(NULL, 0, "contact normal %d: unknown", o->contact_normal);
     if (o->vci && o->integration != NM_INTEG_NSNI)
         return nm_fail(NULL, 0, "the integration correction (--vci) is for the one-point NSNI integration");
     if (o->stabilize == NM_STAB_SUBCELL && o->integration != NM_INTEG_SNNI7)
@@ -501,6 +503,8 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
     }
     if (sl->ct) {
         nm_contact_set_positions(sl->ct, sl->st.x);
+        nm_contact_set_volumes(sl->ct, sl->st.vol0);
+        nm_contact_set_normal_kind(sl->ct, opt ? opt->contact_normal : NM_CNORMAL_DEFAULT);
         sl->wk.sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
         sl->wk.mixed_row = nm_alloc((size_t)n, sizeof(unsigned char), "rows meeting another body");
         /* ICONTACT 2, 3: projected kinematics with a Coulomb stick fraction (force_semilag.c) */

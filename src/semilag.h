@@ -68,6 +68,7 @@ typedef struct nm_semilag_options {
                          * value, else off (the default) */
     int hourglass_filter;   /* 1: the filtered particle-mode control (hourglass.h) */
     int vci;            /* NSNI: 1 turns the interior integration correction on (force_semilag.c) */
+    int contact_normal; /* NM_CNORMAL_* (contact.h): 0 the ICONTACT's own normal */
     double dt_safety;   /* adaptive step = safety * alpha * min h/c; 0 keeps dt fixed */
     double dt_crit0;    /* stable step of the initial operator (case.c) */
 } nm_semilag_options;

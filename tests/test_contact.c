@@ -539,10 +539,11 @@ static void normal_case(int icontact, const double p_in[3], const double c[3], d
     }
     for (d = 0; d < 3; d++) p[d] = p_in[d] / pn;
     /* knot spacing 1.5 -> cubic half-width 3: points see 2 layers across the plane */
-    lattice_build(lt, icontact, p, c, 3.0);
+    lattice_build(lt, icontact < 0 ? 2 : icontact, p, c, 3.0);
     CHECK(nm_contact_create(&lt->s.c, &lt->s.m, &ct) == NM_OK && ct, "create");
     if (ct) {
         nm_contact_set_positions(ct, lt->x);
+        if (icontact < 0) nm_contact_set_normal_kind(ct, -icontact);   /* ICONTACT 2, that normal */
         worst = worst_angle(lt, ct, p, c, 1.5, &count, &undefined);
         printf("  %s: %d points within 1.5 spacings of the plane, worst angle %.3g deg (tolerance %g)\n",
                what, count, worst, tol_deg);
@@ -574,6 +575,85 @@ NM_TEST(contact_orientation_normal_of_two_half_spaces)
     const double pt[3] = {1.0, 2.0, 2.0}, ctilt[3] = {6.2, 6.1, 6.05};
     normal_case(3, px, cx, 1e-6, "orientation, plane z = 5.5");
     normal_case(3, pt, ctilt, 6.0, "orientation, tilted plane (1,2,2)/3");
+}
+
+/* The kernel-density normal (--contact-normal=density) on the same two half-spaces:
+ * exact on the axis-aligned plane; on the tilted plane 0.864 deg worst over the 177 points
+ * (the level set 1.37): tolerance 2 deg. */
+NM_TEST(contact_density_normal_of_two_half_spaces)
+{
+    const double px[3] = {0.0, 0.0, 1.0}, cx[3] = {6.0, 6.0, 5.5};
+    const double pt[3] = {1.0, 2.0, 2.0}, ctilt[3] = {6.2, 6.1, 6.05};
+    normal_case(-NM_CNORMAL_DENSITY, px, cx, 1e-6, "density, plane z = 5.5");
+    normal_case(-NM_CNORMAL_DENSITY, pt, ctilt, 2.0, "density, tilted plane (1,2,2)/3");
+}
+
+/* A face pressed on a plate, ending at a rim with empty space beside it (the Taylor
+ * bar's impact face): plate z <= 5 (body 0), block z >= 6 and x <= 6 (body 1), nothing
+ * at z >= 6, x > 6.  The contact plane is z = 5.5 everywhere; the tilt of the normal from
+ * -z (block points) or +z (plate points) at the rim x = 6, y = 6 and beside it. */
+static double rim_tilt(int kind, double xr, double zr)
+{
+    lattice *lt = calloc(1, sizeof *lt);
+    nm_contact *ct = NULL;
+    int i, j, k, n = 0, L = -1, nb[512], nnb;
+    double psi[512], grad[3 * 512], nrm[3], tilt = -1.0;
+    if (!lt) return -1.0;
+    scene_init(&lt->s, 2, 2, NULL, LAT * LAT * LAT, 3.0);
+    for (i = 0; i < LAT; i++)
+        for (j = 0; j < LAT; j++)
+            for (k = 0; k < LAT; k++) {
+                if (k >= 6 && i > 6) continue;   /* empty beside the rim */
+                lt->x[3 * n] = i;
+                lt->x[3 * n + 1] = j;
+                lt->x[3 * n + 2] = k;
+                lt->s.body[n] = k >= 6 ? 1 : 0;
+                if (i == (int)xr && j == 6 && k == (int)zr) L = n;
+                n++;
+            }
+    lt->s.m.n = n;
+    nm_kernel_from_ispline(3, &lt->kern);
+    if (L >= 0 && nm_contact_create(&lt->s.c, &lt->s.m, &ct) == NM_OK && ct) {
+        nm_contact_set_positions(ct, lt->x);
+        nm_contact_set_normal_kind(ct, kind);
+        nnb = shepard(lt, L, nb, psi, grad);
+        if (nnb > 0 && nm_contact_normal(ct, L, nnb, nb, psi, grad, nrm))
+            tilt = acos(fabs(nrm[2]) > 1.0 ? 1.0 : fabs(nrm[2])) * 180.0 / 3.14159265358979323846;
+        nm_contact_destroy(ct);
+    }
+    free(lt);
+    return tilt;
+}
+
+/* Measured (degrees; cubic kernel of half-width 3 spacings, Shepard functions):
+ *                                          level set   density
+ *   plate point under the rim (6, 6, 5)        15.6      10.2
+ *   plate point beside the rim (7, 6, 5)       35.8      13.1
+ *   block point at the rim (6, 6, 6)           15.6      22.3
+ *   block point one spacing inside (5, 6, 6)    3.0       6.6
+ * The level set tilts most at the plate points beside the rim, where the row reaches the
+ * empty space above the plate: there the density normal tilts less than 0.7 times as much
+ * (asserted).  At the block's own rim points it tilts more (its own corner enters
+ * -grad rho_own): asserted below 25 degrees, so that a change shows.  Which matters for
+ * the Taylor bar is measured in VALIDATION.md 4c. */
+NM_TEST(contact_density_normal_at_a_rim)
+{
+    static const double plate[2][2] = {{6, 5}, {7, 5}}, block[2][2] = {{6, 6}, {5, 6}};
+    int p;
+    for (p = 0; p < 2; p++) {
+        double ls = rim_tilt(NM_CNORMAL_LEVELSET, plate[p][0], plate[p][1]);
+        double de = rim_tilt(NM_CNORMAL_DENSITY, plate[p][0], plate[p][1]);
+        printf("  plate point (%g, 6, %g): tilt level set %.3g deg, density %.3g deg\n", plate[p][0], plate[p][1], ls, de);
+        CHECK(ls >= 0.0 && de >= 0.0, "normal undefined at (%g, 6, %g)", plate[p][0], plate[p][1]);
+        CHECK(de < 0.7 * ls, "(%g, 6, %g): density tilt %g deg not under 0.7 x the level set's %g",
+              plate[p][0], plate[p][1], de, ls);
+    }
+    for (p = 0; p < 2; p++) {
+        double ls = rim_tilt(NM_CNORMAL_LEVELSET, block[p][0], block[p][1]);
+        double de = rim_tilt(NM_CNORMAL_DENSITY, block[p][0], block[p][1]);
+        printf("  block point (%g, 6, %g): tilt level set %.3g deg, density %.3g deg\n", block[p][0], block[p][1], ls, de);
+        CHECK(ls >= 0.0 && de >= 0.0 && de < 25.0, "(%g, 6, %g): density tilt %g deg", block[p][0], block[p][1], de);
+    }
 }
 
 /* Frictionless projected forces on the split lattice: the force the other body receives
@@ -844,7 +924,7 @@ NM_TEST(contact_two_bars_orientation_contact)
  * impulse.  (Measured, with the friction in the kinematics: ratio 0.984, energy balance
  * 1.2e-5, rebound vz = 2.40 > 2 while the tangential speed falls from 2 to 0.70 and the
  * block's kinetic energy from 0.032 to 0.025; docs/notes/contact.md.) */
-static void sliding_block(int icontact, int integration)
+static void sliding_block(int icontact, int integration, int cnormal)
 {
     nm_semilag_options so;
     const double h = 0.05, dt = 0.2 * h / 100.0, mu = 0.3;
@@ -871,6 +951,7 @@ static void sliding_block(int icontact, int integration)
     }
     memset(&so, 0, sizeof so);
     so.integration = integration;
+    so.contact_normal = cnormal;
     if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT, &so) != NM_OK) {
         CHECK(0, "init: %s", nm_errmsg());
         nm_clear_error();
@@ -917,7 +998,17 @@ static void sliding_block(int icontact, int integration)
 
 NM_TEST(contact_block_sliding_on_frictional_plate)
 {
-    sliding_block(2, NM_INTEG_DEFAULT);   /* level-set normal, one-point NSNI: ratio 1.046 */
+    sliding_block(2, NM_INTEG_DEFAULT, NM_CNORMAL_DEFAULT);   /* level-set normal, one-point NSNI: ratio 1.046 */
+}
+
+/* The kernel-density normal (--contact-normal=density) with the one-point NSNI: ratio
+ * 1.006 measured, the closest to Coulomb's 1 of the three normals (level set 1.046,
+ * orientation 0.826), and the block's y momentum stays 4e-16 of its x momentum (with the
+ * current volumes as weights, which change inside the point loop, it was 1e-5: the
+ * reason the weights are the initial volumes). */
+NM_TEST(contact_block_sliding_on_frictional_plate_density_normal)
+{
+    sliding_block(2, NM_INTEG_DEFAULT, NM_CNORMAL_DENSITY);
 }
 
 /* The nodal-orientation normal with the 7-point SNNI (ratio 0.83).  With the one-point
@@ -926,5 +1017,5 @@ NM_TEST(contact_block_sliding_on_frictional_plate)
  * an open defect recorded in VALIDATION.md 4c and docs/notes/nsni.md. */
 NM_TEST(contact_block_sliding_on_frictional_plate_orientation_normal)
 {
-    sliding_block(3, NM_INTEG_SNNI7);
+    sliding_block(3, NM_INTEG_SNNI7, NM_CNORMAL_DEFAULT);
 }
