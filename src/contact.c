@@ -377,6 +377,11 @@ void nm_contact_begin_step(nm_contact *ct)
     if (ct) memset(&ct->st, 0, sizeof ct->st);
 }
 
+void nm_contact_set_stats(nm_contact *ct, const nm_contact_stats *st)
+{
+    if (ct) ct->st = *st;
+}
+
 void nm_contact_get_stats(const nm_contact *ct, nm_contact_stats *st)
 {
     if (ct)
@@ -539,7 +544,7 @@ void nm_contact_share_rest(const nm_contact *ct, const nm_contact_frame *fr, int
             double w = psi[k] / fr->wown;
             for (i = 0; i < 3; i++) {
                 f[3 * k + i] += w * rest[i];
-                if (acc) acc[3 * (size_t)nb[k] + i] += w * rest[i];
+                if (acc) acc[3 * (size_t)k + i] += w * rest[i];
             }
         }
 }

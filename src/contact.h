@@ -90,6 +90,8 @@ typedef struct {
 } nm_contact_stats;
 
 void nm_contact_get_stats(const nm_contact *ct, nm_contact_stats *st);
+/* Replace the step's statistics (the MPI build: each rank's, combined by force_semilag.c). */
+void nm_contact_set_stats(nm_contact *ct, const nm_contact_stats *st);
 /* The contact normal at point L (outward normal of L's body):
  * level set for ICONTACT 1 and 2, nodal orientation for 3, each falling back to the
  * other.  Returns 1 when defined (0 also when the list holds no other-body node). */
@@ -149,7 +151,8 @@ double nm_contact_stick_fraction(const nm_contact *ct, const nm_contact_frame *f
 /* The forces conjugate to the projected kinematics.  project_share: a contribution st of
  * node J, if J is of another body, becomes n (n.st) + beta P_t st, and (1 - beta) P_t st
  * is added to rest (rest may be NULL).  share_rest: rest goes to L's own nodes,
- * f[3k] += (Psi_k / wown) rest, and the same into acc[3 nb[k]] when acc is not NULL.
+ * f[3k] += (Psi_k / wown) rest, and the same into acc[3k] (per row entry, like f) when
+ * acc is not NULL.
  * project_forces: the stress forces f[3k] = V sigma grad_k of the row made conjugate:
  * every other-body share projected, (1 - beta) P_t V sigma g_o to the own nodes. */
 void nm_contact_project_share(const nm_contact *ct, const nm_contact_frame *fr, double beta, int J,

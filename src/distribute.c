@@ -15,10 +15,11 @@ static void cut(nm_dist *d, const double *x, const double *w)
     nm_par_map_build(&d->map, d->n, part, nr);
     if (w) {
         double imb = nm_partition_imbalance(d->n, w, nr, part);
-        if (d->measured < 0 || d->measured >= NM_DIST_MEASURE) d->imbalance_measured = imb;
+        if (d->measured < 0 || d->measured >= NM_DIST_MEASURE || (d->continuous && d->cuts > 0)) d->imbalance_measured = imb;
         else d->imbalance_model = imb;
     }
     nm_free(part);
+    d->cuts++;
 }
 
 void nm_dist_init(nm_dist *d, int n, const double *x, const double *w)
@@ -51,7 +52,12 @@ int nm_dist_mine(const nm_dist *d, int L)
 
 int nm_dist_measuring(const nm_dist *d)
 {
-    return d->measured >= 0 && d->measured < NM_DIST_MEASURE;
+    return d->measured >= 0 && (d->continuous || d->measured < NM_DIST_MEASURE);
+}
+
+void nm_dist_set_continuous(nm_dist *d)
+{
+    d->continuous = 1;
 }
 
 /* cost[0..n): the smallest step time of each point so far; cost[n..2n): this step's. */
@@ -74,7 +80,7 @@ int nm_dist_step_done(nm_dist *d)
         if (d->measured == 0 || step[L] < d->cost[L]) d->cost[L] = step[L];
     }
     d->measured++;
-    return d->measured == NM_DIST_MEASURE;
+    return !d->continuous && d->measured == NM_DIST_MEASURE;
 }
 
 /* Scale each rank's measured costs to its points' model weight (distribute.h). */
@@ -97,6 +103,16 @@ void nm_dist_recut(nm_dist *d, const double *x)
     nm_par_share_rows(&d->map, d->cost, 1, NULL);
     normalize_per_rank(d);
     cut(d, x, d->cost);
+}
+
+void nm_dist_recut_measured(nm_dist *d, const double *x, double floor)
+{
+    int L;
+    if (!d->cost || d->measured <= 0) return;   /* one rank, or nothing measured yet */
+    nm_par_share_rows(&d->map, d->cost, 1, NULL);
+    for (L = 0; L < d->n; L++) d->cost[L] += floor;
+    cut(d, x, d->cost);
+    d->measured = 0;
 }
 
 void nm_dist_transpose(nm_dist *d, const nm_csr *rows, int ncols)

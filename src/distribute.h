@@ -30,6 +30,8 @@ typedef struct nm_dist {
     double *cost;     /* [n] smallest measured seconds of each point this rank computed */
     double *model;    /* [n] the cost model's weights (NULL: unit) */
     int measured;     /* steps measured so far (-1: measuring is off) */
+    int continuous;   /* semi-Lagrangian: measure every step, re-cut at each search */
+    int cuts;         /* cuts made (the first included) */
     double imbalance_model, imbalance_measured;   /* predicted max/mean of the two cuts */
     double step_bytes;   /* bytes this rank received in the per-force exchanges */
     int forces;          /* force evaluations */
@@ -53,6 +55,14 @@ void nm_dist_cost(nm_dist *d, int L, double seconds, int pass);
  * calls nm_dist_recut). */
 int nm_dist_step_done(nm_dist *d);
 void nm_dist_recut(nm_dist *d, const double *x);
+/* The semi-Lagrangian mode (force_semilag.c): every step is measured (the smallest time of
+ * each point since the last cut), and the caller re-cuts at each neighbour search with
+ * nm_dist_recut_measured: the points are bisected by those times, unscaled (the rows are
+ * rebuilt on the moving configuration, contact points cost several times the others, and
+ * a rank that the machine slows gets fewer points), plus `floor` seconds per point so
+ * that points that cost nothing now (dormant) still count. */
+void nm_dist_set_continuous(nm_dist *d);
+void nm_dist_recut_measured(nm_dist *d, const double *x, double floor);
 /* Rebuild the transpose of the rows (ncols nodes). */
 void nm_dist_transpose(nm_dist *d, const nm_csr *rows, int ncols);
 

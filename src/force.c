@@ -142,6 +142,10 @@ void nm_force_share_points(nm_solver *s)
 {
     nm_par_map *m;
     if (!s->dist || s->dist->map.nranks == 1) return;
+    if (s->sl) {   /* the semi-Lagrangian path's own state (force_semilag.c) */
+        nm_force_semilag_share_points(s);
+        return;
+    }
     m = &s->dist->map;
     if (s->F) nm_par_share_rows(m, s->F, 9, NULL);
     nm_par_share_rows(m, s->sig, 6, NULL);

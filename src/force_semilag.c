@@ -54,10 +54,13 @@
  */
 #include <math.h>
 #include <string.h>
+#include "distribute.h"
 #include "error.h"
 #include "kinematics.h"
 #include "linalg.h"
 #include "mem.h"
+#include "parallel.h"
+#include "platform.h"
 #include "semilag.h"
 #include "solver.h"
 #include "timers.h"
@@ -78,6 +81,11 @@ static void ensure_block(nm_semilag *sl, int need)
     sl->wk.bpsi = nm_realloc(sl->wk.bpsi, (size_t)cap, sizeof(double), "semi-Lagrangian block values");
     sl->wk.bgrad = nm_realloc(sl->wk.bgrad, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block gradients");
     sl->wk.bf = nm_realloc(sl->wk.bf, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block forces");
+    if (sl->st.fstab) sl->wk.bfs = nm_realloc(sl->wk.bfs, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block stabilization forces");
+    if (sl->st.fhg) {
+        sl->wk.bfha = nm_realloc(sl->wk.bfha, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block particle-mode forces");
+        sl->wk.bfhb = nm_realloc(sl->wk.bfhb, 3 * (size_t)cap, sizeof(double), "semi-Lagrangian block particle-mode forces");
+    }
     if (sl->stab) sl->wk.bq = nm_realloc(sl->wk.bq, (size_t)sl->stab_dim * (size_t)cap, sizeof(double),
                                       "semi-Lagrangian block stabilization operator");
     if (sl->ct) {
@@ -582,9 +590,11 @@ static void hourglass_increment(nm_semilag *sl, const nm_material *mat, const do
 }
 
 /* Its forces, the conjugates of delta_L, added to the row's contributions f and recorded
- * in fhg (energy ledger); at a contact point projected like the stabilization's. */
+ * per row entry (fha its own shares, fhb the contact rest; accumulate_point adds both to
+ * fhg, energy ledger, in that order); at a contact point projected like the
+ * stabilization's. */
 static void hourglass_forces(nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
-                             const nm_contact_frame *fr, double *f)
+                             const nm_contact_frame *fr, double *f, double *fha, double *fhb)
 {
     const double *H = sl->st.hg + 3 * (size_t)L;
     double rest[3] = {0.0, 0.0, 0.0};
@@ -595,10 +605,10 @@ static void hourglass_forces(nm_semilag *sl, int L, int nnb, const int *nb, cons
         if (fr) nm_contact_project_share(sl->ct, fr, 0.0, nb[k], st, rest);
         for (i = 0; i < 3; i++) {
             f[3 * k + i] += st[i];
-            sl->st.fhg[3 * (size_t)nb[k] + i] += st[i];
+            fha[3 * k + i] += st[i];
         }
     }
-    if (fr) nm_contact_share_rest(sl->ct, fr, nnb, nb, psi, rest, f, sl->st.fhg);
+    if (fr) nm_contact_share_rest(sl->ct, fr, nnb, nb, psi, rest, f, fhb);
 }
 
 /* Pass 1 at point L: incremental kinematics, Hughes-Winget, material, volume.  In a
@@ -651,11 +661,11 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
 
 /* Stabilization forces of point L, the conjugates of stabilization_strains over the same
  * row r (stabilization_row), added to L's row contributions f (row index map[k]) and
- * recorded in fstab (energy ledger):
+ * recorded per row entry in fs (accumulate_point adds them to fstab, energy ledger):
  *   sub-cell:  f_I += V sum_k S_k e_k q_Ik                     (column k of S_k)
  *   gradient:  f_I += (V h^2 / 12) sum_k S_k d_k grad Psi_I    (M_kk = V h^2/12, the second
  *              moment of the cube cell about its centre; Hillman and Chen 2016). */
-static void stabilization_forces(nm_semilag *sl, int L, const stab_row *r, double *f)
+static void stabilization_forces(nm_semilag *sl, int L, const stab_row *r, double *f, double *fs)
 {
     const double *T = sl->st.sstab + 18 * (size_t)L;
     double V = sl->st.vol[L], w = V * sl->st.h[L] * sl->st.h[L] / 12.0;
@@ -684,20 +694,42 @@ static void stabilization_forces(nm_semilag *sl, int L, const stab_row *r, doubl
         }
         for (i = 0; i < 3; i++) {
             f[3 * c + i] += st[i];
-            sl->st.fstab[3 * (size_t)r->nb[k] + i] += st[i];
+            fs[3 * c + i] += st[i];
         }
     }
 }
 
-/* Pass 2 at point L: contributions V sigma b (+ stabilization), contact, scatter. */
-static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
-                           const double *grad, const double *q, double *f, double *fint)
+/* The per-entry parts of the block's row at offset o (the block arrays of ensure_block). */
+typedef struct {
+    double *f, *fs, *fha, *fhb;
+} row_parts;
+
+static row_parts block_parts(const nm_semilag *sl, int o)
 {
+    row_parts p;
+    p.f = sl->wk.bf + 3 * (size_t)o;
+    p.fs = sl->wk.bfs ? sl->wk.bfs + 3 * (size_t)o : NULL;
+    p.fha = sl->wk.bfha ? sl->wk.bfha + 3 * (size_t)o : NULL;
+    p.fhb = sl->wk.bfhb ? sl->wk.bfhb + 3 * (size_t)o : NULL;
+    return p;
+}
+
+/* Pass 2 at point L: the row's contributions V sigma b (+ stabilization, particle-mode
+ * control), contact; into the per-entry parts p (accumulate_point adds them up). */
+static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                           const double *grad, const double *q, const row_parts *p)
+{
+    double *f = p->f;
     const double *S = s->sig + 6 * (size_t)L;
     double V = sl->st.vol[L];
     nm_contact_frame frame;
     const nm_contact_frame *fr = point_frame(sl, L, nnb, nb, psi, grad, &frame);
     int k;
+    if (p->fs) memset(p->fs, 0, 3 * (size_t)nnb * sizeof(double));
+    if (p->fha) {
+        memset(p->fha, 0, 3 * (size_t)nnb * sizeof(double));
+        memset(p->fhb, 0, 3 * (size_t)nnb * sizeof(double));
+    }
     for (k = 0; k < nnb; k++) {
         const double *g = grad + 3 * k;
         double *fk = f + 3 * k;
@@ -709,16 +741,34 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
     if (fr) nm_contact_project_forces(sl->ct, fr, sl->wk.beta[L], nnb, nb, psi, grad, S, V, f);
     if (sl->stab && stabilized_here(sl, L, nnb, nb, fr)) {
         stab_row r;
-        if (stabilization_row(sl, L, nnb, nb, q, fr, &r)) stabilization_forces(sl, L, &r, f);
+        if (stabilization_row(sl, L, nnb, nb, q, fr, &r)) stabilization_forces(sl, L, &r, f, p->fs);
     }
-    if (sl->hg_coef > 0.0 && !(sl->hg_filter && sl->wk.hg_flt[L])) hourglass_forces(sl, L, nnb, nb, psi, fr, f);
+    if (sl->hg_coef > 0.0 && !(sl->hg_filter && sl->wk.hg_flt[L])) hourglass_forces(sl, L, nnb, nb, psi, fr, f, p->fha, p->fhb);
     if (sl->ct && sl->wk.mixed_row[L] && !fr) nm_contact_record_raw(sl->ct, L, nnb, nb, psi, grad, f);
+}
+
+/* Point L's row parts into the nodal sums: f_int, and the stabilization's and the
+ * particle-mode control's parts of it (energy ledger).  Called for L ascending (the
+ * serial loop right after assemble_point; with MPI after the rows are shared), so every
+ * node's sums run over its points in ascending order from 0.0, whatever the cut (issue
+ * 12).  Entries a point did not stabilize hold +0.0, which leaves a sum that started at
+ * +0.0 bit for bit unchanged. */
+static void accumulate_point(nm_semilag *sl, int nnb, const int *nb, const row_parts *p, double *fint)
+{
+    int k, i;
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
-        fI[0] += f[3 * k];
-        fI[1] += f[3 * k + 1];
-        fI[2] += f[3 * k + 2];
+        for (i = 0; i < 3; i++) fI[i] += p->f[3 * k + i];
     }
+    if (p->fs)
+        for (k = 0; k < nnb; k++)
+            for (i = 0; i < 3; i++) sl->st.fstab[3 * (size_t)nb[k] + i] += p->fs[3 * k + i];
+    if (p->fha)
+        for (k = 0; k < nnb; k++)
+            for (i = 0; i < 3; i++) {
+                sl->st.fhg[3 * (size_t)nb[k] + i] += p->fha[3 * k + i];
+                sl->st.fhg[3 * (size_t)nb[k] + i] += p->fhb[3 * k + i];
+            }
 }
 
 /* A dormant point (semilag.h, frozen rows): all its candidates are fixed in x, y, z, so
@@ -758,7 +808,15 @@ static void skip_point(const nm_solver *s, nm_semilag *sl, int L)
  * stress, its stabilization stresses and stress points and its particle-mode force are
  * set to zero: should it rejoin a body it starts unstressed.  Its plastic history is
  * kept for the output.  The first such particle is announced; the summary counts them. */
-static void free_point(const nm_solver *s, nm_semilag *sl, int L)
+static void free_warn(const nm_solver *s, const nm_semilag *sl, int L)
+{
+    nm_warn(NULL, 0, "semi-Lagrangian: node %d at step %d (t = %.6g, x = (%.6g, %.6g, %.6g)) has fewer than 4 nodes "
+            "in its support: it moves on as a free particle with zero stress (counted in the summary)", L + 1,
+            s->step, s->t, sl->st.x[3 * (size_t)L], sl->st.x[3 * (size_t)L + 1], sl->st.x[3 * (size_t)L + 2]);
+}
+
+/* warn 0: the announcement waits for the ranks' agreement (step_statistics). */
+static void free_point(const nm_solver *s, nm_semilag *sl, int L, int warn)
 {
     memset(s->sig + 6 * (size_t)L, 0, 6 * sizeof(double));
     if (sl->st.sstab) memset(sl->st.sstab + 18 * (size_t)L, 0, 18 * sizeof(double));
@@ -770,9 +828,7 @@ static void free_point(const nm_solver *s, nm_semilag *sl, int L)
     if (sl->stats.free_first_node < 0) {
         sl->stats.free_first_node = L;
         sl->stats.free_first_step = s->step;
-        nm_warn(NULL, 0, "semi-Lagrangian: node %d at step %d (t = %.6g, x = (%.6g, %.6g, %.6g)) has fewer than 4 nodes "
-                "in its support: it moves on as a free particle with zero stress (counted in the summary)", L + 1,
-                s->step, s->t, sl->st.x[3 * (size_t)L], sl->st.x[3 * (size_t)L + 1], sl->st.x[3 * (size_t)L + 2]);
+        if (warn) free_warn(s, sl, L);
     }
 }
 
@@ -822,16 +878,306 @@ static void vci_correct(nm_semilag *sl, int n, double *fint)
     }
 }
 
-int nm_force_semilag(nm_solver *s, const double *d, double *fint)
+
+/* ---- the point loop's distribution (issue 12, docs/notes/mpi.md) ---------------------
+ * Each rank computes the rows, strains, material updates, stabilization, particle-mode
+ * control and contact of the points it owns (s->dist: a recursive bisection of the
+ * current positions, first by the candidate counts, then at every neighbour search by
+ * the measured time of each point).  Every per-node sum is accumulate_point's, over the
+ * points in ascending order: with one rank right after each point (as the serial code
+ * always did), with more after the rows' parts are shared (share_rows), so the bytes are
+ * those of the serial build for any number of ranks.  The filtered particle-mode control
+ * and VCI run per-node passes over every row after the loop: with them every rank
+ * computes every point (no s->dist), as before. */
+
+static int distributable(const nm_semilag *sl)
+{
+    return !sl->hg_filter && !sl->vci;
+}
+
+/* More than one rank shares the points' work. */
+static int exchanging(const nm_solver *s)
+{
+    return s->dist && s->dist->map.nranks > 1;
+}
+
+/* The points this rank computes, ascending. */
+static const int *owned_points(nm_solver *s, int *count)
 {
     nm_semilag *sl = s->sl;
-    const nm_model *m = s->mdl;
-    int n = s->n, L0, i, rc = NM_OK;
-    size_t rows_now = 0;
+    int L;
+    if (s->dist) return nm_par_map_mine(&s->dist->map, count);
+    if (!sl->wk.gx.all) {
+        sl->wk.gx.all = nm_alloc((size_t)s->n + 1, sizeof(int), "semi-Lagrangian point list");
+        for (L = 0; L < s->n; L++) sl->wk.gx.all[L] = L;
+    }
+    *count = s->n;
+    return sl->wk.gx.all;
+}
 
-    for (i = 0; i < 3 * n; i++) sl->st.x[i] = m->X[i] + d[i];
-    if (nm_semilag_update_lists(sl, m, s->v, s->dt) != NM_OK)
-        return nm_fail(NULL, 0, "semi-Lagrangian neighbour search at step %d (t = %.6g)", s->step, s->t);
+void nm_force_semilag_share_points(nm_solver *s)
+{
+    nm_semilag *sl = s->sl;
+    nm_par_map *m;
+    int L;
+    if (!exchanging(s)) return;
+    m = &s->dist->map;
+    nm_par_share_rows(m, s->sig, 6, NULL);
+    nm_par_share_rows(m, s->eps, 6, NULL);
+    if (s->hist) nm_par_share_rows(m, s->hist, 0, s->hist_off);
+    nm_par_share_rows(m, sl->st.vol, 1, NULL);
+    nm_par_share_rows(m, sl->st.h, 1, NULL);
+    if (sl->st.sstab) nm_par_share_rows(m, sl->st.sstab, 18, NULL);
+    if (sl->st.spts) nm_par_share_rows(m, sl->st.spts, 36, NULL);
+    if (sl->st.hg) nm_par_share_rows(m, sl->st.hg, 3, NULL);
+    if (sl->st.sphist && s->hist) {
+        if (!sl->wk.gx.sph_off) {
+            sl->wk.gx.sph_off = nm_alloc((size_t)s->n + 1, sizeof(int), "stress-point history offsets");
+            for (L = 0; L <= s->n; L++) sl->wk.gx.sph_off[L] = 6 * s->hist_off[L];
+        }
+        nm_par_share_rows(m, sl->st.sphist, 0, sl->wk.gx.sph_off);
+    }
+}
+
+/* The cut: made at the first evaluation by the candidate counts (+ 8 for the material
+ * update); re-made after every later search by the measured times, the points' state
+ * moving with it. */
+static void distribute_points(nm_solver *s, int searched)
+{
+    nm_semilag *sl = s->sl;
+    const nm_csr *c = &sl->st.cand.rows;
+    double *w;
+    int L;
+    if (!distributable(sl)) return;
+    if (s->dist) {
+        if (searched && exchanging(s) && s->dist->measured > 0) {
+            nm_force_semilag_share_points(s);
+            nm_dist_recut_measured(s->dist, sl->st.x, 1e-7);
+        }
+        return;
+    }
+    s->dist = nm_alloc(1, sizeof(nm_dist), "point distribution");
+    w = nm_alloc((size_t)s->n + 1, sizeof(double), "point weights");
+    for (L = 0; L < s->n; L++) w[L] = (double)(c->off[L + 1] - c->off[L]) + 8.0;
+    nm_dist_init(s->dist, s->n, sl->st.x, w);
+    nm_dist_set_continuous(s->dist);
+    nm_free(w);
+}
+
+/* Room for the shared rows at the candidate offsets (gx, semilag.h). */
+static void ensure_shared_rows(nm_semilag *sl, int n)
+{
+    size_t need = (size_t)sl->st.cand.rows.off[n] + 1;
+    if (!sl->wk.gx.len) {
+        sl->wk.gx.len = nm_alloc((size_t)n + 1, sizeof(int), "shared row lengths");
+        sl->wk.gx.pt = nm_alloc(3 * (size_t)n + 1, sizeof(double), "shared point records");
+    }
+    if (need <= sl->wk.gx.cap) return;
+    need += need / 8;
+    sl->wk.gx.nb = nm_realloc(sl->wk.gx.nb, need, sizeof(int), "shared rows");
+    sl->wk.gx.f = nm_realloc(sl->wk.gx.f, 3 * need, sizeof(double), "shared row forces");
+    sl->wk.gx.grad = nm_realloc(sl->wk.gx.grad, 3 * need, sizeof(double), "shared row gradients");
+    if (sl->stab == NM_STAB_GRADIENT)
+        sl->wk.gx.hess = nm_realloc(sl->wk.gx.hess, 6 * need, sizeof(double), "shared row stabilization operator");
+    if (sl->st.fstab) sl->wk.gx.fs = nm_realloc(sl->wk.gx.fs, 3 * need, sizeof(double), "shared row stabilization forces");
+    if (sl->st.fhg) {
+        sl->wk.gx.fha = nm_realloc(sl->wk.gx.fha, 3 * need, sizeof(double), "shared row particle-mode forces");
+        sl->wk.gx.fhb = nm_realloc(sl->wk.gx.fhb, 3 * need, sizeof(double), "shared row particle-mode forces");
+    }
+    sl->wk.gx.cap = need;
+}
+
+/* Point L's row (block offset o, nnb entries) to its candidate offset in gx. */
+static void keep_row(nm_semilag *sl, int L, int o, int nnb)
+{
+    nm_semilag_work *w = &sl->wk;
+    size_t g = (size_t)sl->st.cand.rows.off[L];
+    w->gx.len[L] = nnb;
+    if (nnb == 0) return;
+    memcpy(w->gx.nb + g, w->bnb + o, (size_t)nnb * sizeof(int));
+    memcpy(w->gx.f + 3 * g, w->bf + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
+    if (w->gx.fs) memcpy(w->gx.fs + 3 * g, w->bfs + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
+    if (w->gx.fha) {
+        memcpy(w->gx.fha + 3 * g, w->bfha + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
+        memcpy(w->gx.fhb + 3 * g, w->bfhb + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
+    }
+    if (sl->st.estimate_due) {
+        memcpy(w->gx.grad + 3 * g, w->bgrad + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
+        if (w->gx.hess) memcpy(w->gx.hess + 6 * g, w->bq + 6 * (size_t)o, 6 * (size_t)nnb * sizeof(double));
+    }
+}
+
+/* Every point's record (row length, V, h: the search and the stable step read every
+ * point's h and V), with the error flags in the same exchange; then the rows' parts. */
+static int share_rows(nm_solver *s, int rc)
+{
+    nm_semilag *sl = s->sl;
+    nm_semilag_work *w = &sl->wk;
+    nm_par_map *m = &s->dist->map;
+    const int *mine, *start = sl->st.cand.rows.off;
+    int j, count, L;
+    mine = nm_par_map_mine(m, &count);
+    for (j = 0; j < count; j++) {
+        L = mine[j];
+        w->gx.pt[3 * L] = (double)w->gx.len[L];
+        w->gx.pt[3 * L + 1] = sl->st.vol[L];
+        w->gx.pt[3 * L + 2] = sl->st.h[L];
+    }
+    if (nm_par_share_rows_agree(m, w->gx.pt, 3, NULL, rc) != NM_OK) return NM_ERR;
+    for (L = 0; L < s->n; L++) {
+        w->gx.len[L] = (int)w->gx.pt[3 * L];
+        sl->st.vol[L] = w->gx.pt[3 * L + 1];
+        sl->st.h[L] = w->gx.pt[3 * L + 2];
+    }
+    nm_par_share_spans(m, w->gx.nb, sizeof(int), start, w->gx.len);
+    nm_par_share_spans(m, w->gx.f, 3 * sizeof(double), start, w->gx.len);
+    if (w->gx.fs) nm_par_share_spans(m, w->gx.fs, 3 * sizeof(double), start, w->gx.len);
+    if (w->gx.fha) {
+        nm_par_share_spans(m, w->gx.fha, 3 * sizeof(double), start, w->gx.len);
+        nm_par_share_spans(m, w->gx.fhb, 3 * sizeof(double), start, w->gx.len);
+    }
+    if (sl->st.estimate_due) {
+        nm_par_share_spans(m, w->gx.grad, 3 * sizeof(double), start, w->gx.len);
+        if (w->gx.hess) nm_par_share_spans(m, w->gx.hess, 6 * sizeof(double), start, w->gx.len);
+    }
+    return NM_OK;
+}
+
+/* After share_rows: every point's parts into the nodal sums, in ascending point order,
+ * and its row into the stable-step capture (the order of the serial loop). */
+static void accumulate_shared(nm_solver *s, double *fint)
+{
+    nm_semilag *sl = s->sl;
+    nm_semilag_work *w = &sl->wk;
+    int L;
+    for (L = 0; L < s->n; L++) {
+        size_t g = (size_t)sl->st.cand.rows.off[L];
+        row_parts p;
+        p.f = w->gx.f + 3 * g;
+        p.fs = w->gx.fs ? w->gx.fs + 3 * g : NULL;
+        p.fha = w->gx.fha ? w->gx.fha + 3 * g : NULL;
+        p.fhb = w->gx.fhb ? w->gx.fhb + 3 * g : NULL;
+        if (sl->st.estimate_due)
+            nm_semilag_capture_row(sl, L, w->gx.len[L], w->gx.nb + g, w->gx.grad + 3 * g,
+                                   sl->stab == NM_STAB_GRADIENT ? w->gx.hess + 6 * g : NULL, sl->st.vol[L]);
+        accumulate_point(sl, w->gx.len[L], w->gx.nb + g, &p, fint);
+    }
+}
+
+/* The step's statistics over the ranks, in one exchange: counts (integers: exact sums),
+ * min h/c and the first free particle (exact minima), the contact statistics (counts;
+ * the force sums in rank order; the largest friction ratio).  rows0, skipped0: the run's
+ * sums before this step; had_free: a free particle was announced before it. */
+enum { ST_ROWS, ST_SKIP, ST_FREE, ST_ROWS_NOW, ST_HC, ST_FIRST, ST_CPTS, ST_CPAIRS, ST_CTENS, ST_CSLIP, ST_CFALL,
+       ST_CSKIP, ST_CFN, ST_CFT, ST_CRATIO, ST_N };
+
+static void step_statistics(nm_solver *s, double rows0, double skipped0, int had_free, size_t *rows_now)
+{
+    nm_semilag *sl = s->sl;
+    double v[ST_N], *all = nm_alloc((size_t)nm_par_size() * ST_N, sizeof(double), "step statistics"), t[ST_N];
+    nm_contact_stats cs;
+    int r, i;
+    nm_contact_get_stats(sl->ct, &cs);
+    v[ST_ROWS] = sl->stats.rows - rows0;
+    v[ST_SKIP] = sl->stats.skipped - skipped0;
+    v[ST_FREE] = (double)sl->stats.free_now;
+    v[ST_ROWS_NOW] = (double)*rows_now;
+    v[ST_HC] = sl->st.hc_min;
+    v[ST_FIRST] = !had_free && sl->stats.free_first_node >= 0 ? (double)sl->stats.free_first_node : (double)s->n;
+    v[ST_CPTS] = cs.points; v[ST_CPAIRS] = cs.pairs; v[ST_CTENS] = cs.tension; v[ST_CSLIP] = cs.slip;
+    v[ST_CFALL] = cs.fallbacks; v[ST_CSKIP] = cs.skipped; v[ST_CFN] = cs.fn_sum; v[ST_CFT] = cs.ft_sum;
+    v[ST_CRATIO] = cs.ratio_max;
+    nm_par_allgather(v, ST_N, all);
+    for (i = 0; i < ST_N; i++) t[i] = all[i];
+    for (r = 1; r < nm_par_size(); r++)
+        for (i = 0; i < ST_N; i++) {
+            double x = all[(size_t)r * ST_N + i];
+            if (i == ST_HC || i == ST_FIRST) t[i] = x < t[i] ? x : t[i];
+            else if (i == ST_CRATIO) t[i] = x > t[i] ? x : t[i];
+            else t[i] += x;
+        }
+    nm_free(all);
+    sl->stats.rows = rows0 + t[ST_ROWS];
+    sl->stats.skipped = skipped0 + t[ST_SKIP];
+    sl->stats.free_now = (int)t[ST_FREE];
+    *rows_now = (size_t)t[ST_ROWS_NOW];
+    sl->st.hc_min = t[ST_HC];
+    if (!had_free && t[ST_FIRST] < (double)s->n) {
+        sl->stats.free_first_node = (int)t[ST_FIRST];
+        sl->stats.free_first_step = s->step;
+        free_warn(s, sl, sl->stats.free_first_node);
+    }
+    cs.points = (int)t[ST_CPTS]; cs.pairs = (int)t[ST_CPAIRS]; cs.tension = (int)t[ST_CTENS]; cs.slip = (int)t[ST_CSLIP];
+    cs.fallbacks = (int)t[ST_CFALL]; cs.skipped = (int)t[ST_CSKIP]; cs.fn_sum = t[ST_CFN]; cs.ft_sum = t[ST_CFT];
+    cs.ratio_max = t[ST_CRATIO];
+    nm_contact_set_stats(sl->ct, &cs);
+}
+
+/* The three passes over one block of this rank's points mine[j0 .. j1): rows, strain and
+ * stress, assembly; each point's time measured while the cut is being measured. */
+static int point_block(nm_solver *s, const double *d, const int *mine, int j0, int j1, double *fint, size_t *rows_now)
+{
+    nm_semilag *sl = s->sl;
+    nm_dist *dist = s->dist;
+    int measuring = dist && nm_dist_measuring(dist), exch = exchanging(s), j, need = 0, rc = NM_OK;
+    double t0 = 0.0;
+    for (j = j0; j < j1; j++) need += sl->st.cand.rows.off[mine[j] + 1] - sl->st.cand.rows.off[mine[j]];
+    ensure_block(sl, need);
+    nm_timer_start(NM_T_SHAPE);
+    sl->wk.boff[0] = 0;
+    for (j = j0; j < j1; j++) {
+        int L = mine[j], b = j - j0, nnb = 0;
+        if (measuring) t0 = nm_wall_seconds();
+        sl->wk.bskip[b] = (unsigned char)point_is_dormant(s, sl, L);
+        if (!sl->wk.bskip[b] && (rc = build_row(s, sl, L, sl->wk.boff[b], b, &nnb)) != NM_OK) break;
+        sl->wk.boff[b + 1] = sl->wk.boff[b] + nnb;
+        if (measuring) nm_dist_cost(dist, L, nm_wall_seconds() - t0, 0);
+    }
+    if (rc == NM_OK) {
+        sl->stats.rows += (double)sl->wk.boff[j1 - j0];
+        *rows_now += (size_t)sl->wk.boff[j1 - j0];
+    }
+    nm_timer_stop(NM_T_SHAPE);
+    if (rc != NM_OK) return rc;
+    nm_timer_start(NM_T_STRESS);
+    for (j = j0; j < j1 && rc == NM_OK; j++) {
+        int L = mine[j], b = j - j0, o = sl->wk.boff[b];
+        if (measuring) t0 = nm_wall_seconds();
+        if (sl->wk.bskip[b] == SKIP_FREE) free_point(s, sl, L, !exch);
+        else if (sl->wk.bskip[b]) skip_point(s, sl, L);
+        else rc = update_point(s, sl, L, sl->wk.boff[b + 1] - o, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o,
+                               sl->stab ? sl->wk.bq + (size_t)sl->stab_dim * (size_t)o : NULL, d);
+        if (measuring) nm_dist_cost(dist, L, nm_wall_seconds() - t0, 1);
+    }
+    nm_timer_stop(NM_T_STRESS);
+    if (rc != NM_OK) return rc;
+    nm_timer_start(NM_T_FORCE);
+    for (j = j0; j < j1; j++) {
+        int L = mine[j], b = j - j0, o = sl->wk.boff[b], nnb = sl->wk.boff[b + 1] - o;
+        row_parts p = block_parts(sl, o);
+        if (measuring) t0 = nm_wall_seconds();
+        if (!exch && sl->st.estimate_due)
+            nm_semilag_capture_row(sl, L, nnb, sl->wk.bnb + o, sl->wk.bgrad + 3 * (size_t)o,
+                                   sl->stab == NM_STAB_GRADIENT ? sl->wk.bq + 6 * (size_t)o : NULL, sl->st.vol[L]);
+        if (!sl->wk.bskip[b]) {
+            assemble_point(s, sl, L, nnb, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o,
+                           sl->stab ? sl->wk.bq + (size_t)sl->stab_dim * (size_t)o : NULL, &p);
+            if (!exch) accumulate_point(sl, nnb, sl->wk.bnb + o, &p, fint);
+            if (sl->vci)
+                vci_gather(sl, s, L, nnb, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o, sl->wk.bsurf[b]);
+        }
+        if (exch) keep_row(sl, L, o, sl->wk.bskip[b] ? 0 : nnb);
+        if (measuring) nm_dist_cost(dist, L, nm_wall_seconds() - t0, 2);
+    }
+    nm_timer_stop(NM_T_FORCE);
+    return NM_OK;
+}
+
+/* The nodal arrays of the evaluation set to their starting values. */
+static void begin_evaluation(nm_solver *s, double *fint)
+{
+    nm_semilag *sl = s->sl;
+    int n = s->n;
     memset(fint, 0, 3 * (size_t)n * sizeof(double));
     if (sl->stab) {
         double *t = sl->st.fstab_old;
@@ -868,59 +1214,46 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
     sl->st.hc_min = HUGE_VAL;
     sl->wk.hg_used = 0;
     sl->stats.free_now = 0;
+}
+
+int nm_force_semilag(nm_solver *s, const double *d, double *fint)
+{
+    nm_semilag *sl = s->sl;
+    const nm_model *m = s->mdl;
+    int n = s->n, i, j0, count, exch, searches = sl->st.cand.searches, rc = NM_OK;
+    int had_free = sl->stats.free_first_node >= 0;
+    double rows0 = sl->stats.rows, skipped0 = sl->stats.skipped, bytes0 = nm_par_comm_bytes();
+    const int *mine;
+    size_t rows_now = 0;
+
+    for (i = 0; i < 3 * n; i++) sl->st.x[i] = m->X[i] + d[i];
+    if (nm_semilag_update_lists(sl, m, s->v, s->dt) != NM_OK)
+        return nm_fail(NULL, 0, "semi-Lagrangian neighbour search at step %d (t = %.6g)", s->step, s->t);
+    distribute_points(s, sl->st.cand.searches != searches);
+    exch = exchanging(s);
+    if (exch) ensure_shared_rows(sl, n);
+    begin_evaluation(s, fint);
     if (sl->st.estimate_due) nm_semilag_capture_begin(sl);
-    for (L0 = 0; L0 < n && rc == NM_OK; L0 += SL_BLOCK) {
-        int L1 = L0 + SL_BLOCK < n ? L0 + SL_BLOCK : n, L;
-        ensure_block(sl, sl->st.cand.rows.off[L1] - sl->st.cand.rows.off[L0]);
-        nm_timer_start(NM_T_SHAPE);
-        sl->wk.boff[0] = 0;
-        for (L = L0; L < L1; L++) {
-            int nnb = 0;
-            sl->wk.bskip[L - L0] = (unsigned char)point_is_dormant(s, sl, L);
-            if (!sl->wk.bskip[L - L0] && (rc = build_row(s, sl, L, sl->wk.boff[L - L0], L - L0, &nnb)) != NM_OK) break;
-            sl->wk.boff[L - L0 + 1] = sl->wk.boff[L - L0] + nnb;
+    mine = owned_points(s, &count);
+    for (j0 = 0; j0 < count && rc == NM_OK; j0 += SL_BLOCK)
+        rc = point_block(s, d, mine, j0, j0 + SL_BLOCK < count ? j0 + SL_BLOCK : count, fint, &rows_now);
+    if (exch) {   /* every rank takes part in the exchange, an error agreed in its first part */
+        if ((rc = share_rows(s, rc)) == NM_OK) {
+            nm_timer_start(NM_T_FORCE);
+            accumulate_shared(s, fint);
+            nm_timer_stop(NM_T_FORCE);
+            step_statistics(s, rows0, skipped0, had_free, &rows_now);
+            if (sl->st.estimate_due) nm_force_semilag_share_points(s);   /* the estimate reads the histories */
         }
-        sl->stats.rows += (double)sl->wk.boff[L1 - L0];
-        rows_now += (size_t)sl->wk.boff[L1 - L0];
-        nm_timer_stop(NM_T_SHAPE);
-        if (rc != NM_OK) break;
-        nm_timer_start(NM_T_STRESS);
-        for (L = L0; L < L1; L++) {
-            int o = sl->wk.boff[L - L0];
-            if (sl->wk.bskip[L - L0] == SKIP_FREE) {
-                free_point(s, sl, L);
-                continue;
-            }
-            if (sl->wk.bskip[L - L0]) {
-                skip_point(s, sl, L);
-                continue;
-            }
-            if ((rc = update_point(s, sl, L, sl->wk.boff[L - L0 + 1] - o, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o,
-                                   sl->stab ? sl->wk.bq + (size_t)sl->stab_dim * (size_t)o : NULL, d)) != NM_OK)
-                break;
-        }
-        nm_timer_stop(NM_T_STRESS);
-        if (rc != NM_OK) break;
-        nm_timer_start(NM_T_FORCE);
-        for (L = L0; L < L1; L++) {
-            int o = sl->wk.boff[L - L0];
-            if (sl->st.estimate_due)
-                nm_semilag_capture_row(sl, L, sl->wk.boff[L - L0 + 1] - o, sl->wk.bnb + o, sl->wk.bgrad + 3 * (size_t)o,
-                                       sl->stab == NM_STAB_GRADIENT ? sl->wk.bq + 6 * (size_t)o : NULL, sl->st.vol[L]);
-            if (sl->wk.bskip[L - L0]) continue;
-            assemble_point(s, sl, L, sl->wk.boff[L - L0 + 1] - o, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o,
-                           sl->stab ? sl->wk.bq + (size_t)sl->stab_dim * (size_t)o : NULL, sl->wk.bf + 3 * (size_t)o, fint);
-            if (sl->vci)
-                vci_gather(sl, s, L, sl->wk.boff[L - L0 + 1] - o, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o,
-                           sl->wk.bsurf[L - L0]);
-        }
-        nm_timer_stop(NM_T_FORCE);
+        s->dist->step_bytes += nm_par_comm_bytes() - bytes0;
+        s->dist->forces++;
     }
     if (rc == NM_OK && sl->hg_filter) hourglass_filter(sl, n, fint);
     if (rc == NM_OK && sl->vci) vci_correct(sl, n, fint);
     if (rc == NM_OK && sl->st.estimate_due) rc = nm_semilag_capture_estimate(sl, m, s->hist, s->hist_off);
     sl->stats.rows_last = rows_now;
     if (rc != NM_OK) return NM_ERR;
+    if (s->dist) (void)nm_dist_step_done(s->dist);
     sl->stats.cands += (double)sl->st.cand.rows.off[n];
     sl->stats.free_steps += (double)sl->stats.free_now;
     sl->stats.points += (double)n;

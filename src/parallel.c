@@ -251,6 +251,47 @@ void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_o
 {
     (void)nm_par_share_rows_agree(m, data, stride, row_off, NM_OK);
 }
+
+void nm_par_share_spans(nm_par_map *m, void *data, size_t size, const int *start, const int *len)
+{
+    int r, j, *cnt, *dis;
+    size_t total = 0, pos, mine_at = 0;
+    unsigned char *buf, *base = data;
+    double t0;
+    if (m->nranks == 1 || par_size == 1) return;
+    cnt = nm_alloc(2 * (size_t)par_size, sizeof(int), "exchange counts");
+    dis = cnt + par_size;
+    for (r = 0; r < par_size; r++) {
+        size_t c = 0;
+        for (j = m->off[r]; j < m->off[r + 1]; j++) c += (size_t)len[m->rows[j]] * size;
+        cnt[r] = (int)c;
+        dis[r] = (int)total;
+        if (r < par_rank) mine_at += c;
+        if (r != par_rank) comm_bytes += (double)c;
+        total += c;
+    }
+    if (2 * total > m->cap * sizeof(double)) {
+        m->cap = (2 * total) / sizeof(double) + 1;
+        m->buf = nm_realloc(m->buf, m->cap, sizeof(double), "exchange buffer");
+    }
+    buf = (unsigned char *)m->buf;
+    pos = total + mine_at;   /* the send pack lives after the receive area */
+    for (j = m->off[par_rank]; j < m->off[par_rank + 1]; j++) {
+        int L = m->rows[j];
+        memcpy(buf + pos, base + (size_t)start[L] * size, (size_t)len[L] * size);
+        pos += (size_t)len[L] * size;
+    }
+    t0 = nm_wall_seconds();
+    MPI_Allgatherv(buf + total + mine_at, cnt[par_rank], MPI_BYTE, buf, cnt, dis, MPI_BYTE, MPI_COMM_WORLD);
+    comm_seconds += nm_wall_seconds() - t0;
+    for (r = 0, pos = 0; r < par_size; r++)
+        for (j = m->off[r]; j < m->off[r + 1]; j++) {
+            int L = m->rows[j];
+            if (r != par_rank) memcpy(base + (size_t)start[L] * size, buf + pos, (size_t)len[L] * size);
+            pos += (size_t)len[L] * size;
+        }
+    nm_free(cnt);
+}
 #else
 int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc)
 {
@@ -261,6 +302,11 @@ int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *
 void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off)
 {
     (void)m; (void)data; (void)stride; (void)row_off;
+}
+
+void nm_par_share_spans(nm_par_map *m, void *data, size_t size, const int *start, const int *len)
+{
+    (void)m; (void)data; (void)size; (void)start; (void)len;
 }
 #endif
 

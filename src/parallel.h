@@ -55,6 +55,13 @@ void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_o
 /* The same, and nm_par_agree(rc) in the same exchange (one collective, not two). */
 int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc);
 
+/* Rows of any element type: row L is the len[L] elements of `size` bytes at element
+ * start[L] of data (rows of other ranks must not overlap this rank's).  Every rank has
+ * filled its own rows and knows every len[L]; afterwards every rank holds every row.
+ * One MPI_Allgatherv of bytes (semi-Lagrangian rows, rebuilt every step with lengths
+ * known only after the build).  Serial (or one rank): nothing to do. */
+void nm_par_share_spans(nm_par_map *m, void *data, size_t size, const int *start, const int *len);
+
 /* Communication so far on this rank: seconds spent in exchanges and reductions, and
  * bytes received. */
 double nm_par_comm_seconds(void);

@@ -545,5 +545,8 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_snni_ws_destroy(sl->wk.ws);
     nm_nsni_ws_destroy(sl->wk.nws);
     nm_free(sl->wk.boff); nm_free(sl->wk.bskip); nm_free(sl->wk.bnb); nm_free(sl->wk.bpsi); nm_free(sl->wk.bgrad); nm_free(sl->wk.bq); nm_free(sl->wk.bf);
+    nm_free(sl->wk.bfs); nm_free(sl->wk.bfha); nm_free(sl->wk.bfhb); nm_free(sl->wk.gx.nb); nm_free(sl->wk.gx.len);
+    nm_free(sl->wk.gx.all); nm_free(sl->wk.gx.sph_off); nm_free(sl->wk.gx.f); nm_free(sl->wk.gx.fs); nm_free(sl->wk.gx.fha);
+    nm_free(sl->wk.gx.fhb); nm_free(sl->wk.gx.grad); nm_free(sl->wk.gx.hess); nm_free(sl->wk.gx.pt);
     nm_free(sl);
 }

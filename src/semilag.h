@@ -187,6 +187,18 @@ typedef struct nm_semilag_work {
     size_t hg_rcap, hg_used;
     unsigned char *hg_flt;       /* [n] point filtered this step */
     double *hg_del, *hg_k, *hg_ws, *hg_G;   /* [3n] departures, [n] stiffnesses, [n] weight sums, [3n] G */
+    /* the distributed point loop (force_semilag.c, docs/notes/mpi.md): the block's
+     * per-entry parts of the stabilization force and of the particle-mode control's
+     * (its own share, then the contact rest), accumulated per node in point order; with
+     * more than one rank every point's row contributions at its candidate offsets (gx),
+     * shared before that accumulation, and the per-point record (row length, V, h) */
+    double *bfs, *bfha, *bfhb;
+    struct {
+        size_t cap;                 /* entries allocated (>= candidate entries) */
+        int *nb, *len, *all, *sph_off;   /* [cap] row nodes, [n] lengths, [n] 0..n-1, [n + 1] 6 hist_off */
+        double *f, *fs, *fha, *fhb, *grad, *hess;   /* [3 cap] ([6 cap] hess) */
+        double *pt;                 /* [3n] per point: row length, V, h */
+    } gx;
 } nm_semilag_work;
 
 typedef struct nm_semilag {

@@ -125,5 +125,8 @@ void nm_force_dist_free(nm_solver *s);
  * functions and cells on x = X + d, incremental Hughes-Winget update, cell volumes
  * carried with det of the incremental deformation gradient, f_I = sum_L V_L sigma_L b_I. */
 int nm_force_semilag(nm_solver *s, const double *d, double *fint);
+/* MPI: every point's semi-Lagrangian state (stresses, histories, V, h, stabilization
+ * stresses and stress points, particle-mode forces) from its owner to every rank. */
+void nm_force_semilag_share_points(nm_solver *s);
 
 #endif
