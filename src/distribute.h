@@ -35,6 +35,9 @@ typedef struct nm_dist {
     double imbalance_model, imbalance_measured;   /* predicted max/mean of the two cuts */
     double step_bytes;   /* bytes this rank received in the per-force exchanges */
     int forces;          /* force evaluations */
+    double model_bytes;  /* semi-Lagrangian: the same, by the formula of docs/notes/mpi.md */
+    double split_contact;   /* semi-Lagrangian: point-steps of this rank whose row holds a
+                             * node of another body owned by another rank */
     /* the transpose of the point rows: node I's entries at tr.off[I] .. tr.off[I+1],
      * tr.idx = the points (ascending), tent = the entry index k in the point rows */
     nm_csr tr;

@@ -890,6 +890,10 @@ static void vci_correct(nm_semilag *sl, int n, double *fint)
  * and VCI run per-node passes over every row after the loop: with them every rank
  * computes every point (no s->dist), as before. */
 
+/* The statistics exchanged per step (step_statistics). */
+enum { ST_ROWS, ST_SKIP, ST_FREE, ST_ROWS_NOW, ST_HC, ST_FIRST, ST_CPTS, ST_CPAIRS, ST_CTENS, ST_CSLIP, ST_CFALL,
+       ST_CSKIP, ST_CFN, ST_CFT, ST_CRATIO, ST_N };
+
 static int distributable(const nm_semilag *sl)
 {
     return !sl->hg_filter && !sl->vci;
@@ -939,6 +943,28 @@ void nm_force_semilag_share_points(nm_solver *s)
     }
 }
 
+/* Bytes this rank receives in one nm_force_semilag_share_points (docs/notes/mpi.md):
+ * 8 per double of every point another rank owns, and one flag double per other rank and
+ * array. */
+static double state_bytes(const nm_solver *s)
+{
+    const nm_semilag *sl = s->sl;
+    const nm_par_map *m = &s->dist->map;
+    double per = 6.0 + 6.0 + 1.0 + 1.0, calls = 4.0, b = 0.0;
+    int L, me = nm_par_rank();
+    if (sl->st.sstab) { per += 18.0; calls += 1.0; }
+    if (sl->st.spts) { per += 36.0; calls += 1.0; }
+    if (sl->st.hg) { per += 3.0; calls += 1.0; }
+    if (s->hist) calls += 1.0;
+    if (sl->st.sphist && s->hist) calls += 1.0;
+    for (L = 0; L < s->n; L++)
+        if (m->owner[L] != me) {
+            double nh = s->hist ? (double)(s->hist_off[L + 1] - s->hist_off[L]) : 0.0;
+            b += per + nh * (sl->st.sphist ? 7.0 : 1.0);
+        }
+    return 8.0 * (b + calls * (double)(m->nranks - 1));
+}
+
 /* The cut: made at the first evaluation by the candidate counts (+ 8 for the material
  * update); re-made after every later search by the measured times, the points' state
  * moving with it. */
@@ -951,6 +977,9 @@ static void distribute_points(nm_solver *s, int searched)
     if (!distributable(sl)) return;
     if (s->dist) {
         if (searched && exchanging(s) && s->dist->measured > 0) {
+            const nm_par_map *m = &s->dist->map;
+            int others = m->n - (m->off[nm_par_rank() + 1] - m->off[nm_par_rank()]);
+            s->dist->model_bytes += state_bytes(s) + 8.0 * ((double)others + (double)(m->nranks - 1));
             nm_force_semilag_share_points(s);
             nm_dist_recut_measured(s->dist, sl->st.x, 1e-7);
         }
@@ -987,13 +1016,28 @@ static void ensure_shared_rows(nm_semilag *sl, int n)
     sl->wk.gx.cap = need;
 }
 
-/* Point L's row (block offset o, nnb entries) to its candidate offset in gx. */
-static void keep_row(nm_semilag *sl, int L, int o, int nnb)
+/* A contact pair split across ranks: L's row holds a node of another body that another
+ * rank owns (counted for the summary and tests/mpi/run.sh). */
+static void count_split_contact(nm_solver *s, int L, int nnb, const int *nb)
 {
+    const int *owner = s->dist->map.owner, *body = s->mdl->body;
+    int k;
+    for (k = 0; k < nnb; k++)
+        if (body[nb[k]] != body[L] && owner[nb[k]] != owner[L]) {
+            s->dist->split_contact += 1.0;
+            return;
+        }
+}
+
+/* Point L's row (block offset o, nnb entries) to its candidate offset in gx. */
+static void keep_row(nm_solver *s, int L, int o, int nnb)
+{
+    nm_semilag *sl = s->sl;
     nm_semilag_work *w = &sl->wk;
     size_t g = (size_t)sl->st.cand.rows.off[L];
     w->gx.len[L] = nnb;
     if (nnb == 0) return;
+    if (sl->ct && w->mixed_row[L]) count_split_contact(s, L, nnb, w->bnb + o);
     memcpy(w->gx.nb + g, w->bnb + o, (size_t)nnb * sizeof(int));
     memcpy(w->gx.f + 3 * g, w->bf + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
     if (w->gx.fs) memcpy(w->gx.fs + 3 * g, w->bfs + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
@@ -1005,6 +1049,28 @@ static void keep_row(nm_semilag *sl, int L, int o, int nnb)
         memcpy(w->gx.grad + 3 * g, w->bgrad + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
         if (w->gx.hess) memcpy(w->gx.hess + 6 * g, w->bq + 6 * (size_t)o, 6 * (size_t)nnb * sizeof(double));
     }
+}
+
+/* Bytes this rank receives in share_rows and step_statistics (docs/notes/mpi.md): per
+ * point of another rank its record (3 doubles) and per row entry the node (4 bytes) and
+ * 3 doubles per force part (f_int, the stabilization's, the particle-mode control's two),
+ * with the gradients (3) and the stabilization operator (6, gradient stabilization) at a
+ * re-estimate; one flag and 15 statistics per other rank. */
+static double rows_bytes(const nm_solver *s)
+{
+    const nm_semilag *sl = s->sl;
+    const nm_par_map *m = &s->dist->map;
+    double entry = 4.0 + 24.0, pts = 0.0, entries = 0.0;
+    int L, me = nm_par_rank();
+    if (sl->wk.gx.fs) entry += 24.0;
+    if (sl->wk.gx.fha) entry += 48.0;
+    if (sl->st.estimate_due) entry += sl->wk.gx.hess ? 72.0 : 24.0;
+    for (L = 0; L < s->n; L++)
+        if (m->owner[L] != me) {
+            pts += 1.0;
+            entries += (double)sl->wk.gx.len[L];
+        }
+    return 8.0 * (3.0 * pts + (double)(m->nranks - 1)) + entry * entries + 8.0 * ST_N * (double)(m->nranks - 1);
 }
 
 /* Every point's record (row length, V, h: the search and the stable step read every
@@ -1029,6 +1095,7 @@ static int share_rows(nm_solver *s, int rc)
         sl->st.vol[L] = w->gx.pt[3 * L + 1];
         sl->st.h[L] = w->gx.pt[3 * L + 2];
     }
+    s->dist->model_bytes += rows_bytes(s);
     nm_par_share_spans(m, w->gx.nb, sizeof(int), start, w->gx.len);
     nm_par_share_spans(m, w->gx.f, 3 * sizeof(double), start, w->gx.len);
     if (w->gx.fs) nm_par_share_spans(m, w->gx.fs, 3 * sizeof(double), start, w->gx.len);
@@ -1068,8 +1135,6 @@ static void accumulate_shared(nm_solver *s, double *fint)
  * min h/c and the first free particle (exact minima), the contact statistics (counts;
  * the force sums in rank order; the largest friction ratio).  rows0, skipped0: the run's
  * sums before this step; had_free: a free particle was announced before it. */
-enum { ST_ROWS, ST_SKIP, ST_FREE, ST_ROWS_NOW, ST_HC, ST_FIRST, ST_CPTS, ST_CPAIRS, ST_CTENS, ST_CSLIP, ST_CFALL,
-       ST_CSKIP, ST_CFN, ST_CFT, ST_CRATIO, ST_N };
 
 static void step_statistics(nm_solver *s, double rows0, double skipped0, int had_free, size_t *rows_now)
 {
@@ -1166,7 +1231,7 @@ static int point_block(nm_solver *s, const double *d, const int *mine, int j0, i
             if (sl->vci)
                 vci_gather(sl, s, L, nnb, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o, sl->wk.bsurf[b]);
         }
-        if (exch) keep_row(sl, L, o, sl->wk.bskip[b] ? 0 : nnb);
+        if (exch) keep_row(s, L, o, sl->wk.bskip[b] ? 0 : nnb);
         if (measuring) nm_dist_cost(dist, L, nm_wall_seconds() - t0, 2);
     }
     nm_timer_stop(NM_T_FORCE);
@@ -1243,7 +1308,10 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
             accumulate_shared(s, fint);
             nm_timer_stop(NM_T_FORCE);
             step_statistics(s, rows0, skipped0, had_free, &rows_now);
-            if (sl->st.estimate_due) nm_force_semilag_share_points(s);   /* the estimate reads the histories */
+            if (sl->st.estimate_due) {   /* the estimate reads the histories */
+                s->dist->model_bytes += state_bytes(s);
+                nm_force_semilag_share_points(s);
+            }
         }
         s->dist->step_bytes += nm_par_comm_bytes() - bytes0;
         s->dist->forces++;

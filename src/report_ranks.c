@@ -7,13 +7,14 @@
 #include "timers.h"
 
 enum { C_POINTS, C_SEARCH, C_SHAPE, C_STRESS, C_FORCE, C_COMM, C_LOOP, C_BYTES, C_GNODES, C_GPOINTS, C_SBYTES,
-       C_FORCES, C_N };
+       C_FORCES, C_MBYTES, C_SPLIT, C_N };
 
 static struct {
     int have;
     double points, total, imb_model, imb_measured;
-    double ghost_nodes, ghost_points, step_bytes, forces;
-    int replicated;   /* the semi-Lagrangian path: every rank computed every point */
+    double ghost_nodes, ghost_points, step_bytes, forces, model_bytes, split_contact;
+    int replicated;   /* every rank computed every point (the filtered control or VCI) */
+    int semilag;      /* the semi-Lagrangian path, distributed */
 } note;
 
 /* For the ghost-layer decomposition on paper (docs/notes/mpi.md): the nodes other ranks
@@ -56,6 +57,9 @@ void nm_ranks_note(const nm_solver *s)
         note.imb_measured = s->dist->imbalance_measured;
         note.step_bytes = s->dist->step_bytes;
         note.forces = (double)s->dist->forces;
+        note.model_bytes = s->dist->model_bytes;
+        note.split_contact = s->dist->split_contact;
+        note.semilag = s->sl != NULL;
         if (!s->sl && s->sm) count_ghosts(s);
     }
     note.points = (double)count;
@@ -99,6 +103,21 @@ static void print_volumes(FILE *f, const double *all, int size, double total)
     }
 }
 
+/* The semi-Lagrangian exchange (docs/notes/mpi.md): the formula summed on the actual rows
+ * against the measured bytes; the contact pairs split across ranks. */
+static void print_volumes_semilag(FILE *f, const double *all, int size)
+{
+    int r;
+    fprintf(f, "exchange per force and rank, bytes (semi-Lagrangian): 8 x (3 x points of the other ranks + 16 x (ranks - 1))\n"
+               "  + their row entries x (4 + 24 per force part), + the point state after each search (docs/notes/mpi.md)\n");
+    for (r = 0; r < size; r++) {
+        const double *v = all + (size_t)r * C_N;
+        double nf = v[C_FORCES] > 0.0 ? v[C_FORCES] : 1.0;
+        fprintf(f, "  rank %3d formula %.6g, measured %.6g (mean of %.0f forces); contact rows across ranks %.0f point-steps\n",
+                r, v[C_MBYTES] / nf, v[C_SBYTES] / nf, v[C_FORCES], v[C_SPLIT]);
+    }
+}
+
 void nm_ranks_print(FILE *f, double loop)
 {
     int size = nm_par_size(), r;
@@ -117,6 +136,8 @@ void nm_ranks_print(FILE *f, double loop)
     mine[C_GPOINTS] = note.ghost_points;
     mine[C_SBYTES] = note.step_bytes;
     mine[C_FORCES] = note.forces;
+    mine[C_MBYTES] = note.model_bytes;
+    mine[C_SPLIT] = note.split_contact;
     all = nm_alloc((size_t)size * C_N, sizeof(double), "rank report");
     nm_par_allgather(mine, C_N, all);
     fprintf(f, "ranks: %d (MPI); integration points, their share, seconds in neighbour search, shape functions,\n"
@@ -126,12 +147,13 @@ void nm_ranks_print(FILE *f, double loop)
         if (all[(size_t)r * C_N + C_LOOP] > slowest) slowest = all[(size_t)r * C_N + C_LOOP];
     }
     if (note.replicated) {
-        fprintf(f, "every rank computed every point (the semi-Lagrangian path is not distributed); "
+        fprintf(f, "every rank computed every point (the filtered particle-mode control and VCI are not distributed); "
                    "busy-time imbalance %.3f\n", busy_imbalance(all, size));
     } else {
         fprintf(f, "load imbalance (largest / mean busy time): %.3f; predicted by the cut: %.3f on the cost model, "
                    "%.3f on the measured costs\n", busy_imbalance(all, size), note.imb_model, note.imb_measured);
-        print_volumes(f, all, size, note.total);
+        if (note.semilag) print_volumes_semilag(f, all, size);
+        else print_volumes(f, all, size, note.total);
     }
     if (serial && atof(serial) > 0.0 && slowest > 0.0)
         fprintf(f, "parallel efficiency: serial time loop %.4g s / (%d x %.4g s) = %.1f %%\n", atof(serial), size,
