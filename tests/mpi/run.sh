@@ -69,7 +69,7 @@ split() {
     [ -f $log ] || return
     if grep -q "every rank computed every point" $log; then
         echo "FAIL $1 on $2 ranks: the points were not distributed"; fails=$((fails + 1))
-    elif [ "$(grep -c '^  rank  *[0-9]*  *[1-9][0-9]* ' $log)" != $2 ]; then
+    elif [ "$(grep -c '^  rank  *[0-9][0-9]*  *[1-9][0-9]*  *[0-9.]* %' $log)" != $2 ]; then
         echo "FAIL $1 on $2 ranks: a rank owns no points ($log)"; fails=$((fails + 1))
     else
         echo "ok   $1 on $2 ranks: the points cut among the ranks"
