@@ -13,7 +13,9 @@
  *     V_L^{n+1} = V_L^n J_inc, cell side h_L = V_L^(1/3)  (physics.md 5.2)
  *  pass 2 (force assembly), eq. 27 on the current configuration:
  *     f_I += V_L sigma_L b_I(x_L)
- *  scattered in a fixed order (L ascending, row order), so runs are bit-reproducible.
+ *  each point's row parts (row_parts) summed per node in ascending point order
+ *  (accumulate_point), so runs are bit-reproducible and, with MPI, independent of how
+ *  the points are cut among the ranks (the distribution section at the end of the file).
  * The passes run over blocks of SL_BLOCK points so that the block's rows stay in cache
  * and the phase timers cost nothing; the order of every sum is that of a point-by-point
  * loop.
