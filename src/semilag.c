@@ -26,12 +26,18 @@ void nm_slcand_free(nm_slcand *c)
 int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, const double *a,
                      const double *h, double margin)
 {
+    return nm_slcand_search_reach(c, n, k, x, a, h, margin, 0.5);
+}
+
+int nm_slcand_search_reach(nm_slcand *c, int n, const nm_kernel *k, const double *x, const double *a,
+                           const double *h, double margin, double reach)
+{
     double *ae, hmax = 0.0, amax = 0.0;
     nm_grid *g;
     int i, L, w, rc;
 
-    if (n < 1 || !x || !a || !h || !(margin >= 0.0))
-        return nm_fail(NULL, 0, "neighbour candidates: expected n >= 1 nodes, supports, cells and a margin >= 0");
+    if (n < 1 || !x || !a || !h || !(margin >= 0.0) || !(reach >= 0.0))
+        return nm_fail(NULL, 0, "neighbour candidates: expected n >= 1 nodes, supports, cells, a margin >= 0 and a reach >= 0");
     nm_csr_free(&c->rows);
     if (c->n != n || !c->xs) {
         nm_free(c->xs);
@@ -44,11 +50,12 @@ int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, c
     c->margin = margin;
     for (i = 0; i < n; i++)
         if (h[i] > hmax) hmax = h[i];
-    /* a grid of supports enlarged by the largest half cell and the margin: its covering
-     * query at x_L returns a superset of L's candidates, filtered below with L's own cell */
+    /* a grid of supports enlarged by the largest reach of a point and the margin: its
+     * covering query at x_L returns a superset of L's candidates, filtered below with L's
+     * own cell */
     ae = nm_alloc(3 * (size_t)n, sizeof(double), "enlarged supports");
     for (i = 0; i < 3 * n; i++) {
-        ae[i] = (a[i] + 0.5 * hmax + margin) * (1.0 + 2.0 * SL_SLACK);
+        ae[i] = (a[i] + reach * hmax + margin) * (1.0 + 2.0 * SL_SLACK);
         if (ae[i] > amax) amax = ae[i];
     }
     /* buckets of half the largest enlarged support: a query scans about (3 a)^3 instead
@@ -64,7 +71,7 @@ int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, c
     for (L = 0, w = 0; L < n; L++) {
         const double *xL = x + 3 * (size_t)L;
         int kk, end = c->rows.off[L + 1], beg = c->rows.off[L];
-        double hh = 0.5 * h[L] + margin;
+        double hh = reach * h[L] + margin;
         c->rows.off[L] = w;
         for (kk = beg; kk < end; kk++) {
             int I = c->rows.idx[kk], keep;
@@ -170,11 +177,22 @@ static void local_spacing(const nm_slcand *c, const double *x, const int *body, 
     }
 }
 
+/* How far from its particle, in cell sides, a point's evaluations reach: SNNI's face
+ * points lie half a cell off (semilag.h); NSNI evaluates at the particle only, so its
+ * candidates need the margin alone (a third fewer candidates at the Taylor bar's
+ * supports; the covering rows, and so every number of the run, are the same). */
+static double candidate_reach(const nm_semilag *sl)
+{
+    return sl->integ == NM_INTEG_NSNI ? 0.0 : 0.5;
+}
+
 static int search_now(nm_semilag *sl, const nm_model *m, const double *v, double dt)
 {
     double margin = nm_slcand_margin(sl->n, v, sl->st.h, dt, sl->iboxsw);
     int i, d;
-    if (nm_slcand_search(&sl->st.cand, sl->n, &sl->rk.kern, sl->st.x, sl->st.a, sl->st.h, margin) != NM_OK) return NM_ERR;
+    double reach = candidate_reach(sl);
+    if (nm_slcand_search_reach(&sl->st.cand, sl->n, &sl->rk.kern, sl->st.x, sl->st.a, sl->st.h, margin, reach) != NM_OK)
+        return NM_ERR;
     if (!sl->lsupadj) return NM_OK;
     if (!sl->st.ell0) {                     /* the first search fixes the reference spacing */
         sl->st.ell0 = nm_alloc((size_t)sl->n, sizeof(double), "initial local spacing");
@@ -195,7 +213,7 @@ static int search_now(nm_semilag *sl, const nm_model *m, const double *v, double
         nm_free(ell);
         /* the candidates depend on the supports: search again with the new ones */
         sl->st.cand.searches--;
-        return nm_slcand_search(&sl->st.cand, sl->n, &sl->rk.kern, sl->st.x, sl->st.a, sl->st.h, margin);
+        return nm_slcand_search_reach(&sl->st.cand, sl->n, &sl->rk.kern, sl->st.x, sl->st.a, sl->st.h, margin, reach);
     }
 }
 

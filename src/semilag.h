@@ -96,6 +96,10 @@ typedef struct {
 /* Search (x [3n], supports a [3n], cell sides h [n], margin >= 0); frees older rows. */
 int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, const double *a,
                      const double *h, double margin);
+/* The same with the points' reach: hs_L/2 above becomes reach hs_L (reach >= 0; 0.5 is
+ * nm_slcand_search, SNNI's face points; 0 for NSNI, whose only point is the particle). */
+int nm_slcand_search_reach(nm_slcand *c, int n, const nm_kernel *k, const double *x, const double *a,
+                           const double *h, double margin, double reach);
 /* D + max_L (h_L - hs_L)/2: the lists are complete while this is <= margin. */
 double nm_slcand_drift(const nm_slcand *c, const double *x, const double *h);
 /* The margin rule above, from the velocities v [3n] (may be NULL), dt and IBOXSW. */
