@@ -25,37 +25,76 @@
 
 #define LANCZOS_MAX 300
 
-/* The stiffness of NSNI's gradient stabilization at point L (force_semilag.c, elastic
- * tangent: the upper bound of the current one): per direction k the strain gradient
- * e_k = sym(sum_I w_I (x) d_k grad Psi_I), S_k = C e_k, (K w)_I += W_L sum_k S_k d_k grad Psi_I
- * with W_L = c V h^2 / 12.  h[6] is stored (00, 11, 22, 01, 12, 02). */
-static void apply_gradient_stabilization(const nm_smooth *sm, double lam, double mu, int L, const double *w,
-                                         double *kw)
+/* Voigt (00, 11, 22, 01, 12, 02) index of the symmetric 3x3 entry (k, j). */
+static const int SYM[3][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}};
+
+/* sigma = lambda tr(e) I + 2 mu e (Voigt, tensor shears). */
+static void elastic_stress(double lam, double mu, const double e[6], double s[6])
 {
-    static const int sym[3][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}};
-    double D[3][9];
+    double tr = lam * (e[0] + e[1] + e[2]);
+    int k;
+    for (k = 0; k < 3; k++) s[k] = tr + 2.0 * mu * e[k];
+    for (k = 3; k < 6; k++) s[k] = 2.0 * mu * e[k];
+}
+
+/* sym(D) of a 3x3 stored by rows, D[3i + j], as Voigt (tensor shears). */
+static void sym_part(const double *D, double e[6])
+{
+    e[0] = D[0]; e[1] = D[4]; e[2] = D[8];
+    e[3] = 0.5 * (D[1] + D[3]); e[4] = 0.5 * (D[5] + D[7]); e[5] = 0.5 * (D[2] + D[6]);
+}
+
+/* Point L's row of K w, in one gather pass and one scatter pass over the row (the
+ * row's nodes are distinct, so every f_I receives its terms in the order of the
+ * separate passes: the same numbers).  Nodal integration:
+ *     eps_L = sym(sum_I w_I (x) b_I),  (K w)_I += V_L sigma_L b_I;
+ * NSNI's gradient stabilization (force_semilag.c, elastic tangent: the upper bound of
+ * the current one), when the row has second derivatives: per direction k the strain
+ * gradient e_k = sym(sum_I w_I (x) d_k grad Psi_I), S_k = C e_k,
+ *     (K w)_I += W_L sum_k S_k d_k grad Psi_I,  W_L = c V h^2 / 12. */
+static void apply_point(const nm_smooth *sm, double lam, double mu, int L, const double *w, double *kw)
+{
+    double G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, D[3][9], e[6], s[6], S[3][6], V = sm->vol[L], W = 0.0;
+    const int beg = sm->nb.off[L], end = sm->nb.off[L + 1], stab = sm->hess != NULL;
     int k, dir, i, j;
-    memset(D, 0, sizeof D);
-    for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
-        const double *wi = w + 3 * sm->nb.idx[k], *h = sm->hess + 6 * k;
-        for (dir = 0; dir < 3; dir++)
-            for (j = 0; j < 3; j++)
-                for (i = 0; i < 3; i++) D[dir][3 * i + j] += wi[i] * h[sym[dir][j]];
+    if (stab) {
+        memset(D, 0, sizeof D);
+        W = sm->stab_w[L];
     }
-    for (dir = 0; dir < 3; dir++) {
-        double e[6], S[6], tr;
-        e[0] = D[dir][0]; e[1] = D[dir][4]; e[2] = D[dir][8];
-        e[3] = 0.5 * (D[dir][1] + D[dir][3]); e[4] = 0.5 * (D[dir][5] + D[dir][7]); e[5] = 0.5 * (D[dir][2] + D[dir][6]);
-        tr = lam * (e[0] + e[1] + e[2]);
-        for (i = 0; i < 3; i++) S[i] = tr + 2.0 * mu * e[i];
-        for (i = 3; i < 6; i++) S[i] = 2.0 * mu * e[i];
-        for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
+    for (k = beg; k < end; k++) {
+        const double *wi = w + 3 * sm->nb.idx[k], *g = sm->grad + 3 * k;
+        for (i = 0; i < 3; i++) {
+            G[3 * i + 0] += wi[i] * g[0];
+            G[3 * i + 1] += wi[i] * g[1];
+            G[3 * i + 2] += wi[i] * g[2];
+        }
+        if (stab) {
             const double *h = sm->hess + 6 * k;
-            double *f = kw + 3 * sm->nb.idx[k], W = sm->stab_w[L];
-            double r0 = h[sym[dir][0]], r1 = h[sym[dir][1]], r2 = h[sym[dir][2]];
-            f[0] += W * (S[0] * r0 + S[3] * r1 + S[5] * r2);
-            f[1] += W * (S[3] * r0 + S[1] * r1 + S[4] * r2);
-            f[2] += W * (S[5] * r0 + S[4] * r1 + S[2] * r2);
+            for (dir = 0; dir < 3; dir++)
+                for (j = 0; j < 3; j++)
+                    for (i = 0; i < 3; i++) D[dir][3 * i + j] += wi[i] * h[SYM[dir][j]];
+        }
+    }
+    sym_part(G, e);
+    elastic_stress(lam, mu, e, s);
+    if (stab)
+        for (dir = 0; dir < 3; dir++) {
+            sym_part(D[dir], e);
+            elastic_stress(lam, mu, e, S[dir]);
+        }
+    for (k = beg; k < end; k++) {
+        const double *g = sm->grad + 3 * k;
+        double *f = kw + 3 * sm->nb.idx[k];
+        f[0] += V * (s[0] * g[0] + s[3] * g[1] + s[5] * g[2]);
+        f[1] += V * (s[3] * g[0] + s[1] * g[1] + s[4] * g[2]);
+        f[2] += V * (s[5] * g[0] + s[4] * g[1] + s[2] * g[2]);
+        if (!stab) continue;
+        for (dir = 0; dir < 3; dir++) {
+            const double *h = sm->hess + 6 * k, *T = S[dir];
+            double r0 = h[SYM[dir][0]], r1 = h[SYM[dir][1]], r2 = h[SYM[dir][2]];
+            f[0] += W * (T[0] * r0 + T[3] * r1 + T[5] * r2);
+            f[1] += W * (T[3] * r0 + T[1] * r1 + T[4] * r2);
+            f[2] += W * (T[5] * r0 + T[4] * r1 + T[2] * r2);
         }
     }
 }
@@ -87,34 +126,13 @@ typedef struct {
 static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const material_state *ms, const double *w,
                             double *kw)
 {
-    int L, k, n = m->n;
+    int L, n = m->n;
     memset(kw, 0, 3 * (size_t)n * sizeof(double));
     for (L = 0; L < n; L++) {
-        const nm_material *mat = &ms->mats[m->mat[L]];
-        double G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, e[6], s[6], tr, lam, mu;
-        for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
-            const double *wi = w + 3 * sm->nb.idx[k], *g = sm->grad + 3 * k;
-            int i;
-            for (i = 0; i < 3; i++) {
-                G[3 * i + 0] += wi[i] * g[0];
-                G[3 * i + 1] += wi[i] * g[1];
-                G[3 * i + 2] += wi[i] * g[2];
-            }
-        }
-        point_tangent(mat, ms->hist, ms->hist_off, L, &lam, &mu);
-        e[0] = G[0]; e[1] = G[4]; e[2] = G[8];
-        e[3] = 0.5 * (G[1] + G[3]); e[4] = 0.5 * (G[5] + G[7]); e[5] = 0.5 * (G[2] + G[6]);
-        tr = lam * (e[0] + e[1] + e[2]);
-        for (k = 0; k < 3; k++) s[k] = tr + 2.0 * mu * e[k];
-        for (k = 3; k < 6; k++) s[k] = 2.0 * mu * e[k];
-        for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
-            const double *g = sm->grad + 3 * k;
-            double *f = kw + 3 * sm->nb.idx[k], V = sm->vol[L];
-            f[0] += V * (s[0] * g[0] + s[3] * g[1] + s[5] * g[2]);
-            f[1] += V * (s[3] * g[0] + s[1] * g[1] + s[4] * g[2]);
-            f[2] += V * (s[5] * g[0] + s[4] * g[1] + s[2] * g[2]);
-        }
-        if (sm->hess) apply_gradient_stabilization(sm, lam, mu, L, w, kw);
+        double lam, mu;
+        if (sm->nb.off[L + 1] == sm->nb.off[L]) continue;   /* an empty row adds nothing */
+        point_tangent(&ms->mats[m->mat[L]], ms->hist, ms->hist_off, L, &lam, &mu);
+        apply_point(sm, lam, mu, L, w, kw);
     }
 }
 
