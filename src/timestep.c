@@ -44,9 +44,42 @@ static void sym_part(const double *D, double e[6])
     e[3] = 0.5 * (D[1] + D[3]); e[4] = 0.5 * (D[5] + D[7]); e[5] = 0.5 * (D[2] + D[6]);
 }
 
-/* Point L's row of K w, in one gather pass and one scatter pass over the row (the
- * row's nodes are distinct, so every f_I receives its terms in the order of the
- * separate passes: the same numbers).  Nodal integration:
+static const int SYM_ID[3] = {0, 1, 2};
+
+/* T_a[3i + j] = sum_k w_(idx k) i  ra[sa k + ca_j], and likewise T_b when rb is not NULL:
+ * two 3x3 sums over a row in one pass, each in the order of k, in locals. */
+static void gather(int nk, const int *restrict idx, const double *restrict w, const double *restrict ra, int sa,
+                   const int *ca, double Ta[9], const double *restrict rb, int sb, const int *cb, double Tb[9])
+{
+    double ta[9], tb[9];
+    int k, i, j, a0 = ca[0], a1 = ca[1], a2 = ca[2], b0 = cb ? cb[0] : 0, b1 = cb ? cb[1] : 0, b2 = cb ? cb[2] : 0;
+    memset(ta, 0, sizeof ta);
+    memset(tb, 0, sizeof tb);
+    for (k = 0; k < nk; k++) {
+        const double *wi = w + 3 * (size_t)idx[k], *r = ra + (size_t)sa * (size_t)k;
+        double c[3];
+        c[0] = r[a0]; c[1] = r[a1]; c[2] = r[a2];
+        for (i = 0; i < 3; i++)
+            for (j = 0; j < 3; j++) ta[3 * i + j] += wi[i] * c[j];
+        if (rb) {
+            const double *q = rb + (size_t)sb * (size_t)k;
+            c[0] = q[b0]; c[1] = q[b1]; c[2] = q[b2];
+            for (i = 0; i < 3; i++)
+                for (j = 0; j < 3; j++) tb[3 * i + j] += wi[i] * c[j];
+        }
+    }
+    memcpy(Ta, ta, sizeof ta);
+    if (rb) memcpy(Tb, tb, sizeof tb);
+}
+
+static double stab_weight(const nm_smooth *sm, int L)
+{
+    return sm->hess ? sm->stab_w[L] : 0.0;
+}
+
+/* Point L's row of K w, in gather passes (two sums each) and one scatter pass over the
+ * row (the row's nodes are distinct, so every f_I receives its terms in the order of
+ * separate passes per term: the same numbers).  Nodal integration:
  *     eps_L = sym(sum_I w_I (x) b_I),  (K w)_I += V_L sigma_L b_I;
  * NSNI's gradient stabilization (force_semilag.c, elastic tangent: the upper bound of
  * the current one), when the row has second derivatives: per direction k the strain
@@ -54,26 +87,16 @@ static void sym_part(const double *D, double e[6])
  *     (K w)_I += W_L sum_k S_k d_k grad Psi_I,  W_L = c V h^2 / 12. */
 static void apply_point(const nm_smooth *sm, double lam, double mu, int L, const double *w, double *kw)
 {
-    double G[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, D[3][9], e[6], s[6], S[3][6], V = sm->vol[L], W = 0.0;
+    double G[9], D[3][9], e[6], s[6], S[3][6], V = sm->vol[L], W = stab_weight(sm, L);
     const int beg = sm->nb.off[L], end = sm->nb.off[L + 1], stab = sm->hess != NULL;
-    int k, dir, i, j;
-    if (stab) {
-        memset(D, 0, sizeof D);
-        W = sm->stab_w[L];
-    }
-    for (k = beg; k < end; k++) {
-        const double *wi = w + 3 * sm->nb.idx[k], *g = sm->grad + 3 * k;
-        for (i = 0; i < 3; i++) {
-            G[3 * i + 0] += wi[i] * g[0];
-            G[3 * i + 1] += wi[i] * g[1];
-            G[3 * i + 2] += wi[i] * g[2];
-        }
-        if (stab) {
-            const double *h = sm->hess + 6 * k;
-            for (dir = 0; dir < 3; dir++)
-                for (j = 0; j < 3; j++)
-                    for (i = 0; i < 3; i++) D[dir][3 * i + j] += wi[i] * h[SYM[dir][j]];
-        }
+    int k, dir;
+    if (!stab) {
+        gather(end - beg, sm->nb.idx + beg, w, sm->grad + 3 * (size_t)beg, 3, SYM_ID, G, NULL, 0, NULL, NULL);
+    } else {   /* two 3x3 sums per pass: 9 registers of two doubles */
+        gather(end - beg, sm->nb.idx + beg, w, sm->grad + 3 * (size_t)beg, 3, SYM_ID, G,
+               sm->hess + 6 * (size_t)beg, 6, SYM[0], D[0]);
+        gather(end - beg, sm->nb.idx + beg, w, sm->hess + 6 * (size_t)beg, 6, SYM[1], D[1],
+               sm->hess + 6 * (size_t)beg, 6, SYM[2], D[2]);
     }
     sym_part(G, e);
     elastic_stress(lam, mu, e, s);
