@@ -64,6 +64,16 @@ static int brute_row(const nm_kernel *kern, int n, const double *x, const double
     return cnt;
 }
 
+/* The same for NSNI, whose one point is the particle itself. */
+static int brute_point(const nm_kernel *kern, int n, const double *x, const double *a, const double *ainv,
+                       const double *xc, int *out)
+{
+    int I, cnt = 0;
+    for (I = 0; I < n; I++)
+        if (nm_snni_covers(kern, xc, x + 3 * I, a + 3 * I, ainv + 3 * I)) out[cnt++] = I;
+    return cnt;
+}
+
 static void write_control(const char *path, int nnode, int lsemi, int iboxsw, double scale, double E, double nu,
                           double rho, double tend, double dt, const char *vel)
 {
@@ -203,7 +213,7 @@ NM_TEST(semilag_large_jump_forces_early_search)
 
 /* The same through the solver: a particle of a semi-Lagrangian block is moved by two
  * spacings right after a search; the next force evaluation must search early (counted)
- * and every node covering a cell point must be among the candidates. */
+ * and every node covering a point of the integration must be among the candidates. */
 NM_TEST(semilag_solver_searches_early_after_jump)
 {
     char ctl[512], dir[512];
@@ -226,7 +236,10 @@ NM_TEST(semilag_solver_searches_early_after_jump)
     CHECK(sl->stats.early == 1, "early searches %d, expected 1", sl->stats.early);
     ref = malloc((size_t)cs.mdl.n * sizeof(int));
     for (L = 0; L < cs.mdl.n; L++) {
-        int nref = brute_row(&sl->rk.kern, sl->n, sl->st.x, sl->st.a, sl->st.ainv, sl->st.x + 3 * L, sl->st.h[L], ref), k, j;
+        /* the points of the integration: NSNI's candidates leave out SNNI's face points */
+        int nref = sl->integ == NM_INTEG_NSNI
+                 ? brute_point(&sl->rk.kern, sl->n, sl->st.x, sl->st.a, sl->st.ainv, sl->st.x + 3 * L, ref)
+                 : brute_row(&sl->rk.kern, sl->n, sl->st.x, sl->st.a, sl->st.ainv, sl->st.x + 3 * L, sl->st.h[L], ref), k, j;
         for (k = 0; k < nref; k++) {
             int found = 0;
             for (j = sl->st.cand.rows.off[L]; j < sl->st.cand.rows.off[L + 1]; j++) found |= sl->st.cand.rows.idx[j] == ref[k];
