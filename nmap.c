@@ -277,6 +277,9 @@ int main(int argc, char **argv)
     ropt.vci = o.vci;
     ropt.hourglass_filter = o.hg_filter;
     ropt.contact_normal = o.cnormal;
+    if (o.cnormal && !(cs.ctl.lsemi == 1 && cs.ctl.icontact > 0 && cs.ctl.nbody > 1))
+        nm_warn(NULL, 0, "--contact-normal has no effect: the case has no kernel contact "
+                         "(it needs LSEMI 1, ICONTACT 1-3 and two bodies)");
     ropt.stab_coef = o.stab_coef;
     ropt.hourglass = o.hourglass;
     ropt.dt_safety = o.dt_safety;

@@ -57,7 +57,8 @@
  *   --contact-normal=density (nm_contact_set_normal_kind, session 6; docs/notes/contact.md):
  *     n = grad(rho_other - rho_own)/|...| at x_L, rho_B(x) = sum_{k in B} V_k W(|x - x_k|/R)
  *     over the nodes of L's row that cover x_L (psi or grad not zero), W the cubic B-spline
- *     of radius R = 1.0001 max_k |x_k - x_L| over them (every one weighs), so that grad rho_B(x_L) = sum_{k in B} V_k |W'(q_k)|/R (x_k - x_L)/r_k.
+ *     of radius R = 1.0001 max_k |x_k - x_L| over them (every one weighs), so that
+ *     grad rho_B(x_L) = sum_{k in B} V_k |W'(q_k)|/R (x_k - x_L)/r_k.
  *     The level set of eq. 35 is built from RK functions normalized over the row of both
  *     bodies; where the row reaches empty space (at the rim of a face pressed on a plate)
  *     that normalization tilts the normal towards the empty side (measured at the Taylor

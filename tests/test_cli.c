@@ -102,3 +102,22 @@ NM_TEST(cli_exit_status_4_on_io_failure)
     CHECK(rc == 4 && t && strstr(t, "/dev/null"), "rc %d: %s", rc, t ? t : "");
     free(t);
 }
+
+/* --contact-normal on a case without kernel contact (the one-body Lagrangian wave bar) is
+ * not silently ignored: a warning says it has no effect; an unknown word is refused. */
+NM_TEST(cli_contact_normal_without_contact_warns)
+{
+    int rc;
+    char *t, dir[512], args[1200];
+    snprintf(dir, sizeof dir, "%s/cnormal_case", nm_test_tmpdir);
+    nm_test_system("rm -rf %s", dir);
+    nm_test_system("%s prepro examples/wave_bar/bar.shape examples/wave_bar/NMAP_Input.dat -o %s > /dev/null 2>&1",
+                   nm_test_nmap, dir);
+    snprintf(args, sizeof args, "--quiet --no-vtk --max-steps 2 --contact-normal=density -o %s/out %s", dir, dir);
+    t = run_capture(args, &rc);
+    CHECK(rc == 0 && t && strstr(t, "--contact-normal has no effect"), "rc %d: %s", rc, t ? t : "");
+    free(t);
+    t = run_capture("--contact-normal=sideways examples/wave_bar", &rc);
+    CHECK(rc == 2 && t && strstr(t, "--contact-normal=levelset|orientation|density"), "rc %d: %s", rc, t ? t : "");
+    free(t);
+}
