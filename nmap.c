@@ -22,6 +22,7 @@
 #include "prepro.h"
 #include "report.h"
 #include "report_ranks.h"
+#include "material.h"
 #include "run.h"
 #include "semilag.h"
 #include "solver.h"
@@ -35,6 +36,8 @@ typedef struct {
     char outdir[1024];
     int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps, integration, stabilize, tangent, vci, hg_filter, cnormal;
     double dt_safety, stab_coef, hourglass;
+    int nmatopt;                              /* --material-option specs (argv strings) */
+    const char *matopt[NM_RUN_MAX_MATOPT];
 } nm_options;
 
 static void usage(FILE *f)
@@ -86,10 +89,15 @@ static void usage(FILE *f)
         "                    the neighbours' departures do not explain, so that a curved flow\n"
         "                    is not resisted (an experiment: at the default step it can blow\n"
         "                    up; hourglass.h, VALIDATION.md 4c)\n"
+        );
+    fprintf(f,   /* in two parts: C99 promises string literals of 4095 characters only */
         "  --contact-normal=N  ICONTACT 2, 3: the contact normal: levelset (eqs. 35-37, the\n"
         "                    default of ICONTACT 2), orientation (the default of 3) or density,\n"
         "                    the gradient of the two bodies' kernel densities, which does not\n"
         "                    tilt where a face meets empty space (contact.h, VALIDATION.md 4c)\n"
+        "  --material-option [SET:]NAME=VALUE  a model option (the choices the manual leaves\n"
+        "                    open, nmap material --list) for material set SET, or for every\n"
+        "                    material that has it; repeatable, applied in order\n"
         "  --no-vtk          do not write .vtu/.pvd files\n"
         "  --quiet           no progress line\n"
         "  --help, --version\n"
@@ -172,6 +180,12 @@ static int parse_options(int argc, char **argv, nm_options *o)
                 fprintf(stderr, "warning: --dt-safety %g is above the stable limit 1: the run is expected to go "
                                 "unstable and stop in the failing step\n", v);
             o->dt_safety = v;
+        } else if (strcmp(a, "--material-option") == 0 && i + 1 < argc) {
+            if (o->nmatopt >= NM_RUN_MAX_MATOPT) {
+                fprintf(stderr, "error: --material-option: at most %d\n", NM_RUN_MAX_MATOPT);
+                return 2;
+            }
+            o->matopt[o->nmatopt++] = argv[++i];
         } else if (a[0] == '-') {
             fprintf(stderr, "error: unknown option '%s' (see nmap --help)\n", a);
             return 2;
@@ -214,6 +228,17 @@ static int write_cells_if_asked(const nm_options *o, nm_case *cs)
     return NM_OK;
 }
 
+/* --material-option: each spec on the case's materials, before anything uses them. */
+static int apply_material_options(const nm_options *o, nm_case *cs)
+{
+    int i, changed;
+    for (i = 0; i < o->nmatopt; i++) {
+        if (nm_materials_apply_option(cs->mats, cs->ctl.nmat, o->matopt[i], &changed) != NM_OK) return NM_ERR;
+        if (nm_par_rank() == 0) printf("material option %s: %d material set(s)\n", o->matopt[i], changed);
+    }
+    return NM_OK;
+}
+
 int main(int argc, char **argv)
 {
     nm_options o;
@@ -239,6 +264,7 @@ int main(int argc, char **argv)
 
     /* prolog: read, check, discretize */
     if (nm_case_load(o.case_dir, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
+    if (apply_material_options(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_INPUT);
     copt.want_rcond = o.check;
     copt.force_voronoi = o.force_voronoi;
     copt.integration = o.integration;
@@ -283,6 +309,8 @@ int main(int argc, char **argv)
     ropt.stab_coef = o.stab_coef;
     ropt.hourglass = o.hourglass;
     ropt.dt_safety = o.dt_safety;
+    ropt.nmatopt = o.nmatopt;
+    memcpy(ropt.matopt, o.matopt, sizeof ropt.matopt);
     if (o.verify_bar && nm_par_size() > 1) {
         fprintf(stderr, "error: --verify=wavebar runs on one rank only (its history file is written as it runs)\n");
         nm_case_free(&cs);

@@ -4,6 +4,7 @@
  * Calls: the classes of src/materials/, error.h, mem.h, libc, libm. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "error.h"
 #include "material.h"
@@ -83,6 +84,58 @@ int nm_material_set_option(nm_material *m, const char *name, const char *value,
         return NM_ERR;
     }
     return m->cls->set_option(m, name, value, err, errlen);
+}
+
+static int has_option(const nm_material_class *cls, const char *name)
+{
+    int j;
+    for (j = 0; j < cls->nopt; j++)
+        if (strcmp(cls->opt[j].name, name) == 0) return 1;
+    return 0;
+}
+
+int nm_materials_apply_option(nm_material *mats, int nmat, const char *spec, int *changed_out)
+{
+    char name[64], err[512] = "";
+    const char *p = spec, *eq = strchr(spec, '=');
+    long set = -1;
+    int i, changed = 0;
+    size_t len;
+    *changed_out = 0;
+    if (*p >= '0' && *p <= '9') {               /* SET: */
+        char *end;
+        set = strtol(p, &end, 10);
+        if (*end != ':' || set > 1000000)
+            return nm_fail(NULL, 0, "--material-option '%s': expected [SET:]NAME=VALUE", spec);
+        p = end + 1;
+    }
+    if (!eq || eq < p || eq == p || eq[1] == '\0')
+        return nm_fail(NULL, 0, "--material-option '%s': expected [SET:]NAME=VALUE", spec);
+    len = (size_t)(eq - p);
+    if (len >= sizeof name) return nm_fail(NULL, 0, "--material-option '%s': the name is too long", spec);
+    memcpy(name, p, len);
+    name[len] = '\0';
+    for (i = 0; i < nmat; i++) {
+        nm_material *m = &mats[i];
+        if (set >= 0 && m->set_id != set) continue;
+        if (!has_option(m->cls, name)) {
+            if (set >= 0)
+                return nm_fail(NULL, 0, "--material-option '%s': material set %ld (%s) has no option %s "
+                                        "(nmap material --list)", spec, set, m->cls->name, name);
+            continue;
+        }
+        if (nm_material_set_option(m, name, eq + 1, err, (int)sizeof err) != NM_OK)
+            return nm_fail(NULL, 0, "--material-option '%s': material set %d (%s): %s", spec, m->set_id,
+                           m->cls->name, err);
+        changed++;
+    }
+    if (changed == 0) {
+        if (set >= 0) return nm_fail(NULL, 0, "--material-option '%s': the case has no material set %ld", spec, set);
+        return nm_fail(NULL, 0, "--material-option '%s': no material of the case has an option %s "
+                                "(nmap material --list)", spec, name);
+    }
+    *changed_out = changed;
+    return NM_OK;
 }
 
 int nm_material_init(nm_material *m, const nm_material_class *cls, int set_id,

@@ -120,6 +120,13 @@ int nm_material_init(nm_material *m, const nm_material_class *cls, int set_id,
 int nm_material_set_option(nm_material *m, const char *name, const char *value,
                            char *err, int errlen);
 
+/* Apply one run's option "[SET:]NAME=VALUE" (command line --material-option) to the
+ * materials of a case: to material set SET only, or to every material whose model has an
+ * option NAME; *changed receives how many (>= 1).  NM_ERR with a message (nm_errmsg)
+ * naming the option: a malformed spec, no such set, no material with that option, or a
+ * value the model refuses. */
+int nm_materials_apply_option(nm_material *mats, int nmat, const char *spec, int *changed);
+
 /* The hooks with their defaults: wave speed (c_dil) and tangent (K, G) of point hist
  * (NULL: the initial state).  For the stable step and the stabilization:
  *     lambda_t = K_t - 2/3 G_t,  c_t = sqrt((K_t + 4/3 G_t) / rho). */

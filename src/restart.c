@@ -331,6 +331,11 @@ static int hash_file(const char *path, const nm_control *c, unsigned long long *
     return NM_OK;
 }
 
+unsigned long long nm_restart_hash_text(unsigned long long hash, const char *text)
+{
+    return fnv(hash, text, strlen(text) + 1);
+}
+
 int nm_restart_case_hash(const nm_casefiles *f, const nm_control *c, unsigned long long *hash)
 {
     const char *model[9];
@@ -685,8 +690,8 @@ static int take_field(rs_src *r, int module, const rs_field *f, char *base, rs_l
         if (v != *(unsigned long long *)p) {
             char field[96], m[200];
             snprintf(field, sizeof field, "%s.%s", mod, f->name);
-            snprintf(m, sizeof m, "written for another case (hash %016llx, this case %016llx): NMAP_Input.dat "
-                     "or a model file differs", v, *(unsigned long long *)p);
+            snprintf(m, sizeof m, "written for another case (hash %016llx, this case %016llx): NMAP_Input.dat, "
+                     "a model file or a --material-option differs", v, *(unsigned long long *)p);
             return bad(r, field, m, NULL);
         }
         return NM_OK;
@@ -851,8 +856,8 @@ static int check_header(rs_src *r, const nm_restart_key *key, const nm_solver *s
         take(r, &step, sizeof step, "step"))
         return NM_ERR;
     if (h != key->case_hash) {
-        snprintf(msg, sizeof msg, "written for another case (hash %016llx, this case %016llx): NMAP_Input.dat or a "
-                 "model file differs", h, key->case_hash);
+        snprintf(msg, sizeof msg, "written for another case (hash %016llx, this case %016llx): NMAP_Input.dat, a "
+                 "model file or a --material-option differs", h, key->case_hash);
         return bad(r, "case", msg, NULL);
     }
     if (n != s->n) {

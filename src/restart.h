@@ -61,6 +61,10 @@ typedef struct {
  * values, then each model file present, name and bytes).  NM_ERR naming an unreadable file. */
 int nm_restart_case_hash(const nm_casefiles *f, const nm_control *c, unsigned long long *hash);
 
+/* hash continued over the bytes of text and its terminating NUL (FNV-1a 64): the run's
+ * --material-option specs are part of the case. */
+unsigned long long nm_restart_hash_text(unsigned long long hash, const char *text);
+
 /* Write the set of step s->step into dir (status NM_RESTART_OK_STATE: restart_S.nmr and
  * the older sets but the newest other one removed; NM_RESTART_FAILED: restart_failed.nmr).
  * path receives the file written.  NM_ERR with an I/O message naming the file. */

@@ -305,7 +305,9 @@ static int restart_resume(nm_case *cs, const nm_run_options *opt, nm_solver *s, 
 int nm_run_restart_key(const nm_case *cs, const nm_run_options *opt, nm_restart_key *k)
 {
     memset(k, 0, sizeof *k);
+    int i;
     if (nm_restart_case_hash(&cs->files, &cs->ctl, &k->case_hash) != NM_OK) return NM_ERR;
+    for (i = 0; i < opt->nmatopt; i++) k->case_hash = nm_restart_hash_text(k->case_hash, opt->matopt[i]);
     k->n = cs->mdl.n;
     k->bc_mode = opt->bc_mode;
     k->integration = opt->integration;

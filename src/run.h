@@ -10,6 +10,8 @@
 #include "solver.h"
 #include "verify_bar.h"
 
+enum { NM_RUN_MAX_MATOPT = 32 };
+
 typedef struct {
     char outdir[1024];      /* where every output goes */
     int progress;           /* progress line on stderr */
@@ -29,6 +31,10 @@ typedef struct {
     int hourglass_filter;   /* 1: its filtered form (hourglass.h) */
     int contact_normal;     /* NM_CNORMAL_* (contact.h; 0: the ICONTACT's own) */
     double dt_safety;       /* dt = safety * alpha * min h/c each step (0: the default, nm_dt_safety) */
+    /* the --material-option specs applied to the case's materials (for the restart key:
+     * a set written with other options is refused as another case) */
+    int nmatopt;
+    const char *matopt[NM_RUN_MAX_MATOPT];
 } nm_run_options;
 
 typedef struct {

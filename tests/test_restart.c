@@ -494,3 +494,52 @@ NM_TEST(restart_failed_run_leaves_a_set_that_is_not_resumed)
     CHECK(rc == 2 && t && strstr(t, "field status: written at a failure in step"), "rc %d: %s", rc, t ? t : "");
     free(t);
 }
+
+/* --material-option on the command line (the model options of `nmap material --list` in
+ * a run): the 20-node bar with the Drucker-Prager model.  An applied option is reported;
+ * a spec without '=', an option no material has, a set the case lacks, an option of
+ * another model on a given set and a value the model refuses are each refused with exit
+ * status 2 and a message naming the spec; the options are part of the restart key, so a
+ * set written with one is refused without it and resumes with it. */
+NM_TEST(restart_material_option_applies_refuses_and_keys_the_restart)
+{
+    static const struct { const char *spec, *expect; } bad[] = {
+        { "dp_damage_law", "expected [SET:]NAME=VALUE" },
+        { "c3_role=none", "no material of the case has an option c3_role" },
+        { "7:dp_damage_law=weibull", "the case has no material set 7" },
+        { "1:c3_role=none", "material set 1 (" },
+        { "dp_damage_law=bogus", "--material-option 'dp_damage_law=bogus': material set 1 (" }
+    };
+    char a[512], log[600], args[200];
+    char *t;
+    int k, rc;
+    nm_test_path(a, sizeof a, "rs_matopt");
+    CHECK(nm_test_system("rm -rf '%s' && mkdir -p '%s' && cp " BAR20 "/* '%s'/ && "
+                         "sed -i -e 's/^1              1 2$/1 2 2/' -e 's/^1 29.0000E+6 .*$/1 100e6 0.25 0.15 20e6 1e5 "
+                         "0.02 30.0 2000.0 0.0/' '%s/NMAP_Input.dat' && grep -q '^1 2 2$' '%s/NMAP_Input.dat'",
+                         a, a, a, a, a) == 0, "case");
+    snprintf(log, sizeof log, "%s.log", a);
+    rc = nmap_run("--material-option dp_damage_law=weibull --max-steps 50", a, log);
+    t = nm_test_read_file(log);
+    CHECK(rc == 0 && t && strstr(t, "material option dp_damage_law=weibull: 1 material set(s)"), "rc %d: %s", rc,
+          t ? t : "");
+    free(t);
+    for (k = 0; k < (int)(sizeof bad / sizeof bad[0]); k++) {
+        snprintf(args, sizeof args, "--material-option %s --max-steps 5", bad[k].spec);
+        rc = nmap_run(args, a, log);
+        t = nm_test_read_file(log);
+        CHECK(rc == 2 && t && strstr(t, bad[k].expect), "'%s': rc %d, expected 2 and '%s': %s", bad[k].spec, rc,
+              bad[k].expect, t ? t : "");
+        free(t);
+    }
+    /* the restart key: the set of step 50 with the option */
+    CHECK(nmap_run("--material-option dp_damage_law=weibull --max-steps 50", a, log) == 0, "run (see %s)", log);
+    CHECK(set_lnew(a, 0) == 0, "LNEW = 0");
+    rc = nmap_run("--max-steps 60", a, log);
+    t = nm_test_read_file(log);
+    CHECK(rc == 2 && t && strstr(t, "field case: written for another case") && strstr(t, "--material-option differs"),
+          "resumed without the option: rc %d: %s", rc, t ? t : "");
+    free(t);
+    CHECK(nmap_run("--material-option dp_damage_law=weibull --max-steps 60", a, log) == 0,
+          "resumed with the option (see %s)", log);
+}
