@@ -90,6 +90,13 @@ static void ensure_block(nm_semilag *sl, int need)
     }
     if (sl->stab) sl->wk.bq = nm_realloc(sl->wk.bq, (size_t)sl->stab_dim * (size_t)cap, sizeof(double),
                                       "semi-Lagrangian block stabilization operator");
+    if (sl->ct && sl->stab) {
+        sl->wk.bown_len = nm_realloc(sl->wk.bown_len, (size_t)cap, sizeof(int), "stabilization own-body rows");
+        sl->wk.bown_nb = nm_realloc(sl->wk.bown_nb, (size_t)cap, sizeof(int), "stabilization own-body rows");
+        sl->wk.bown_map = nm_realloc(sl->wk.bown_map, (size_t)cap, sizeof(int), "stabilization own-body rows");
+        sl->wk.bown_q = nm_realloc(sl->wk.bown_q, (size_t)sl->stab_dim * (size_t)cap, sizeof(double),
+                                   "stabilization own-body rows");
+    }
     if (sl->ct) {
         sl->wk.keep = nm_realloc(sl->wk.keep, (size_t)cap, sizeof(unsigned char), "contact selection");
         sl->wk.sel = nm_realloc(sl->wk.sel, (size_t)cap, sizeof(int), "contact selection");
@@ -486,47 +493,66 @@ static void own_row_room(nm_semilag *sl, int need)
     if (need <= w->own_cap) return;
     w->own_cap = need + need / 2 + 16;
     w->own_cand = nm_realloc(w->own_cand, (size_t)w->own_cap, sizeof(int), "stabilization own-body row");
-    w->own_nb = nm_realloc(w->own_nb, (size_t)w->own_cap, sizeof(int), "stabilization own-body row");
-    w->own_map = nm_realloc(w->own_map, (size_t)w->own_cap, sizeof(int), "stabilization own-body row");
     w->own_psi = nm_realloc(w->own_psi, (size_t)w->own_cap, sizeof(double), "stabilization own-body row");
     w->own_grad = nm_realloc(w->own_grad, 3 * (size_t)w->own_cap, sizeof(double), "stabilization own-body row");
-    w->own_q = nm_realloc(w->own_q, (size_t)sl->stab_dim * (size_t)w->own_cap, sizeof(double),
-                          "stabilization own-body row");
 }
 
+/* The own-body row of contact point L (see above) built into the block's cache at L's
+ * row offset o; returns its length, or -1 when its nodes span no row. */
+static int own_body_row(nm_semilag *sl, int L, int nnb, const int *nb, int o)
+{
+    nm_semilag_work *w = &sl->wk;
+    int k, m = 0, no = 0, rc, bL = nm_contact_body(sl->ct, L);
+    int *own_nb = w->bown_nb + o, *map = w->bown_map + o;
+    double *own_q = w->bown_q + (size_t)sl->stab_dim * (size_t)o;
+    own_row_room(sl, nnb);
+    for (k = 0; k < nnb; k++)
+        if (nm_contact_body(sl->ct, nb[k]) == bL) w->own_cand[m++] = nb[k];
+    if (sl->integ == NM_INTEG_NSNI)
+        rc = nm_nsni_row(w->nws, sl->st.x + 3 * (size_t)L, sl->st.h[L], m, w->own_cand, sl->st.x, sl->st.a, sl->st.ainv,
+                         own_nb, w->own_psi, w->own_grad, own_q, &no, NULL);
+    else
+        rc = nm_snni_row(w->ws, sl->st.x + 3 * (size_t)L, sl->st.h[L], m, w->own_cand, sl->st.x, sl->st.a, sl->st.ainv,
+                         own_nb, w->own_psi, w->own_grad, own_q, &no, NULL);
+    if (rc != NM_OK) {
+        nm_clear_error();
+        return -1;
+    }
+    for (k = 0, m = 0; k < no; k++) {   /* the own row keeps the order of L's row */
+        while (m < nnb && nb[m] != own_nb[k]) m++;
+        if (m == nnb) return -1;
+        map[k] = m;
+    }
+    return no;
+}
+
+/* nb is L's row in the block's arrays (wk.bnb + o): update_point and assemble_point see
+ * the same row, so the own-body row is built once per step, in whichever comes first
+ * (update_point marks it unbuilt, stabilization_unbuilt). */
 static int stabilization_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *q,
                              const nm_contact_frame *fr, stab_row *r)
 {
     nm_semilag_work *w = &sl->wk;
-    int k, m = 0, no = 0, rc;
+    int o;
     r->nnb = nnb;
     r->nb = nb;
     r->q = q;
     r->map = NULL;
     if (!fr) return 1;
-    own_row_room(sl, nnb);
-    for (k = 0; k < nnb; k++)
-        if (nm_contact_body(sl->ct, nb[k]) == fr->bL) w->own_cand[m++] = nb[k];
-    if (sl->integ == NM_INTEG_NSNI)
-        rc = nm_nsni_row(w->nws, sl->st.x + 3 * (size_t)L, sl->st.h[L], m, w->own_cand, sl->st.x, sl->st.a, sl->st.ainv,
-                         w->own_nb, w->own_psi, w->own_grad, w->own_q, &no, NULL);
-    else
-        rc = nm_snni_row(w->ws, sl->st.x + 3 * (size_t)L, sl->st.h[L], m, w->own_cand, sl->st.x, sl->st.a, sl->st.ainv,
-                         w->own_nb, w->own_psi, w->own_grad, w->own_q, &no, NULL);
-    if (rc != NM_OK) {
-        nm_clear_error();
-        return 0;
-    }
-    for (k = 0, m = 0; k < no; k++) {   /* the own row keeps the order of L's row */
-        while (m < nnb && nb[m] != w->own_nb[k]) m++;
-        if (m == nnb) return 0;
-        w->own_map[k] = m;
-    }
-    r->nnb = no;
-    r->nb = w->own_nb;
-    r->q = w->own_q;
-    r->map = w->own_map;
+    o = (int)(nb - w->bnb);
+    if (w->bown_len[o] == -2) w->bown_len[o] = own_body_row(sl, L, nnb, nb, o);
+    if (w->bown_len[o] < 0) return 0;
+    r->nnb = w->bown_len[o];
+    r->nb = w->bown_nb + o;
+    r->q = w->bown_q + (size_t)sl->stab_dim * (size_t)o;
+    r->map = w->bown_map + o;
     return 1;
+}
+
+/* At the start of a point's step: its own-body row is not built yet. */
+static void stabilization_unbuilt(nm_semilag *sl, const int *nb)
+{
+    if (sl->wk.bown_len) sl->wk.bown_len[nb - sl->wk.bnb] = -2;
 }
 
 /* The filtered control's rows (hourglass.h): point L's row, kept for the step's filter. */
@@ -630,6 +656,7 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
     const nm_contact_frame *fr = point_frame(sl, L, nnb, nb, psi, grad, &frame);
     material_step pre;
     int rc;
+    stabilization_unbuilt(sl, nb);
     if (fr) {   /* own-body increment at x_L, then the stick fraction */
         nm_contact_own_increment(sl->ct, &frame, nnb, nb, psi, d, sl->st.dprev);
         if (fr->mu > 0.0) beta = stick_fraction(s, sl, L, nnb, nb, grad, d, fr, sig, eps, hist, nh);

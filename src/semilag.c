@@ -556,8 +556,9 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_slcand_free(&sl->st.cand);
     nm_free(sl->st.sstab); nm_free(sl->st.fstab); nm_free(sl->st.fstab_old); nm_free(sl->wk.tan_hist);
     nm_free(sl->st.hg); nm_free(sl->st.fhg); nm_free(sl->st.fhg_old); nm_free(sl->wk.hg_du);
-    nm_free(sl->wk.own_cand); nm_free(sl->wk.own_nb); nm_free(sl->wk.own_map);
-    nm_free(sl->wk.own_psi); nm_free(sl->wk.own_grad); nm_free(sl->wk.own_q);
+    nm_free(sl->wk.own_cand);
+    nm_free(sl->wk.own_psi); nm_free(sl->wk.own_grad);
+    nm_free(sl->wk.bown_len); nm_free(sl->wk.bown_nb); nm_free(sl->wk.bown_map); nm_free(sl->wk.bown_q);
     nm_free(sl->wk.hg_off); nm_free(sl->wk.hg_nb); nm_free(sl->wk.hg_psi); nm_free(sl->wk.hg_flt);
     nm_free(sl->wk.hg_del); nm_free(sl->wk.hg_G); nm_free(sl->wk.hg_k); nm_free(sl->wk.hg_ws);
     nm_free(sl->st.spts); nm_free(sl->st.sphist);

@@ -181,9 +181,14 @@ typedef struct nm_semilag_work {
     unsigned char *bskip;   /* [SL_BLOCK] dormant points of the block */
     double *bpsi, *bgrad, *bq, *bf;
     /* the stabilization's own-body row at a contact point (force_semilag.c) */
-    int *own_cand, *own_nb, *own_map;     /* [own_cap] candidates, row nodes, their index in L's row */
-    double *own_psi, *own_grad, *own_q;   /* [own_cap], [3 own_cap], [stab_dim own_cap] */
+    int *own_cand;                /* [own_cap] candidates */
+    double *own_psi, *own_grad;   /* [own_cap], [3 own_cap] its values and gradients (not used) */
     int own_cap;
+    /* ... and cached for the block (update_point builds it, assemble_point reuses it): the
+     * row of the point whose row starts at block entry o is at [o ...), its length at
+     * bown_len[o] (-2: not built yet, -1: the own-body nodes span no row) */
+    int *bown_len, *bown_nb, *bown_map;   /* [bcap] */
+    double *bown_q;                       /* [stab_dim bcap] */
     double *hg_du;      /* [3 hg_cap] one row's increments (particle-mode control) */
     int hg_cap;
     /* the filtered control (hourglass.h): this step's rows of the filtered points */
