@@ -39,8 +39,11 @@ static const double SQRT23 = 0.81649658092772603273;  /* sqrt(2/3) */
 /* K(e): flow stress (radius of the yield surface in von Mises measure). */
 static double flow_stress(const nm_material *m, double e)
 {
-    if (m->k.j2.power)
-        return m->k.j2.yield * pow(1.0 + m->k.j2.c * e, m->k.j2.ce1);
+    if (m->k.j2.power) {
+        double b = 1.0 + m->k.j2.c * e;
+        /* pow(1, n) is exactly 1 (C99 F.9.4.4): a point that never yielded needs no pow() */
+        return b == 1.0 ? m->k.j2.yield : m->k.j2.yield * pow(b, m->k.j2.ce1);
+    }
     return m->k.j2.yield + m->k.j2.hiso * e;
 }
 
@@ -154,6 +157,20 @@ static void rotate_sym(const double *Q, double a[6])
     a[5] = 0.5 * (R[0][2] + R[2][0]);
 }
 
+/* The back stress rotated with the step, alpha <- Q alpha Q^T.  A zero back stress (every
+ * point of a law without kinematic hardening) rotates to +0 exactly (each entry a sum
+ * that starts at +0.0 and adds signed zeros), so it is set to +0 without the products. */
+static void rotate_back_stress(const double *Q, double alpha[6])
+{
+    int i, zero = 1;
+    for (i = 0; i < 6; i++) zero &= alpha[i] == 0.0;
+    if (!zero) {
+        rotate_sym(Q, alpha);
+        return;
+    }
+    for (i = 0; i < 6; i++) alpha[i] = 0.0;
+}
+
 /* ||a|| of a symmetric Voigt tensor (shear terms counted twice). */
 static double norm_sym(const double a[6])
 {
@@ -205,7 +222,7 @@ static int j2_update(const nm_material *m, const nm_matctx *ctx, const double de
     double p3, xi[6], q_tr, f_tr, K_n, dg, e_n = hist[J2_EPS];
     int i;
 
-    if (ctx && ctx->Q) rotate_sym(ctx->Q, alpha);
+    if (ctx && ctx->Q) rotate_back_stress(ctx->Q, alpha);
 
     /* elastic predictor */
     sig[0] += lam_tr + two_g * deps[0];
