@@ -272,11 +272,30 @@ static double stick_fraction(nm_solver *s, nm_semilag *sl, int L, int nnb, const
     return beta;
 }
 
-/* Entry (k, j) of a symmetric 3x3 stored as (00, 11, 22, 01, 12, 02). */
-static double sym_entry(const double *h, int k, int j)
+/* The gradient stabilization's strains (below): with D[k][3i + j] = sum_I du_Ii d_k d_j Psi_I,
+ * e_k = sym of D[k].  d_k d_j Psi_I is symmetric in (k, j), so D needs only the 18 sums
+ * E[m][i] = sum_I du_Ii hess_Im over the 6 entries m = (00, 11, 22, 01, 12, 02): each is
+ * the sum D[k][3i + j] = D[j][3i + k] had, over the same terms in the same order. */
+static void gradient_strains(const nm_semilag *sl, int nnb, const int *nb, const double *q, const double *d,
+                             double e[3][6])
 {
-    static const int idx[3][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}};
-    return h[idx[k][j]];
+    double E[6][3];
+    int k, m, i;
+    memset(E, 0, sizeof E);
+    for (k = 0; k < nnb; k++) {
+        const double *hk = q + 6 * k, *dk = d + 3 * (size_t)nb[k], *pk = sl->st.dprev + 3 * (size_t)nb[k];
+        double du[3];
+        for (i = 0; i < 3; i++) du[i] = dk[i] - pk[i];
+        for (m = 0; m < 6; m++)
+            for (i = 0; i < 3; i++) E[m][i] += du[i] * hk[m];
+    }
+    /* D[k][3i + j] = E[m(k, j)][i]; e_k = (D00, D11, D22, (D01 + D10)/2, (D12 + D21)/2, (D02 + D20)/2) */
+    e[0][0] = E[0][0]; e[0][1] = E[3][1]; e[0][2] = E[5][2];
+    e[0][3] = 0.5 * (E[3][0] + E[0][1]); e[0][4] = 0.5 * (E[5][1] + E[3][2]); e[0][5] = 0.5 * (E[5][0] + E[0][2]);
+    e[1][0] = E[3][0]; e[1][1] = E[1][1]; e[1][2] = E[4][2];
+    e[1][3] = 0.5 * (E[1][0] + E[3][1]); e[1][4] = 0.5 * (E[4][1] + E[1][2]); e[1][5] = 0.5 * (E[4][0] + E[3][2]);
+    e[2][0] = E[5][0]; e[2][1] = E[4][1]; e[2][2] = E[2][2];
+    e[2][3] = 0.5 * (E[4][0] + E[5][1]); e[2][4] = 0.5 * (E[2][1] + E[4][2]); e[2][5] = 0.5 * (E[2][0] + E[5][2]);
 }
 
 /* The stabilization strains of point L, one per direction k (Voigt, tensor shears), over
@@ -288,7 +307,7 @@ static double sym_entry(const double *h, int k, int j)
 static void stabilization_strains(const nm_semilag *sl, int nnb, const int *nb, const double *q, const double *d,
                                   double e[3][6])
 {
-    int k, dir, i, j;
+    int k, dir, i;
     memset(e, 0, 18 * sizeof(double));
     if (sl->stab == NM_STAB_SUBCELL) {
         double dq[3][3];   /* dq[dir][comp] = sum_k du_comp q_dir */
@@ -311,29 +330,7 @@ static void stabilization_strains(const nm_semilag *sl, int nnb, const int *nb, 
         }
         return;
     }
-    {
-        double D[3][9];    /* D[k][3i + j] = sum_I du_Ii d_k d_j Psi_I */
-        memset(D, 0, sizeof D);
-        for (k = 0; k < nnb; k++) {
-            const double *hk = q + 6 * k;
-            double du[3];
-            for (i = 0; i < 3; i++) du[i] = d[3 * (size_t)nb[k] + i] - sl->st.dprev[3 * (size_t)nb[k] + i];
-            for (dir = 0; dir < 3; dir++)
-                for (j = 0; j < 3; j++) {
-                    double hj = sym_entry(hk, dir, j);
-                    for (i = 0; i < 3; i++) D[dir][3 * i + j] += du[i] * hj;
-                }
-        }
-        for (dir = 0; dir < 3; dir++) {
-            const double *Dk = D[dir];
-            e[dir][0] = Dk[0];
-            e[dir][1] = Dk[4];
-            e[dir][2] = Dk[8];
-            e[dir][3] = 0.5 * (Dk[1] + Dk[3]);
-            e[dir][4] = 0.5 * (Dk[5] + Dk[7]);
-            e[dir][5] = 0.5 * (Dk[2] + Dk[6]);
-        }
-    }
+    gradient_strains(sl, nnb, nb, q, d, e);
 }
 
 /* C : e with the elastic tangent of the point's material. */
@@ -694,6 +691,26 @@ static int update_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int 
  *   sub-cell:  f_I += V sum_k S_k e_k q_Ik                     (column k of S_k)
  *   gradient:  f_I += (V h^2 / 12) sum_k S_k d_k grad Psi_I    (M_kk = V h^2/12, the second
  *              moment of the cube cell about its centre; Hillman and Chen 2016). */
+/* One node's share of the gradient stabilization's force, w sum_k S_k (d_k grad Psi_I),
+ * the row of direction k of the symmetric hess h being (h00, h01, h02), (h01, h11, h12),
+ * (h02, h12, h22) for k = 0, 1, 2 (stored 00, 11, 22, 01, 12, 02). */
+static void gradient_share(const double T[18], const double h[6], double w, double st[3])
+{
+    static const int row[3][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}};
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+    int dir;
+    for (dir = 0; dir < 3; dir++) {
+        const double *S = T + 6 * dir;
+        double r0 = h[row[dir][0]], r1 = h[row[dir][1]], r2 = h[row[dir][2]];
+        s0 += S[0] * r0 + S[3] * r1 + S[5] * r2;
+        s1 += S[3] * r0 + S[1] * r1 + S[4] * r2;
+        s2 += S[5] * r0 + S[4] * r1 + S[2] * r2;
+    }
+    st[0] = s0 * w;
+    st[1] = s1 * w;
+    st[2] = s2 * w;
+}
+
 static void stabilization_forces(nm_semilag *sl, int L, const stab_row *r, double *f, double *fs)
 {
     const double *T = sl->st.sstab + 18 * (size_t)L;
@@ -709,17 +726,7 @@ static void stabilization_forces(nm_semilag *sl, int L, const stab_row *r, doubl
             st[1] = V * (T[3] * qk[0] + T[6 + 1] * qk[1] + T[12 + 4] * qk[2]);
             st[2] = V * (T[5] * qk[0] + T[6 + 4] * qk[1] + T[12 + 2] * qk[2]);
         } else {
-            const double *hk = r->q + 6 * k;
-            int dir;
-            st[0] = st[1] = st[2] = 0.0;
-            for (dir = 0; dir < 3; dir++) {
-                const double *S = T + 6 * dir;
-                double r0 = sym_entry(hk, dir, 0), r1 = sym_entry(hk, dir, 1), r2 = sym_entry(hk, dir, 2);
-                st[0] += S[0] * r0 + S[3] * r1 + S[5] * r2;
-                st[1] += S[3] * r0 + S[1] * r1 + S[4] * r2;
-                st[2] += S[5] * r0 + S[4] * r1 + S[2] * r2;
-            }
-            for (i = 0; i < 3; i++) st[i] *= w;
+            gradient_share(T, r->q + 6 * k, w, st);
         }
         for (i = 0; i < 3; i++) {
             f[3 * c + i] += st[i];
