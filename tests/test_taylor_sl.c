@@ -198,27 +198,45 @@ static unsigned long long hash_files(const char *dir, const char *const *names, 
     return h;
 }
 
-/* --integration=snni7 is the manual's SNNI exactly as before the one-point integration
- * came: 150 steps of the NR 3 bar at scale 2.0 (impact, searches, contact) give the bytes
- * of DISP_150.OUT, SIGEP_150.OUT and history.csv that the code wrote before the change
- * (commit 39ebc7f; FNV-1a hash of the three files). */
-NM_TEST(taylor_bar_snni7_option_gives_the_earlier_bytes)
+/* 150 steps of the NR 3 bar at scale 2.0 (impact, searches, contact) with the options opts,
+ * in nm_test_tmpdir/name: the FNV-1a hash of DISP_150.OUT, SIGEP_150.OUT and history.csv
+ * (0 when a step failed, with the check that failed). */
+static unsigned long long bar150_hash(const char *name, const char *opts)
 {
     static const char *const files[] = {"DISP_150.OUT", "SIGEP_150.OUT", "history.csv"};
-    char dir[512];
-    unsigned long long h;
-    snprintf(dir, sizeof dir, "%s/taylor_snni7", nm_test_tmpdir);
+    char dir[512], out[600];
+    snprintf(dir, sizeof dir, "%s/%s", nm_test_tmpdir, name);
     nm_test_system("rm -rf %s", dir);
-    CHECK(nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s 2.0 > %s.log 2>&1", dir, nm_test_nmap, dir) == 0,
-          "make_case.sh failed (see %s.log)", dir);
-    CHECK(nm_test_system("%s --quiet --no-vtk --max-steps 150 --integration=snni7 -o %s/out %s/case > %s/run.log 2>&1",
-                         nm_test_nmap, dir, dir, dir) == 0, "run failed (see %s/run.log)", dir);
-    {
-        char out[600];
-        snprintf(out, sizeof out, "%s/out", dir);
-        h = hash_files(out, files, 3);
+    if (nm_test_system("sh examples/taylor_bar/make_case.sh 3 %s %s 2.0 > %s.log 2>&1", dir, nm_test_nmap, dir) != 0) {
+        CHECK(0, "make_case.sh failed (see %s.log)", dir);
+        return 0;
     }
+    if (nm_test_system("%s --quiet --no-vtk --max-steps 150 %s -o %s/out %s/case > %s/run.log 2>&1",
+                       nm_test_nmap, opts, dir, dir, dir) != 0) {
+        CHECK(0, "run failed (see %s/run.log)", dir);
+        return 0;
+    }
+    snprintf(out, sizeof out, "%s/out", dir);
+    return hash_files(out, files, 3);
+}
+
+/* --integration=snni7 is the manual's SNNI exactly as before the one-point integration
+ * came: bar150_hash gives the bytes that the code wrote before the change (commit 39ebc7f). */
+NM_TEST(taylor_bar_snni7_option_gives_the_earlier_bytes)
+{
+    unsigned long long h = bar150_hash("taylor_snni7", "--integration=snni7");
     CHECK(h == 0xbdfb72738ec659cfULL, "outputs hash to %016llx, expected bdfb72738ec659cf", h);
+}
+
+/* The default integration (one-point NSNI, gradient stabilization on stress points, the
+ * own-body rows of the contact points) keeps the bytes of session 6 through the speed-ups
+ * of session 7 (VALIDATION.md 3): bar150_hash with the default options gives the bytes of
+ * commit 6a58cc0.  A deliberate change of the default's numbers updates the hash in its
+ * own commit. */
+NM_TEST(taylor_bar_default_nsni_gives_the_session6_bytes)
+{
+    unsigned long long h = bar150_hash("taylor_nsni_bytes", "");
+    CHECK(h == 0x6f4bbe76e8af50b0ULL, "outputs hash to %016llx, expected 6f4bbe76e8af50b0", h);
 }
 
 /* Column order of a bar (nodes 0..nbar-1) from its initial X and final x: adjacent pairs
