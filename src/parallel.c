@@ -164,6 +164,19 @@ static double extreme(double x, double sign)
 double nm_par_min(double x) { return extreme(x, 1.0); }
 double nm_par_max(double x) { return extreme(x, -1.0); }
 
+void nm_par_ranges(int n, const int *off, int mult, int add, int *first)
+{
+    int size = nm_par_size(), r = 1, i;
+    double total = (double)mult * (double)(off[n] - off[0]) + (double)add * (double)n, acc = 0.0;
+    first[0] = 0;
+    for (i = 0; i < n && r < size; i++) {   /* item i starts rank r once r / size of the weight lies before it */
+        while (r < size && acc >= total * (double)r / (double)size) first[r++] = i;
+        acc += (double)mult * (double)(off[i + 1] - off[i]) + (double)add;
+    }
+    while (r < size) first[r++] = n;
+    first[size] = n;
+}
+
 void nm_par_map_build(nm_par_map *m, int n, const int *owner, int nranks)
 {
     int L, r, *fill;
@@ -292,7 +305,34 @@ void nm_par_share_spans(nm_par_map *m, void *data, size_t size, const int *start
         }
     nm_free(cnt);
 }
+
+void nm_par_share_blocks(void *data, size_t size, const int *first)
+{
+    int r, *cnt, *dis;
+    MPI_Datatype t;
+    double t0;
+    if (!par_up || par_size == 1) return;
+    cnt = nm_alloc(2 * (size_t)par_size, sizeof(int), "exchange counts");
+    dis = cnt + par_size;
+    for (r = 0; r < par_size; r++) {
+        cnt[r] = first[r + 1] - first[r];
+        dis[r] = first[r];
+        if (r != par_rank) comm_bytes += (double)cnt[r] * (double)size;
+    }
+    t0 = nm_wall_seconds();
+    MPI_Type_contiguous((int)size, MPI_BYTE, &t);
+    MPI_Type_commit(&t);
+    MPI_Allgatherv(MPI_IN_PLACE, 0, t, data, cnt, dis, t, MPI_COMM_WORLD);
+    MPI_Type_free(&t);
+    comm_seconds += nm_wall_seconds() - t0;
+    nm_free(cnt);
+}
 #else
+void nm_par_share_blocks(void *data, size_t size, const int *first)
+{
+    (void)data; (void)size; (void)first;
+}
+
 int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc)
 {
     (void)m; (void)data; (void)stride; (void)row_off;

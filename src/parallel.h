@@ -12,6 +12,8 @@
 #ifndef NM_PARALLEL_H
 #define NM_PARALLEL_H
 
+#include <stddef.h>
+
 int nm_par_init(int *argc, char ***argv);
 void nm_par_finalize(void);
 /* Stop every rank at once (after an error printed by the caller); serial: nothing. */
@@ -61,6 +63,19 @@ int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *
  * One MPI_Allgatherv of bytes (semi-Lagrangian rows, rebuilt every step with lengths
  * known only after the build).  Serial (or one rank): nothing to do. */
 void nm_par_share_spans(nm_par_map *m, void *data, size_t size, const int *start, const int *len);
+
+/* Contiguous ranges of n items, one per rank, balanced by weight: item i weighs
+ * mult (off[i+1] - off[i]) + add (off: a row-offset array, e.g. row lengths), and rank r
+ * gets items first[r] .. first[r+1] (first[] has nm_par_size() + 1 entries).  The same
+ * integers on every rank; one rank: 0 .. n. */
+void nm_par_ranges(int n, const int *off, int mult, int add, int *first);
+
+/* Contiguous blocks of any element type: rank r has filled elements first[r] ..
+ * first[r+1] of data (elements of `size` bytes; first[] has nm_par_size() + 1 entries, the
+ * same on every rank); afterwards every rank holds every block.  One MPI_Allgatherv in
+ * place (the stable-step estimate's per-point stresses and nodal products, the
+ * neighbour search's candidate rows).  Serial: nothing to do. */
+void nm_par_share_blocks(void *data, size_t size, const int *first);
 
 /* Communication so far on this rank: seconds spent in exchanges and reductions, and
  * bytes received. */

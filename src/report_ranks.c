@@ -5,9 +5,10 @@
 #include "parallel.h"
 #include "report_ranks.h"
 #include "timers.h"
+#include "timestep.h"
 
 enum { C_POINTS, C_SEARCH, C_SHAPE, C_STRESS, C_FORCE, C_COMM, C_LOOP, C_BYTES, C_GNODES, C_GPOINTS, C_SBYTES,
-       C_FORCES, C_MBYTES, C_SPLIT, C_N };
+       C_FORCES, C_MBYTES, C_SPLIT, C_EST, C_ESTN, C_ESTP, C_ESTB, C_ESTC, C_ESTM, C_ESTPT, C_N };
 
 static struct {
     int have;
@@ -72,14 +73,15 @@ static void print_rank(FILE *f, int r, const double *v, double total)
             v[C_FORCE], v[C_COMM], v[C_LOOP], v[C_BYTES]);
 }
 
-/* Largest over mean of the ranks' busy time (search + shape + stress + assembly). */
+/* Largest over mean of the ranks' busy time (search + shape + stress + assembly + the
+ * stable-step estimate but its exchanges). */
 static double busy_imbalance(const double *all, int size)
 {
     double top = 0.0, sum = 0.0;
     int r;
     for (r = 0; r < size; r++) {
         const double *v = all + (size_t)r * C_N;
-        double busy = v[C_SEARCH] + v[C_SHAPE] + v[C_STRESS] + v[C_FORCE];
+        double busy = v[C_SEARCH] + v[C_SHAPE] + v[C_STRESS] + v[C_FORCE] + v[C_EST] - v[C_ESTC];
         sum += busy;
         if (busy > top) top = busy;
     }
@@ -118,8 +120,25 @@ static void print_volumes_semilag(FILE *f, const double *all, int size)
     }
 }
 
+/* The split stable-step estimates (timestep.h): per rank its seconds (exchanges
+ * included), and per estimate the products, bytes received by the formula and measured. */
+static void print_estimates(FILE *f, const double *all, int size)
+{
+    int r;
+    if (all[C_ESTN] < 1.0) return;
+    fprintf(f, "stable-step estimates split among the ranks: per product 24 x nodes of the other ranks\n");
+    for (r = 0; r < size; r++) {
+        const double *v = all + (size_t)r * C_N;
+        fprintf(f, "  rank %3d estimate %.3f s (exchanges %.3f s), %.0f estimates, %.1f products each on %.0f points, "
+                   "bytes per estimate: formula %.6g, measured %.6g\n", r, v[C_EST], v[C_ESTC], v[C_ESTN],
+                v[C_ESTP] / v[C_ESTN], v[C_ESTPT] / v[C_ESTN],
+                v[C_ESTM] / v[C_ESTN], v[C_ESTB] / v[C_ESTN]);
+    }
+}
+
 void nm_ranks_print(FILE *f, double loop)
 {
+    int est_n;
     int size = nm_par_size(), r;
     double mine[C_N], *all, slowest = 0.0;
     const char *serial = getenv("NMAP_SERIAL_LOOP_SECONDS");
@@ -138,6 +157,9 @@ void nm_ranks_print(FILE *f, double loop)
     mine[C_FORCES] = note.forces;
     mine[C_MBYTES] = note.model_bytes;
     mine[C_SPLIT] = note.split_contact;
+    mine[C_EST] = nm_timer_total(NM_T_TIMESTEP);
+    nm_timestep_comm(&est_n, &mine[C_ESTP], &mine[C_ESTB], &mine[C_ESTC], &mine[C_ESTM], &mine[C_ESTPT]);
+    mine[C_ESTN] = (double)est_n;
     all = nm_alloc((size_t)size * C_N, sizeof(double), "rank report");
     nm_par_allgather(mine, C_N, all);
     fprintf(f, "ranks: %d (MPI); integration points, their share, seconds in neighbour search, shape functions,\n"
@@ -155,6 +177,7 @@ void nm_ranks_print(FILE *f, double loop)
         if (note.semilag) print_volumes_semilag(f, all, size);
         else print_volumes(f, all, size, note.total);
     }
+    print_estimates(f, all, size);
     if (serial && atof(serial) > 0.0 && slowest > 0.0)
         fprintf(f, "parallel efficiency: serial time loop %.4g s / (%d x %.4g s) = %.1f %%\n", atof(serial), size,
                 slowest, 100.0 * atof(serial) / ((double)size * slowest));

@@ -21,6 +21,7 @@
 #include <string.h>
 #include "error.h"
 #include "mem.h"
+#include "parallel.h"
 #include "timestep.h"
 
 #define LANCZOS_MAX 300
@@ -77,19 +78,17 @@ static double stab_weight(const nm_smooth *sm, int L)
     return sm->hess ? sm->stab_w[L] : 0.0;
 }
 
-/* Point L's row of K w, in gather passes (two sums each) and one scatter pass over the
- * row (the row's nodes are distinct, so every f_I receives its terms in the order of
- * separate passes per term: the same numbers).  Nodal integration:
- *     eps_L = sym(sum_I w_I (x) b_I),  (K w)_I += V_L sigma_L b_I;
+/* Point L's stresses for K w, in gather passes (two sums each).  Nodal integration:
+ *     eps_L = sym(sum_I w_I (x) b_I),  sigma_L = C eps_L;
  * NSNI's gradient stabilization (force_semilag.c, elastic tangent: the upper bound of
  * the current one), when the row has second derivatives: per direction k the strain
- * gradient e_k = sym(sum_I w_I (x) d_k grad Psi_I), S_k = C e_k,
- *     (K w)_I += W_L sum_k S_k d_k grad Psi_I,  W_L = c V h^2 / 12. */
-static void apply_point(const nm_smooth *sm, double lam, double mu, int L, const double *w, double *kw)
+ * gradient e_k = sym(sum_I w_I (x) d_k grad Psi_I), S_k = C e_k.  st[0..5] = sigma_L,
+ * st[6 + 6k ..] = S_k. */
+static void point_stresses(const nm_smooth *sm, double lam, double mu, int L, const double *w, double *st)
 {
-    double G[9], D[3][9], e[6], s[6], S[3][6], V = sm->vol[L], W = stab_weight(sm, L);
+    double G[9], D[3][9], e[6];
     const int beg = sm->nb.off[L], end = sm->nb.off[L + 1], stab = sm->hess != NULL;
-    int k, dir;
+    int dir;
     if (!stab) {
         gather(end - beg, sm->nb.idx + beg, w, sm->grad + 3 * (size_t)beg, 3, SYM_ID, G, NULL, 0, NULL, NULL);
     } else {   /* two 3x3 sums per pass: 9 registers of two doubles */
@@ -99,27 +98,44 @@ static void apply_point(const nm_smooth *sm, double lam, double mu, int L, const
                sm->hess + 6 * (size_t)beg, 6, SYM[2], D[2]);
     }
     sym_part(G, e);
-    elastic_stress(lam, mu, e, s);
+    elastic_stress(lam, mu, e, st);
     if (stab)
         for (dir = 0; dir < 3; dir++) {
             sym_part(D[dir], e);
-            elastic_stress(lam, mu, e, S[dir]);
+            elastic_stress(lam, mu, e, st + 6 + 6 * dir);
         }
-    for (k = beg; k < end; k++) {
-        const double *g = sm->grad + 3 * k;
-        double *f = kw + 3 * sm->nb.idx[k];
-        f[0] += V * (s[0] * g[0] + s[3] * g[1] + s[5] * g[2]);
-        f[1] += V * (s[3] * g[0] + s[1] * g[1] + s[4] * g[2]);
-        f[2] += V * (s[5] * g[0] + s[4] * g[1] + s[2] * g[2]);
-        if (!stab) continue;
-        for (dir = 0; dir < 3; dir++) {
-            const double *h = sm->hess + 6 * k, *T = S[dir];
-            double r0 = h[SYM[dir][0]], r1 = h[SYM[dir][1]], r2 = h[SYM[dir][2]];
-            f[0] += W * (T[0] * r0 + T[3] * r1 + T[5] * r2);
-            f[1] += W * (T[3] * r0 + T[1] * r1 + T[4] * r2);
-            f[2] += W * (T[5] * r0 + T[4] * r1 + T[2] * r2);
-        }
+}
+
+/* Row entry k of point L into f = (K w)_I, I = its node: V_L sigma_L b_I, then (with
+ * the stabilization) W_L S_k d_k grad Psi_I per direction, W_L = c V h^2 / 12: every
+ * f_I receives its terms in the order of the serial scatter, whoever adds them. */
+static void entry_terms(const nm_smooth *sm, int L, int k, const double *st, double *f)
+{
+    const double *g = sm->grad + 3 * (size_t)k, *s = st;
+    const double V = sm->vol[L], W = stab_weight(sm, L);
+    int dir;
+    f[0] += V * (s[0] * g[0] + s[3] * g[1] + s[5] * g[2]);
+    f[1] += V * (s[3] * g[0] + s[1] * g[1] + s[4] * g[2]);
+    f[2] += V * (s[5] * g[0] + s[4] * g[1] + s[2] * g[2]);
+    if (!sm->hess) return;
+    for (dir = 0; dir < 3; dir++) {
+        const double *h = sm->hess + 6 * (size_t)k, *T = st + 6 + 6 * dir;
+        double r0 = h[SYM[dir][0]], r1 = h[SYM[dir][1]], r2 = h[SYM[dir][2]];
+        f[0] += W * (T[0] * r0 + T[3] * r1 + T[5] * r2);
+        f[1] += W * (T[3] * r0 + T[1] * r1 + T[4] * r2);
+        f[2] += W * (T[5] * r0 + T[4] * r1 + T[2] * r2);
     }
+}
+
+/* Point L's row of K w: its stresses, then one scatter pass over the row (the row's
+ * nodes are distinct, so every f_I receives its terms in the order of separate passes
+ * per term: the same numbers). */
+static void apply_point(const nm_smooth *sm, double lam, double mu, int L, const double *w, double *kw)
+{
+    double st[24];
+    int k;
+    point_stresses(sm, lam, mu, L, w, st);
+    for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) entry_terms(sm, L, k, st, kw + 3 * (size_t)sm->nb.idx[k]);
 }
 
 /* lambda and G of point L's current tangent: the model's tangent hook where it has one
@@ -139,11 +155,30 @@ static void point_tangent(const nm_material *mat, const double *hist, const int 
     }
 }
 
+/* The operator split among the ranks (more than one; docs/notes/mpi.md): rank r owns
+ * the nodes noff[r] .. noff[r+1] (contiguous, balanced by the number of row entries that
+ * hold them) and computes their products (K w)_I: the stresses of every point whose row
+ * holds one of its nodes (pts: its own and a halo that other ranks compute as well), then
+ * per node the terms of those points in ascending point order (the transpose tent, the
+ * entries k of the point rows), from 0.0: the order of the serial scatter, so the same
+ * bits for any number of ranks.  One exchange per product: the products, 3 doubles per
+ * node. */
+typedef struct {
+    int *noff;          /* [nranks + 1] */
+    int *pts, npts;     /* the points whose rows hold this rank's nodes, ascending */
+    int *toff;          /* [own nodes + 1] this rank's nodes' entries in tent */
+    int *tent;          /* entry indices k, per node in ascending point order */
+    int *tpt;           /* the point of each entry of tent */
+    double *st;         /* [24 n] the points' stresses */
+    int nst;            /* doubles per point in st: 6, or 24 with the stabilization */
+} split_op;
+
 /* The materials and the points' histories the stiffness is taken at. */
 typedef struct {
     const nm_material *mats;
     const double *hist;      /* may be NULL: the initial state */
     const int *hist_off;
+    split_op *split;         /* NULL: one rank, the serial scatter */
 } material_state;
 
 static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const material_state *ms, const double *w,
@@ -159,16 +194,130 @@ static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const materi
     }
 }
 
+/* The same product split among the ranks (split_op): the stresses of the points that
+ * hold this rank's nodes, its nodes' gathers, shared. */
+static void apply_stiffness_split(const nm_smooth *sm, const nm_model *m, const material_state *ms, const double *w,
+                                  double *kw)
+{
+    const split_op *sp = ms->split;
+    int j, I, t, me = nm_par_rank(), n0 = sp->noff[me];
+    for (j = 0; j < sp->npts; j++) {
+        int L = sp->pts[j];
+        double lam, mu;
+        point_tangent(&ms->mats[m->mat[L]], ms->hist, ms->hist_off, L, &lam, &mu);
+        point_stresses(sm, lam, mu, L, w, sp->st + (size_t)sp->nst * L);
+    }
+    for (I = n0; I < sp->noff[me + 1]; I++) {
+        double *f = kw + 3 * (size_t)I;
+        f[0] = f[1] = f[2] = 0.0;
+        for (t = sp->toff[I - n0]; t < sp->toff[I - n0 + 1]; t++)
+            entry_terms(sm, sp->tpt[t], sp->tent[t], sp->st + (size_t)sp->nst * sp->tpt[t], f);
+    }
+    nm_par_share_blocks(kw, 3 * sizeof(double), sp->noff);
+}
+
+/* The split of the captured operator among nm_par_size() > 1 ranks (split_op): the
+ * node ranges, then the transpose of this rank's nodes (a count over every entry, a fill
+ * in ascending point order) and the points it reads. */
+static split_op *split_create(const nm_smooth *sm, int n)
+{
+    int size = nm_par_size(), me = nm_par_rank(), L, k, I, n0, n1;
+    size_t nnz = (size_t)sm->nb.off[n];
+    split_op *sp = nm_alloc(1, sizeof *sp, "stable-step split");
+    int *cnt = nm_alloc((size_t)n + 1, sizeof(int), "stable-step node entry counts");
+    sp->noff = nm_alloc((size_t)size + 1, sizeof(int), "stable-step ranges");
+    sp->pts = nm_alloc((size_t)n + 1, sizeof(int), "stable-step points");
+    for (k = 0; k < (int)nnz; k++) cnt[sm->nb.idx[k] + 1]++;
+    for (I = 0; I < n; I++) cnt[I + 1] += cnt[I];
+    nm_par_ranges(n, cnt, 1, 1, sp->noff);
+    n0 = sp->noff[me];
+    n1 = sp->noff[me + 1];
+    sp->toff = nm_alloc((size_t)(n1 - n0) + 1, sizeof(int), "stable-step transpose");
+    for (I = n0; I <= n1; I++) sp->toff[I - n0] = cnt[I] - cnt[n0];
+    sp->tent = nm_alloc((size_t)sp->toff[n1 - n0] + 1, sizeof(int), "stable-step transpose entries");
+    sp->tpt = nm_alloc((size_t)sp->toff[n1 - n0] + 1, sizeof(int), "stable-step transpose points");
+    for (I = n0; I < n1; I++) cnt[I] = sp->toff[I - n0];   /* fill positions */
+    for (L = 0; L < n; L++) {
+        int reads = 0;
+        for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
+            I = sm->nb.idx[k];
+            if (I < n0 || I >= n1) continue;
+            sp->tent[cnt[I]] = k;
+            sp->tpt[cnt[I]++] = L;
+            reads = 1;
+        }
+        if (reads) sp->pts[sp->npts++] = L;
+    }
+    nm_free(cnt);
+    sp->nst = sm->hess ? 24 : 6;
+    sp->st = nm_alloc((size_t)sp->nst * (size_t)n + 1, sizeof(double), "stable-step point stresses");
+    return sp;
+}
+
+static void split_free(split_op *sp)
+{
+    if (!sp) return;
+    nm_free(sp->noff);
+    nm_free(sp->pts);
+    nm_free(sp->toff);
+    nm_free(sp->tent);
+    nm_free(sp->tpt);
+    nm_free(sp->st);
+    nm_free(sp);
+}
+
 static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const material_state *ms, double tol,
                             int want_node, nm_dtinfo *info);
+
+/* The split estimates' exchanges (timestep.h nm_timestep_comm). */
+static struct {
+    int estimates;
+    double products, bytes, seconds, model, points;
+} comm;
+
+void nm_timestep_comm(int *estimates, double *products, double *bytes, double *seconds, double *model, double *points)
+{
+    *points = comm.points;
+    *estimates = comm.estimates;
+    *products = comm.products;
+    *bytes = comm.bytes;
+    *seconds = comm.seconds;
+    *model = comm.model;
+}
+
+/* Bytes one product of the split brings this rank (docs/notes/mpi.md): the products of
+ * the nodes of the other ranks. */
+static double split_bytes(const split_op *sp, int n)
+{
+    int me = nm_par_rank();
+    return 24.0 * (double)(n - (sp->noff[me + 1] - sp->noff[me]));
+}
 
 static int estimate_at(const nm_smooth *sm, const nm_model *m, const nm_material *mats, const double *hist,
                        const int *hist_off, double tol, int want_node, nm_dtinfo *info)
 {
     material_state ms;
+    int rc;
     ms.mats = mats;
     ms.hist = hist;
     ms.hist_off = hist_off;
+    ms.split = NULL;
+    if (nm_par_size() > 1) {   /* every rank estimates together on the same data */
+        double b0 = nm_par_comm_bytes(), t0 = nm_par_comm_seconds();
+        ms.split = split_create(sm, m->n);
+        rc = lanczos_estimate(sm, m, &ms, tol, want_node, info);
+        comm.estimates++;
+        comm.bytes += nm_par_comm_bytes() - b0;
+        comm.seconds += nm_par_comm_seconds() - t0;
+        if (rc == NM_OK) {
+            double products = (double)info->iterations * (want_node ? 2.0 : 1.0);
+            comm.products += products;
+            comm.model += products * split_bytes(ms.split, m->n);
+            comm.points += (double)ms.split->npts;
+        }
+        split_free(ms.split);
+        return rc;
+    }
     return lanczos_estimate(sm, m, &ms, tol, want_node, info);
 }
 
@@ -250,7 +399,8 @@ static void apply_scaled(const nm_smooth *sm, const nm_model *m, const material_
 {
     int k;
     for (k = 0; k < 3 * m->n; k++) tmp[k] = m->dof[k] == NM_DOF_FREE ? x[k] / sqrt(m->mass[k / 3]) : 0.0;
-    apply_stiffness(sm, m, ms, tmp, y);
+    if (ms->split) apply_stiffness_split(sm, m, ms, tmp, y);
+    else apply_stiffness(sm, m, ms, tmp, y);
     for (k = 0; k < 3 * m->n; k++) y[k] = m->dof[k] == NM_DOF_FREE ? y[k] / sqrt(m->mass[k / 3]) : 0.0;
 }
 

@@ -31,6 +31,15 @@ int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material
 int nm_stable_timestep_quick(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                              const double *hist, const int *hist_off, nm_dtinfo *info);
 
+/* With more than one rank (parallel.h) every rank calls the estimate at once on the same
+ * operator; it is split among them (timestep.c, docs/notes/mpi.md), the same bits as one
+ * rank.  The exchanges of the split estimates so far on this rank: estimates, operator
+ * products (Lanczos steps; a second pass applies the operator again), bytes received,
+ * seconds, the bytes by the formula of docs/notes/mpi.md, and the points whose stresses
+ * this rank computed in each product, summed over the estimates.  One rank: zeros. */
+void nm_timestep_comm(int *estimates, double *products, double *bytes, double *seconds, double *model,
+                      double *points);
+
 /* ---- The stable-step policy: which step the run takes (the one owner; timestep.c) ----
  *
  * 1. Safety.  The step is safety x an estimate of 2/omega_max.  Default 0.9 on the
