@@ -1296,6 +1296,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
     for (i = 0; i < 3 * n; i++) sl->st.x[i] = m->X[i] + d[i];
     if (nm_semilag_update_lists(sl, m, s->v, s->dt) != NM_OK)
         return nm_fail(NULL, 0, "semi-Lagrangian neighbour search at step %d (t = %.6g)", s->step, s->t);
+    bytes0 = nm_par_comm_bytes();   /* the search's exchange is counted apart (nm_slcand_comm) */
     distribute_points(s, sl->st.cand.searches != searches);
     exch = exchanging(s);
     if (exch) ensure_shared_rows(sl, n);

@@ -167,11 +167,11 @@ double nm_par_max(double x) { return extreme(x, -1.0); }
 void nm_par_ranges(int n, const int *off, int mult, int add, int *first)
 {
     int size = nm_par_size(), r = 1, i;
-    double total = (double)mult * (double)(off[n] - off[0]) + (double)add * (double)n, acc = 0.0;
+    double total = (off ? (double)mult * (double)(off[n] - off[0]) : 0.0) + (double)add * (double)n, acc = 0.0;
     first[0] = 0;
     for (i = 0; i < n && r < size; i++) {   /* item i starts rank r once r / size of the weight lies before it */
         while (r < size && acc >= total * (double)r / (double)size) first[r++] = i;
-        acc += (double)mult * (double)(off[i + 1] - off[i]) + (double)add;
+        acc += (off ? (double)mult * (double)(off[i + 1] - off[i]) : 0.0) + (double)add;
     }
     while (r < size) first[r++] = n;
     first[size] = n;

@@ -65,7 +65,7 @@ int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *
 void nm_par_share_spans(nm_par_map *m, void *data, size_t size, const int *start, const int *len);
 
 /* Contiguous ranges of n items, one per rank, balanced by weight: item i weighs
- * mult (off[i+1] - off[i]) + add (off: a row-offset array, e.g. row lengths), and rank r
+ * mult (off[i+1] - off[i]) + add (off: a row-offset array, e.g. row lengths; NULL: add), and rank r
  * gets items first[r] .. first[r+1] (first[] has nm_par_size() + 1 entries).  The same
  * integers on every rank; one rank: 0 .. n. */
 void nm_par_ranges(int n, const int *off, int mult, int add, int *first);

@@ -3,12 +3,13 @@
 #include "distribute.h"
 #include "mem.h"
 #include "parallel.h"
+#include "semilag.h"
 #include "report_ranks.h"
 #include "timers.h"
 #include "timestep.h"
 
 enum { C_POINTS, C_SEARCH, C_SHAPE, C_STRESS, C_FORCE, C_COMM, C_LOOP, C_BYTES, C_GNODES, C_GPOINTS, C_SBYTES,
-       C_FORCES, C_MBYTES, C_SPLIT, C_EST, C_ESTN, C_ESTP, C_ESTB, C_ESTC, C_ESTM, C_ESTPT, C_N };
+       C_FORCES, C_MBYTES, C_SPLIT, C_EST, C_ESTN, C_ESTP, C_ESTB, C_ESTC, C_ESTM, C_ESTPT, C_SRN, C_SRB, C_SRC, C_SRM, C_N };
 
 static struct {
     int have;
@@ -136,6 +137,20 @@ static void print_estimates(FILE *f, const double *all, int size)
     }
 }
 
+/* The split neighbour searches (semilag.h): per search the bytes received, formula
+ * 4 x (points + candidate entries of the other ranks) against measured. */
+static void print_searches(FILE *f, const double *all, int size)
+{
+    int r;
+    if (all[C_SRN] < 1.0) return;
+    fprintf(f, "neighbour searches split among the ranks: per search 4 x (points + their candidates of the other ranks)\n");
+    for (r = 0; r < size; r++) {
+        const double *v = all + (size_t)r * C_N;
+        fprintf(f, "  rank %3d %.0f searches, exchanges %.3f s, bytes per search: formula %.6g, measured %.6g\n", r,
+                v[C_SRN], v[C_SRC], v[C_SRM] / v[C_SRN], v[C_SRB] / v[C_SRN]);
+    }
+}
+
 void nm_ranks_print(FILE *f, double loop)
 {
     int est_n;
@@ -160,6 +175,8 @@ void nm_ranks_print(FILE *f, double loop)
     mine[C_EST] = nm_timer_total(NM_T_TIMESTEP);
     nm_timestep_comm(&est_n, &mine[C_ESTP], &mine[C_ESTB], &mine[C_ESTC], &mine[C_ESTM], &mine[C_ESTPT]);
     mine[C_ESTN] = (double)est_n;
+    nm_slcand_comm(&est_n, &mine[C_SRB], &mine[C_SRC], &mine[C_SRM]);
+    mine[C_SRN] = (double)est_n;
     all = nm_alloc((size_t)size * C_N, sizeof(double), "rank report");
     nm_par_allgather(mine, C_N, all);
     fprintf(f, "ranks: %d (MPI); integration points, their share, seconds in neighbour search, shape functions,\n"
@@ -177,6 +194,7 @@ void nm_ranks_print(FILE *f, double loop)
         if (note.semilag) print_volumes_semilag(f, all, size);
         else print_volumes(f, all, size, note.total);
     }
+    print_searches(f, all, size);
     print_estimates(f, all, size);
     if (serial && atof(serial) > 0.0 && slowest > 0.0)
         fprintf(f, "parallel efficiency: serial time loop %.4g s / (%d x %.4g s) = %.1f %%\n", atof(serial), size,

@@ -8,6 +8,7 @@
 #include <string.h>
 #include "error.h"
 #include "mem.h"
+#include "parallel.h"
 #include "semilag.h"
 #include "timestep.h"
 #include "timers.h"
@@ -29,15 +30,117 @@ int nm_slcand_search(nm_slcand *c, int n, const nm_kernel *k, const double *x, c
     return nm_slcand_search_reach(c, n, k, x, a, h, margin, 0.5);
 }
 
+/* The exact filter of the covering rows q = 0 .. rows->n-1 (the candidates of point
+ * L = L0 + q) with each point's own cell, compacting in place; each row then ascending. */
+static void filter_rows(nm_csr *rows, int L0, const nm_kernel *k, const double *x, const double *a, const double *h,
+                        double margin, double reach)
+{
+    int q, w;
+    for (q = 0, w = 0; q < rows->n; q++) {
+        int L = L0 + q, kk, end = rows->off[q + 1], beg = rows->off[q];
+        const double *xL = x + 3 * (size_t)L;
+        double hh = reach * h[L] + margin;
+        rows->off[q] = w;
+        for (kk = beg; kk < end; kk++) {
+            int I = rows->idx[kk], keep;
+            const double *xI = x + 3 * (size_t)I, *aI = a + 3 * (size_t)I;
+            if (k->spherical) {
+                double dx = xL[0] - xI[0], dy = xL[1] - xI[1], dz = xL[2] - xI[2];
+                double r = (aI[0] + hh) * (1.0 + SL_SLACK);
+                keep = dx * dx + dy * dy + dz * dz < r * r;
+            } else {
+                keep = fabs(xL[0] - xI[0]) < (aI[0] + hh) * (1.0 + SL_SLACK)
+                    && fabs(xL[1] - xI[1]) < (aI[1] + hh) * (1.0 + SL_SLACK)
+                    && fabs(xL[2] - xI[2]) < (aI[2] + hh) * (1.0 + SL_SLACK);
+            }
+            if (keep) rows->idx[w++] = I;
+        }
+        nm_sort_ints(rows->idx + rows->off[q], w - rows->off[q]);   /* rows ascending */
+    }
+    rows->off[rows->n] = w;
+}
+
+/* The search's exchanges with more than one rank (semilag.h nm_slcand_comm). */
+static struct {
+    int searches;
+    double bytes, seconds, model;
+} search_comm;
+
+void nm_slcand_comm(int *searches, double *bytes, double *seconds, double *model)
+{
+    *searches = search_comm.searches;
+    *bytes = search_comm.bytes;
+    *seconds = search_comm.seconds;
+    *model = search_comm.model;
+}
+
+/* With more than one rank: every rank has searched the points first[r] .. first[r+1]
+ * (its rows in loc); the row lengths, then the rows are shared, so every rank ends
+ * with every list, the same as the serial search (docs/notes/mpi.md). */
+static int share_candidate_rows(nm_csr *out, int n, const nm_csr *loc, const int *first)
+{
+    int size = nm_par_size(), me = nm_par_rank(), r, L, *len = nm_alloc((size_t)n + 1, sizeof(int), "candidate row lengths");
+    int *efirst = nm_alloc((size_t)size + 1, sizeof(int), "candidate row blocks");
+    long total = 0;
+    double b0 = nm_par_comm_bytes(), t0 = nm_par_comm_seconds();
+    for (L = first[me]; L < first[me + 1]; L++) len[L] = loc->off[L - first[me] + 1] - loc->off[L - first[me]];
+    nm_par_share_blocks(len, sizeof(int), first);
+    out->off = nm_alloc((size_t)n + 1, sizeof(int), "neighbour rows");
+    for (L = 0; L < n && total <= 2147483647L; L++) {
+        total += len[L];
+        out->off[L + 1] = (int)total;
+    }
+    nm_free(len);
+    if (total > 2147483647L) {
+        nm_free(efirst);
+        return nm_fail(NULL, 0, "neighbour candidates: more than 2^31-1 entries (at point %d)", L);
+    }
+    out->n = n;
+    out->idx = nm_alloc(total > 0 ? (size_t)total : 1, sizeof(int), "neighbour lists");
+    for (r = 0; r <= size; r++) efirst[r] = out->off[first[r]];
+    memcpy(out->idx + efirst[me], loc->idx, (size_t)(efirst[me + 1] - efirst[me]) * sizeof(int));
+    nm_par_share_blocks(out->idx, sizeof(int), efirst);
+    search_comm.searches++;
+    search_comm.bytes += nm_par_comm_bytes() - b0;
+    search_comm.seconds += nm_par_comm_seconds() - t0;
+    search_comm.model += 4.0 * ((double)(n - (first[me + 1] - first[me])) + (double)(total - (efirst[me + 1] - efirst[me])));
+    nm_free(efirst);
+    return NM_OK;
+}
+
+/* The covering query and the filter of the points first[me] .. first[me+1] of this rank
+ * (every point with one rank), then the rows shared (more than one). */
+static int search_rows(nm_slcand *c, const nm_grid *g, int n, const nm_kernel *k, const double *x, const double *a,
+                       const double *h, double margin, double reach, const int *first)
+{
+    int me = nm_par_rank(), rc;
+    nm_csr loc;
+    if (nm_par_size() == 1) {
+        if (nm_csr_covering_unsorted(g, n, x, &c->rows) != NM_OK) return NM_ERR;   /* count pass + fill pass */
+        filter_rows(&c->rows, 0, k, x, a, h, margin, reach);
+        return NM_OK;
+    }
+    rc = nm_csr_covering_unsorted(g, first[me + 1] - first[me], x + 3 * (size_t)first[me], &loc);
+    if (rc == NM_OK) filter_rows(&loc, first[me], k, x, a, h, margin, reach);
+    if ((rc = nm_par_agree(rc)) == NM_OK) rc = share_candidate_rows(&c->rows, n, &loc, first);
+    nm_csr_free(&loc);
+    return rc;
+}
+
 int nm_slcand_search_reach(nm_slcand *c, int n, const nm_kernel *k, const double *x, const double *a,
                            const double *h, double margin, double reach)
 {
     double *ae, hmax = 0.0, amax = 0.0;
     nm_grid *g;
-    int i, L, w, rc;
+    int i, rc, *first;
 
     if (n < 1 || !x || !a || !h || !(margin >= 0.0) || !(reach >= 0.0))
         return nm_fail(NULL, 0, "neighbour candidates: expected n >= 1 nodes, supports, cells, a margin >= 0 and a reach >= 0");
+    /* with more than one rank each searches a range of the points, balanced by the
+     * candidate counts of the last search (+ 8 per point for the query) */
+    first = nm_alloc((size_t)nm_par_size() + 1, sizeof(int), "search ranges");
+    if (c->rows.off && c->rows.n == n) nm_par_ranges(n, c->rows.off, 1, 8, first);
+    else nm_par_ranges(n, NULL, 0, 1, first);
     nm_csr_free(&c->rows);
     if (c->n != n || !c->xs) {
         nm_free(c->xs);
@@ -51,8 +154,8 @@ int nm_slcand_search_reach(nm_slcand *c, int n, const nm_kernel *k, const double
     for (i = 0; i < n; i++)
         if (h[i] > hmax) hmax = h[i];
     /* a grid of supports enlarged by the largest reach of a point and the margin: its
-     * covering query at x_L returns a superset of L's candidates, filtered below with L's
-     * own cell */
+     * covering query at x_L returns a superset of L's candidates, filtered with L's own
+     * cell (filter_rows) */
     ae = nm_alloc(3 * (size_t)n, sizeof(double), "enlarged supports");
     for (i = 0; i < 3 * n; i++) {
         ae[i] = (a[i] + reach * hmax + margin) * (1.0 + 2.0 * SL_SLACK);
@@ -62,34 +165,14 @@ int nm_slcand_search_reach(nm_slcand *c, int n, const nm_kernel *k, const double
      * of the (4-6 a)^3 of buckets as wide as the support */
     g = nm_grid_build(n, x, ae, k, 0.5 * amax);
     nm_free(ae);
-    if (!g) return nm_fail(NULL, 0, "neighbour candidates: grid of %d nodes", n);
-    rc = nm_csr_covering_unsorted(g, n, x, &c->rows);   /* count pass + fill pass */
-    nm_grid_destroy(g);
-    if (rc != NM_OK) return NM_ERR;
-
-    /* exact filter with each point's own cell, compacting the rows in place */
-    for (L = 0, w = 0; L < n; L++) {
-        const double *xL = x + 3 * (size_t)L;
-        int kk, end = c->rows.off[L + 1], beg = c->rows.off[L];
-        double hh = reach * h[L] + margin;
-        c->rows.off[L] = w;
-        for (kk = beg; kk < end; kk++) {
-            int I = c->rows.idx[kk], keep;
-            const double *xI = x + 3 * (size_t)I, *aI = a + 3 * (size_t)I;
-            if (k->spherical) {
-                double dx = xL[0] - xI[0], dy = xL[1] - xI[1], dz = xL[2] - xI[2];
-                double r = (aI[0] + hh) * (1.0 + SL_SLACK);
-                keep = dx * dx + dy * dy + dz * dz < r * r;
-            } else {
-                keep = fabs(xL[0] - xI[0]) < (aI[0] + hh) * (1.0 + SL_SLACK)
-                    && fabs(xL[1] - xI[1]) < (aI[1] + hh) * (1.0 + SL_SLACK)
-                    && fabs(xL[2] - xI[2]) < (aI[2] + hh) * (1.0 + SL_SLACK);
-            }
-            if (keep) c->rows.idx[w++] = I;
-        }
-        nm_sort_ints(c->rows.idx + c->rows.off[L], w - c->rows.off[L]);   /* rows ascending */
+    if (!g) {
+        nm_free(first);
+        return nm_fail(NULL, 0, "neighbour candidates: grid of %d nodes", n);
     }
-    c->rows.off[n] = w;
+    rc = search_rows(c, g, n, k, x, a, h, margin, reach, first);
+    nm_grid_destroy(g);
+    nm_free(first);
+    if (rc != NM_OK) return NM_ERR;
     memcpy(c->xs, x, 3 * (size_t)n * sizeof(double));
     memcpy(c->hs, h, (size_t)n * sizeof(double));
     c->searches++;

@@ -106,6 +106,11 @@ double nm_slcand_drift(const nm_slcand *c, const double *x, const double *h);
 /* The margin rule above, from the velocities v [3n] (may be NULL), dt and IBOXSW. */
 double nm_slcand_margin(int n, const double *v, const double *h, double dt, int iboxsw);
 void nm_slcand_free(nm_slcand *c);
+/* With more than one rank (parallel.h) every rank searches a range of the points and the
+ * rows are shared, every rank ending with every list, the serial ones (semilag.c,
+ * docs/notes/mpi.md).  Its exchanges so far on this rank: searches, bytes received,
+ * seconds, bytes by the formula.  One rank: zeros. */
+void nm_slcand_comm(int *searches, double *bytes, double *seconds, double *model);
 
 /* The semi-Lagrangian path's data in three parts, so that what a restart must carry is
  * one struct (docs/notes/restart.md):
