@@ -121,8 +121,9 @@ static void print_volumes_semilag(FILE *f, const double *all, int size)
     }
 }
 
-/* The split stable-step estimates (timestep.h): per rank its seconds (exchanges
- * included), and per estimate the products, bytes received by the formula and measured. */
+/* The split stable-step estimates (timestep.h): per rank its seconds in the time loop
+ * (exchanges included), the exchanges' seconds of every estimate (the prolog's too), and
+ * per estimate the products, bytes received by the formula and measured. */
 static void print_estimates(FILE *f, const double *all, int size)
 {
     int r;
@@ -130,10 +131,10 @@ static void print_estimates(FILE *f, const double *all, int size)
     fprintf(f, "stable-step estimates split among the ranks: per product 24 x nodes of the other ranks\n");
     for (r = 0; r < size; r++) {
         const double *v = all + (size_t)r * C_N;
-        fprintf(f, "  rank %3d estimate %.3f s (exchanges %.3f s), %.0f estimates, %.1f products each on %.0f points, "
-                   "bytes per estimate: formula %.6g, measured %.6g\n", r, v[C_EST], v[C_ESTC], v[C_ESTN],
-                v[C_ESTP] / v[C_ESTN], v[C_ESTPT] / v[C_ESTN],
-                v[C_ESTM] / v[C_ESTN], v[C_ESTB] / v[C_ESTN]);
+        fprintf(f, "  rank %3d estimate %.3f s in the loop; exchanges %.3f s over %.0f estimates (the prolog's too), "
+                   "%.1f products each on %.0f points, bytes per estimate: formula %.6g, measured %.6g\n", r, v[C_EST],
+                v[C_ESTC], v[C_ESTN], v[C_ESTP] / v[C_ESTN], v[C_ESTPT] / v[C_ESTN], v[C_ESTM] / v[C_ESTN],
+                v[C_ESTB] / v[C_ESTN]);
     }
 }
 

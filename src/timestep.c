@@ -106,25 +106,32 @@ static void point_stresses(const nm_smooth *sm, double lam, double mu, int L, co
         }
 }
 
-/* Row entry k of point L into f = (K w)_I, I = its node: V_L sigma_L b_I, then (with
- * the stabilization) W_L S_k d_k grad Psi_I per direction, W_L = c V h^2 / 12: every
- * f_I receives its terms in the order of the serial scatter, whoever adds them. */
-static void entry_terms(const nm_smooth *sm, int L, int k, const double *st, double *f)
+/* Row entry k of a point into f = (K w)_I, I = its node: V_L sigma_L b_I, then (with
+ * the stabilization, h not NULL) W_L S_k d_k grad Psi_I per direction, W_L = c V h^2 /
+ * 12: every f_I receives its terms in the order of the serial scatter, whoever adds
+ * them.  g, h: the entry's gradient and second derivatives; st: the point's stresses. */
+static void entry_terms(const double *restrict g, const double *restrict h, const double *restrict st, double V,
+                        double W, double *restrict f)
 {
-    const double *g = sm->grad + 3 * (size_t)k, *s = st;
-    const double V = sm->vol[L], W = stab_weight(sm, L);
     int dir;
-    f[0] += V * (s[0] * g[0] + s[3] * g[1] + s[5] * g[2]);
-    f[1] += V * (s[3] * g[0] + s[1] * g[1] + s[4] * g[2]);
-    f[2] += V * (s[5] * g[0] + s[4] * g[1] + s[2] * g[2]);
-    if (!sm->hess) return;
+    f[0] += V * (st[0] * g[0] + st[3] * g[1] + st[5] * g[2]);
+    f[1] += V * (st[3] * g[0] + st[1] * g[1] + st[4] * g[2]);
+    f[2] += V * (st[5] * g[0] + st[4] * g[1] + st[2] * g[2]);
+    if (!h) return;
     for (dir = 0; dir < 3; dir++) {
-        const double *h = sm->hess + 6 * (size_t)k, *T = st + 6 + 6 * dir;
+        const double *T = st + 6 + 6 * dir;
         double r0 = h[SYM[dir][0]], r1 = h[SYM[dir][1]], r2 = h[SYM[dir][2]];
         f[0] += W * (T[0] * r0 + T[3] * r1 + T[5] * r2);
         f[1] += W * (T[3] * r0 + T[1] * r1 + T[4] * r2);
         f[2] += W * (T[5] * r0 + T[4] * r1 + T[2] * r2);
     }
+}
+
+/* Entry k of point L's row (entry_terms with the point's data). */
+static void row_entry(const nm_smooth *sm, int L, int k, const double *st, double *f)
+{
+    entry_terms(sm->grad + 3 * (size_t)k, sm->hess ? sm->hess + 6 * (size_t)k : NULL, st, sm->vol[L],
+                stab_weight(sm, L), f);
 }
 
 /* Point L's row of K w: its stresses, then one scatter pass over the row (the row's
@@ -133,9 +140,16 @@ static void entry_terms(const nm_smooth *sm, int L, int k, const double *st, dou
 static void apply_point(const nm_smooth *sm, double lam, double mu, int L, const double *w, double *kw)
 {
     double st[24];
+    const double V = sm->vol[L], W = stab_weight(sm, L);
     int k;
     point_stresses(sm, lam, mu, L, w, st);
-    for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) entry_terms(sm, L, k, st, kw + 3 * (size_t)sm->nb.idx[k]);
+    if (!sm->hess) {
+        for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++)
+            entry_terms(sm->grad + 3 * (size_t)k, NULL, st, V, W, kw + 3 * (size_t)sm->nb.idx[k]);
+    } else {
+        for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++)
+            entry_terms(sm->grad + 3 * (size_t)k, sm->hess + 6 * (size_t)k, st, V, W, kw + 3 * (size_t)sm->nb.idx[k]);
+    }
 }
 
 /* lambda and G of point L's current tangent: the model's tangent hook where it has one
@@ -211,7 +225,7 @@ static void apply_stiffness_split(const nm_smooth *sm, const nm_model *m, const 
         double *f = kw + 3 * (size_t)I;
         f[0] = f[1] = f[2] = 0.0;
         for (t = sp->toff[I - n0]; t < sp->toff[I - n0 + 1]; t++)
-            entry_terms(sm, sp->tpt[t], sp->tent[t], sp->st + (size_t)sp->nst * sp->tpt[t], f);
+            row_entry(sm, sp->tpt[t], sp->tent[t], sp->st + (size_t)sp->nst * sp->tpt[t], f);
     }
     nm_par_share_blocks(kw, 3 * sizeof(double), sp->noff);
 }

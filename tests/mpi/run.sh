@@ -8,6 +8,10 @@
 # below) and a corner particle thrown off a block (tests/mpi/free_particle.*: a free
 # particle, also announced when a rank other than 0 owns it).
 # Also: the wave bar on 3 ranks with rank 1 owning no point (NMAP_EMPTY_RANK).
+# The neighbour search and the stable-step estimate are split among the ranks too: the
+# summary's bytes by the formula equal the measured ones (splits below), and the restart
+# set written at the --max-steps cut (restart_*.nmr: every candidate list, every point's
+# state) is among the files compared.
 # Says "skipped" and succeeds when mpicc, mpirun or <mpi.h> is missing.
 #   sh tests/mpi/run.sh [SERIAL_NMAP]
 set -u
@@ -76,9 +80,25 @@ split() {
     fi
 }
 
+# splits NAME NP: the searches and the estimates were split, each rank's bytes by the
+# formula equal to the measured ones, and the restart set compared
+splits() {
+    log=$dir/$1.np$2.log
+    [ -f $log ] || return
+    ns=$(grep -c '^  rank  *[0-9]* [0-9]* searches, .* formula \([0-9.e+]*\), measured \1$' $log)
+    ne=$(grep -c '^  rank  *[0-9]* estimate .* formula \([0-9.e+]*\), measured \1$' $log)
+    if [ "$ns" != $2 ] || [ "$ne" != $2 ]; then
+        echo "FAIL $1 on $2 ranks: searches or estimates not split, or bytes off the formula ($log)"; fails=$((fails + 1))
+    elif ! ls $dir/$1.np$2/restart_*.nmr > /dev/null 2>&1; then
+        echo "FAIL $1 on $2 ranks: no restart set compared"; fails=$((fails + 1))
+    else
+        echo "ok   $1 on $2 ranks: search and estimate split (bytes = formula), restart set identical"
+    fi
+}
+
 check wave_bar $dir/wave_bar 2000
 check taylor_bar $dir/taylor/case 120
-split taylor_bar 2; split taylor_bar 3
+split taylor_bar 2; split taylor_bar 3; splits taylor_bar 2; splits taylor_bar 3
 RANKS="2 3" OPTS="--stabilize=none --hourglass 0.03" check taylor_bar_hourglass $dir/taylor/case 60
 split taylor_bar_hourglass 3
 check two_bars $dir/two_bars 200
