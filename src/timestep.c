@@ -127,13 +127,6 @@ static void entry_terms(const double *restrict g, const double *restrict h, cons
     }
 }
 
-/* Entry k of point L's row (entry_terms with the point's data). */
-static void row_entry(const nm_smooth *sm, int L, int k, const double *st, double *f)
-{
-    entry_terms(sm->grad + 3 * (size_t)k, sm->hess ? sm->hess + 6 * (size_t)k : NULL, st, sm->vol[L],
-                stab_weight(sm, L), f);
-}
-
 /* Point L's row of K w: its stresses, then one scatter pass over the row (the row's
  * nodes are distinct, so every f_I receives its terms in the order of separate passes
  * per term: the same numbers). */
@@ -173,16 +166,16 @@ static void point_tangent(const nm_material *mat, const double *hist, const int 
  * the nodes noff[r] .. noff[r+1] (contiguous, balanced by the number of row entries that
  * hold them) and computes their products (K w)_I: the stresses of every point whose row
  * holds one of its nodes (pts: its own and a halo that other ranks compute as well), then
- * per node the terms of those points in ascending point order (the transpose tent, the
- * entries k of the point rows), from 0.0: the order of the serial scatter, so the same
+ * per node the terms of those points in ascending point order (the transpose: copies of
+ * the entries' gradients and second derivatives in that order, read in sequence), from 0.0: the order of the serial scatter, so the same
  * bits for any number of ranks.  One exchange per product: the products, 3 doubles per
  * node. */
 typedef struct {
     int *noff;          /* [nranks + 1] */
     int *pts, npts;     /* the points whose rows hold this rank's nodes, ascending */
-    int *toff;          /* [own nodes + 1] this rank's nodes' entries in tent */
-    int *tent;          /* entry indices k, per node in ascending point order */
-    int *tpt;           /* the point of each entry of tent */
+    int *toff;          /* [own nodes + 1] this rank's nodes' entries in the transpose */
+    int *tpt;           /* the point of each entry, per node in ascending point order */
+    double *tg, *th;    /* its gradient (3) and second derivatives (6; NULL without) */
     double *st;         /* [24 n] the points' stresses */
     int nst;            /* doubles per point in st: 6, or 24 with the stabilization */
 } split_op;
@@ -225,7 +218,8 @@ static void apply_stiffness_split(const nm_smooth *sm, const nm_model *m, const 
         double *f = kw + 3 * (size_t)I;
         f[0] = f[1] = f[2] = 0.0;
         for (t = sp->toff[I - n0]; t < sp->toff[I - n0 + 1]; t++)
-            row_entry(sm, sp->tpt[t], sp->tent[t], sp->st + (size_t)sp->nst * sp->tpt[t], f);
+            entry_terms(sp->tg + 3 * (size_t)t, sp->th ? sp->th + 6 * (size_t)t : NULL,
+                        sp->st + (size_t)sp->nst * sp->tpt[t], sm->vol[sp->tpt[t]], stab_weight(sm, sp->tpt[t]), f);
     }
     nm_par_share_blocks(kw, 3 * sizeof(double), sp->noff);
 }
@@ -248,15 +242,18 @@ static split_op *split_create(const nm_smooth *sm, int n)
     n1 = sp->noff[me + 1];
     sp->toff = nm_alloc((size_t)(n1 - n0) + 1, sizeof(int), "stable-step transpose");
     for (I = n0; I <= n1; I++) sp->toff[I - n0] = cnt[I] - cnt[n0];
-    sp->tent = nm_alloc((size_t)sp->toff[n1 - n0] + 1, sizeof(int), "stable-step transpose entries");
     sp->tpt = nm_alloc((size_t)sp->toff[n1 - n0] + 1, sizeof(int), "stable-step transpose points");
+    sp->tg = nm_alloc(3 * (size_t)sp->toff[n1 - n0] + 1, sizeof(double), "stable-step transpose gradients");
+    if (sm->hess)
+        sp->th = nm_alloc(6 * (size_t)sp->toff[n1 - n0] + 1, sizeof(double), "stable-step transpose second derivatives");
     for (I = n0; I < n1; I++) cnt[I] = sp->toff[I - n0];   /* fill positions */
     for (L = 0; L < n; L++) {
         int reads = 0;
         for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
             I = sm->nb.idx[k];
             if (I < n0 || I >= n1) continue;
-            sp->tent[cnt[I]] = k;
+            memcpy(sp->tg + 3 * (size_t)cnt[I], sm->grad + 3 * (size_t)k, 3 * sizeof(double));
+            if (sp->th) memcpy(sp->th + 6 * (size_t)cnt[I], sm->hess + 6 * (size_t)k, 6 * sizeof(double));
             sp->tpt[cnt[I]++] = L;
             reads = 1;
         }
@@ -274,7 +271,8 @@ static void split_free(split_op *sp)
     nm_free(sp->noff);
     nm_free(sp->pts);
     nm_free(sp->toff);
-    nm_free(sp->tent);
+    nm_free(sp->tg);
+    nm_free(sp->th);
     nm_free(sp->tpt);
     nm_free(sp->st);
     nm_free(sp);
