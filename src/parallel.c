@@ -2,7 +2,8 @@
  * defines NM_USE_MPI) or with one rank (the default build, pure C99: every exchange is a
  * no-op).  The only file that includes <mpi.h>.
  *
- * Sharing rows: each rank packs the rows it owns in ascending order, MPI_Allgatherv
+ * Sharing rows: each rank packs the rows it owns in ascending order at its place in the
+ * exchange buffer, MPI_Allgatherv (in place: the buffer holds the received bytes only)
  * concatenates the packs in rank order, and every rank unpacks all of them, so the
  * arrays end byte-identical on every rank.  Reductions gather first and combine in rank
  * order, never with MPI_Allreduce's unspecified order. */
@@ -77,8 +78,9 @@ void nm_par_allgather(const double *mine, int n, double *all)
     comm_bytes += (double)n * (double)(par_size - 1) * sizeof(double);
 }
 
-/* Concatenate every rank's pack (counts[r] doubles, the same table on every rank). */
-static void allgatherv(const double *send, int nsend, double *recv, const int *counts)
+/* Concatenate every rank's pack (counts[r] doubles, the same table on every rank), each
+ * rank's own pack already at its place in recv. */
+static void allgatherv_in_place(double *recv, const int *counts)
 {
     int *cnt = nm_alloc(2 * (size_t)par_size, sizeof(int), "exchange counts"), *dis = cnt + par_size, r;
     double t0 = nm_wall_seconds();
@@ -87,7 +89,7 @@ static void allgatherv(const double *send, int nsend, double *recv, const int *c
         dis[r] = r ? dis[r - 1] + cnt[r - 1] : 0;
         if (r != par_rank) comm_bytes += (double)cnt[r] * sizeof(double);
     }
-    MPI_Allgatherv((void *)send, nsend, MPI_DOUBLE, recv, cnt, dis, MPI_DOUBLE, MPI_COMM_WORLD);
+    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DOUBLE, recv, cnt, dis, MPI_DOUBLE, MPI_COMM_WORLD);
     comm_seconds += nm_wall_seconds() - t0;
     nm_free(cnt);
 }
@@ -234,18 +236,18 @@ int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *
         if (r < par_rank) mine_at += (size_t)counts[r];
         total += (size_t)counts[r];
     }
-    if (2 * total > m->cap) {
-        m->buf = nm_realloc(m->buf, 2 * total + 1, sizeof(double), "exchange buffer");
-        m->cap = 2 * total + 1;
+    if (total > m->cap) {
+        m->buf = nm_realloc(m->buf, total + 1, sizeof(double), "exchange buffer");
+        m->cap = total + 1;
     }
-    pos = total + mine_at;   /* the send pack lives after the receive area */
+    pos = mine_at;   /* the pack goes to its own place in the receive area (MPI_IN_PLACE) */
     for (j = m->off[par_rank]; j < m->off[par_rank + 1]; j++) {
         int L = m->rows[j], len = row_len(L, stride, row_off);
         memcpy(m->buf + pos, row_ptr(data, L, stride, row_off), (size_t)len * sizeof(double));
         pos += (size_t)len;
     }
     m->buf[pos] = rc != NM_OK ? 1.0 : 0.0;
-    allgatherv(m->buf + total + mine_at, counts[par_rank], m->buf, counts);
+    allgatherv_in_place(m->buf, counts);
     for (r = 0, pos = 0; r < par_size; r++) {
         for (j = m->off[r]; j < m->off[r + 1]; j++) {
             int L = m->rows[j], len = row_len(L, stride, row_off);
@@ -283,19 +285,19 @@ void nm_par_share_spans(nm_par_map *m, void *data, size_t size, const int *start
         if (r != par_rank) comm_bytes += (double)c;
         total += c;
     }
-    if (2 * total > m->cap * sizeof(double)) {
-        m->cap = (2 * total) / sizeof(double) + 1;
+    if (total > m->cap * sizeof(double)) {
+        m->cap = total / sizeof(double) + 1;
         m->buf = nm_realloc(m->buf, m->cap, sizeof(double), "exchange buffer");
     }
     buf = (unsigned char *)m->buf;
-    pos = total + mine_at;   /* the send pack lives after the receive area */
+    pos = mine_at;   /* the pack goes to its own place in the receive area (MPI_IN_PLACE) */
     for (j = m->off[par_rank]; j < m->off[par_rank + 1]; j++) {
         int L = m->rows[j];
         memcpy(buf + pos, base + (size_t)start[L] * size, (size_t)len[L] * size);
         pos += (size_t)len[L] * size;
     }
     t0 = nm_wall_seconds();
-    MPI_Allgatherv(buf + total + mine_at, cnt[par_rank], MPI_BYTE, buf, cnt, dis, MPI_BYTE, MPI_COMM_WORLD);
+    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_BYTE, buf, cnt, dis, MPI_BYTE, MPI_COMM_WORLD);
     comm_seconds += nm_wall_seconds() - t0;
     for (r = 0, pos = 0; r < par_size; r++)
         for (j = m->off[r]; j < m->off[r + 1]; j++) {
