@@ -64,6 +64,7 @@
 #include "parallel.h"
 #include "platform.h"
 #include "semilag.h"
+#include "semilag_split.h"
 #include "solver.h"
 #include "timers.h"
 
@@ -1088,10 +1089,12 @@ static void keep_row(nm_solver *s, int L, int o, int nnb)
 }
 
 /* Bytes this rank receives in share_rows and step_statistics (docs/notes/mpi.md): per
- * point of another rank its record (3 doubles) and per row entry the node (4 bytes) and
- * 3 doubles per force part (f_int, the stabilization's, the particle-mode control's two),
- * with the gradients (3) and the stabilization operator (6, gradient stabilization) at a
- * re-estimate; one flag and 15 statistics per other rank. */
+ * point of another rank its record (3 doubles), one flag and 15 statistics per other
+ * rank; at a re-estimate (every row shared) per row entry the node (4 bytes) and 3
+ * doubles per force part (f_int, the stabilization's, the particle-mode control's two),
+ * the gradients (3) and the stabilization operator (6, gradient stabilization); between
+ * re-estimates the split assembly's records and node sums (semilag_split.c, counted
+ * there). */
 static double rows_bytes(const nm_solver *s)
 {
     const nm_semilag *sl = s->sl;
@@ -1100,17 +1103,20 @@ static double rows_bytes(const nm_solver *s)
     int L, me = nm_par_rank();
     if (sl->wk.gx.fs) entry += 24.0;
     if (sl->wk.gx.fha) entry += 48.0;
-    if (sl->st.estimate_due) entry += sl->wk.gx.hess ? 72.0 : 24.0;
+    entry += sl->wk.gx.hess ? 72.0 : 24.0;
     for (L = 0; L < s->n; L++)
         if (m->owner[L] != me) {
             pts += 1.0;
             entries += (double)sl->wk.gx.len[L];
         }
+    if (!sl->st.estimate_due) entries = 0.0;
     return 8.0 * (3.0 * pts + (double)(m->nranks - 1)) + entry * entries + 8.0 * ST_N * (double)(m->nranks - 1);
 }
 
 /* Every point's record (row length, V, h: the search and the stable step read every
- * point's h and V), with the error flags in the same exchange; then the rows' parts. */
+ * point's h and V), with the error flags in the same exchange; then the rows' parts:
+ * at a re-estimate every row to every rank (the capture reads them all), otherwise each
+ * row's entries to their nodes' owners only (semilag_split.h). */
 static int share_rows(nm_solver *s, int rc)
 {
     nm_semilag *sl = s->sl;
@@ -1132,6 +1138,10 @@ static int share_rows(nm_solver *s, int rc)
         sl->st.h[L] = w->gx.pt[3 * L + 2];
     }
     s->dist->model_bytes += rows_bytes(s);
+    if (!sl->st.estimate_due) {   /* the split assembly: each rank's entries to their nodes' owners */
+        nm_slsplit_exchange(sl, m, start);
+        return NM_OK;
+    }
     nm_par_share_spans(m, w->gx.nb, sizeof(int), start, w->gx.len);
     nm_par_share_spans(m, w->gx.f, 3 * sizeof(double), start, w->gx.len);
     if (w->gx.fs) nm_par_share_spans(m, w->gx.fs, 3 * sizeof(double), start, w->gx.len);
@@ -1139,20 +1149,23 @@ static int share_rows(nm_solver *s, int rc)
         nm_par_share_spans(m, w->gx.fha, 3 * sizeof(double), start, w->gx.len);
         nm_par_share_spans(m, w->gx.fhb, 3 * sizeof(double), start, w->gx.len);
     }
-    if (sl->st.estimate_due) {
-        nm_par_share_spans(m, w->gx.grad, 3 * sizeof(double), start, w->gx.len);
-        if (w->gx.hess) nm_par_share_spans(m, w->gx.hess, 6 * sizeof(double), start, w->gx.len);
-    }
+    nm_par_share_spans(m, w->gx.grad, 3 * sizeof(double), start, w->gx.len);
+    if (w->gx.hess) nm_par_share_spans(m, w->gx.hess, 6 * sizeof(double), start, w->gx.len);
     return NM_OK;
 }
 
 /* After share_rows: every point's parts into the nodal sums, in ascending point order,
- * and its row into the stable-step capture (the order of the serial loop). */
+ * and its row into the stable-step capture (the order of the serial loop); between
+ * re-estimates each rank sums its own nodes and the sums are shared (semilag_split.h). */
 static void accumulate_shared(nm_solver *s, double *fint)
 {
     nm_semilag *sl = s->sl;
     nm_semilag_work *w = &sl->wk;
     int L;
+    if (!sl->st.estimate_due) {
+        s->dist->model_bytes += nm_slsplit_accumulate(sl, &s->dist->map, sl->st.cand.rows.off, fint);
+        return;
+    }
     for (L = 0; L < s->n; L++) {
         size_t g = (size_t)sl->st.cand.rows.off[L];
         row_parts p;
@@ -1160,9 +1173,8 @@ static void accumulate_shared(nm_solver *s, double *fint)
         p.fs = w->gx.fs ? w->gx.fs + 3 * g : NULL;
         p.fha = w->gx.fha ? w->gx.fha + 3 * g : NULL;
         p.fhb = w->gx.fhb ? w->gx.fhb + 3 * g : NULL;
-        if (sl->st.estimate_due)
-            nm_semilag_capture_row(sl, L, w->gx.len[L], w->gx.nb + g, w->gx.grad + 3 * g,
-                                   sl->stab == NM_STAB_GRADIENT ? w->gx.hess + 6 * g : NULL, sl->st.vol[L]);
+        nm_semilag_capture_row(sl, L, w->gx.len[L], w->gx.nb + g, w->gx.grad + 3 * g,
+                               sl->stab == NM_STAB_GRADIENT ? w->gx.hess + 6 * g : NULL, sl->st.vol[L]);
         accumulate_point(sl, w->gx.len[L], w->gx.nb + g, &p, fint);
     }
 }

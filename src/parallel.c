@@ -329,7 +329,48 @@ void nm_par_share_blocks(void *data, size_t size, const int *first)
     comm_seconds += nm_wall_seconds() - t0;
     nm_free(cnt);
 }
+
+void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got)
+{
+    int r, *sc, *sd, *rc, *rd;
+    size_t total = 0, stot = 0;
+    double t0;
+    if (!par_up || par_size == 1) {
+        for (r = 0; r < par_size; r++) got[r] = 0;
+        return;
+    }
+    sc = nm_alloc(4 * (size_t)par_size, sizeof(int), "exchange counts");
+    sd = sc + par_size;
+    rc = sd + par_size;
+    rd = rc + par_size;
+    for (r = 0; r < par_size; r++) {   /* counts below 2^31 bytes: the rows of one rank's halo */
+        sc[r] = r == par_rank ? 0 : (int)count[r];
+        sd[r] = (int)stot;
+        stot += (size_t)sc[r];
+    }
+    t0 = nm_wall_seconds();
+    MPI_Alltoall(sc, 1, MPI_INT, rc, 1, MPI_INT, MPI_COMM_WORLD);
+    for (r = 0; r < par_size; r++) {
+        rd[r] = (int)total;
+        total += (size_t)rc[r];
+        got[r] = (size_t)rc[r];
+        if (r != par_rank) comm_bytes += (double)sizeof(int) + (double)rc[r];
+    }
+    if (total + 1 > *cap) {
+        *cap = total + total / 8 + 1;
+        *recv = nm_realloc(*recv, *cap, 1, "exchange receive buffer");
+    }
+    MPI_Alltoallv((void *)send, sc, sd, MPI_BYTE, *recv, rc, rd, MPI_BYTE, MPI_COMM_WORLD);
+    comm_seconds += nm_wall_seconds() - t0;
+    nm_free(sc);
+}
 #else
+void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got)
+{
+    (void)send; (void)count; (void)recv; (void)cap;
+    got[0] = 0;
+}
+
 void nm_par_share_blocks(void *data, size_t size, const int *first)
 {
     (void)data; (void)size; (void)first;

@@ -77,6 +77,13 @@ void nm_par_ranges(int n, const int *off, int mult, int add, int *first);
  * neighbour search's candidate rows).  Serial: nothing to do. */
 void nm_par_share_blocks(void *data, size_t size, const int *first);
 
+/* A personal exchange of bytes: send holds, in rank order, count[q] bytes for rank q
+ * (count[own rank] is ignored: nothing is sent to oneself); afterwards *recv (grown to *cap
+ * bytes on demand) holds, in rank order, the got[q] bytes rank q sent to this rank.  One
+ * MPI_Alltoall of the counts and one MPI_Alltoallv (each count below 2^31).  Serial:
+ * nothing is received.  (The semi-Lagrangian path's row parts, sent to the nodes' owners.) */
+void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got);
+
 /* Communication so far on this rank: seconds spent in exchanges and reductions, and
  * bytes received. */
 double nm_par_comm_seconds(void);

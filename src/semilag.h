@@ -213,6 +213,11 @@ typedef struct nm_semilag_work {
         int *nb, *len, *all, *sph_off;   /* [cap] row nodes, [n] lengths, [n] 0..n-1, [n + 1] 6 hist_off */
         double *f, *fs, *fha, *fhb, *grad, *hess;   /* [3 cap] ([6 cap] hess) */
         double *pt;                 /* [3n] per point: row length, V, h */
+        /* the split assembly (semilag_split.c): the records sent and received, the
+         * node sums shared */
+        unsigned char *sbuf, *rbuf;
+        size_t scap, rcap, *scount, *rcount;   /* bytes; [nranks] each */
+        double *nodes;              /* [9n] f_int, fstab, fhg of each node */
     } gx;
 } nm_semilag_work;
 
