@@ -42,6 +42,7 @@ void nm_dist_free(nm_dist *d)
     nm_free(d->cost);
     nm_csr_free(&d->tr);
     nm_free(d->tent);
+    nm_ghosts_free(&d->gh);
     memset(d, 0, sizeof *d);
 }
 

@@ -19,6 +19,7 @@
 #ifndef NM_DISTRIBUTE_H
 #define NM_DISTRIBUTE_H
 
+#include "ghosts.h"
 #include "neighbor.h"
 #include "parallel.h"
 
@@ -42,6 +43,7 @@ typedef struct nm_dist {
      * tr.idx = the points (ascending), tent = the entry index k in the point rows */
     nm_csr tr;
     int *tent;
+    nm_ghosts gh;   /* Lagrangian path: whose P goes where (ghosts.h), for cut gh.cut */
 } nm_dist;
 
 /* Cut n points at x[3n] with weights w (NULL: unit) among the ranks. */

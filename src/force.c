@@ -174,7 +174,8 @@ int nm_force_lagrangian(nm_solver *s, const double *d, double *fint)
     nm_timer_start(NM_T_STRESS);
     rc = stress_pass(s, dist, d);
     nm_timer_stop(NM_T_STRESS);
-    if (nm_par_share_rows_agree(&dist->map, s->P, 9, NULL, rc) != NM_OK) return NM_ERR;
+    if (dist->map.nranks > 1 && dist->gh.cut != dist->cuts) nm_ghosts_build(&dist->gh, &dist->map, &s->sm->nb, dist->cuts);
+    if (nm_ghosts_share_agree(&dist->gh, &dist->map, s->P, 9, rc) != NM_OK) return NM_ERR;   /* to the ghost points' readers */
     nm_timer_start(NM_T_FORCE);
     gather_forces(s->sm, dist, s->P, fint);
     nm_timer_stop(NM_T_FORCE);

@@ -364,7 +364,38 @@ void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv
     comm_seconds += nm_wall_seconds() - t0;
     nm_free(sc);
 }
+int nm_par_exchange_agree(const double *send, const int *count, double *recv, const int *rcount, int rc)
+{
+    int r, from = -1, *sd, *rd;
+    size_t spos = 0, rpos = 0;
+    double t0;
+    if (!par_up || par_size == 1) return rc;
+    sd = nm_alloc(2 * (size_t)par_size, sizeof(int), "exchange displacements");
+    rd = sd + par_size;
+    for (r = 0; r < par_size; r++) {
+        sd[r] = (int)spos;
+        rd[r] = (int)rpos;
+        spos += (size_t)count[r];
+        rpos += (size_t)rcount[r];
+        if (r != par_rank) comm_bytes += (double)rcount[r] * sizeof(double);
+    }
+    t0 = nm_wall_seconds();
+    MPI_Alltoallv((void *)send, (int *)count, sd, MPI_DOUBLE, recv, (int *)rcount, rd, MPI_DOUBLE, MPI_COMM_WORLD);
+    comm_seconds += nm_wall_seconds() - t0;
+    for (r = 0; r < par_size && from < 0; r++)   /* every rank sees every flag: the same answer */
+        if (r == par_rank ? rc != NM_OK : recv[rd[r] + rcount[r] - 1] != 0.0) from = r;
+    nm_free(sd);
+    if (from < 0) return NM_OK;
+    share_message(from);
+    return NM_ERR;
+}
 #else
+int nm_par_exchange_agree(const double *send, const int *count, double *recv, const int *rcount, int rc)
+{
+    (void)send; (void)count; (void)recv; (void)rcount;
+    return rc;
+}
+
 void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got)
 {
     (void)send; (void)count; (void)recv; (void)cap;

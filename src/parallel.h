@@ -84,6 +84,14 @@ void nm_par_share_blocks(void *data, size_t size, const int *first);
  * nothing is received.  (The semi-Lagrangian path's row parts, sent to the nodes' owners.) */
 void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got);
 
+/* A personal exchange of doubles with known counts and nm_par_agree(rc) in it: send holds,
+ * in rank order, count[q] doubles for rank q, the last of them the sender's error flag
+ * (1.0: failed; count[q] >= 1 for every other rank, 0 for oneself); recv receives, in
+ * rank order, rcount[q] doubles from rank q (the same layout).  One MPI_Alltoallv.
+ * Returns NM_OK when no rank failed, otherwise NM_ERR on every rank with the lowest
+ * failing rank's message (the Lagrangian path's ghost points, ghosts.h). */
+int nm_par_exchange_agree(const double *send, const int *count, double *recv, const int *rcount, int rc);
+
 /* Communication so far on this rank: seconds spent in exchanges and reductions, and
  * bytes received. */
 double nm_par_comm_seconds(void);

@@ -89,18 +89,18 @@ static double busy_imbalance(const double *all, int size)
     return sum > 0.0 ? top * (double)size / sum : 1.0;
 }
 
-/* Bytes per step: what the replicated exchange moves (9 + 3 doubles of every point and
+/* Bytes per step: what the exchanges move (9 doubles of every ghost point, 3 of every
  * node another rank owns, plus a flag per rank and exchange) against what a ghost-layer
  * decomposition would (3 doubles per ghost node, 9 per ghost point). */
 static void print_volumes(FILE *f, const double *all, int size, double total)
 {
     int r;
-    fprintf(f, "exchange per force and rank, bytes: replicated 8 x (12 x points of the other ranks + 2 x (ranks - 1));\n"
+    fprintf(f, "exchange per force and rank, bytes: 8 x (9 x ghost points + 3 x points of the other ranks + 2 x (ranks - 1));\n"
                "  a ghost-layer decomposition would need 8 x (3 x ghost nodes + 9 x ghost points) (docs/notes/mpi.md)\n");
     for (r = 0; r < size; r++) {
         const double *v = all + (size_t)r * C_N;
-        double repl = 8.0 * (12.0 * (total - v[C_POINTS]) + 2.0 * (size - 1));
-        fprintf(f, "  rank %3d replicated %.6g, measured %.6g (mean of %.0f forces); ghost nodes %.0f, ghost points "
+        double repl = 8.0 * (9.0 * v[C_GPOINTS] + 3.0 * (total - v[C_POINTS]) + 2.0 * (size - 1));
+        fprintf(f, "  rank %3d formula %.6g, measured %.6g (mean of %.0f forces); ghost nodes %.0f, ghost points "
                    "%.0f: %.6g\n", r, repl, v[C_FORCES] > 0.0 ? v[C_SBYTES] / v[C_FORCES] : 0.0, v[C_FORCES],
                 v[C_GNODES], v[C_GPOINTS], 8.0 * (3.0 * v[C_GNODES] + 9.0 * v[C_GPOINTS]));
     }
