@@ -1090,20 +1090,16 @@ static void keep_row(nm_solver *s, int L, int o, int nnb)
 
 /* Bytes this rank receives in share_rows and step_statistics (docs/notes/mpi.md): per
  * point of another rank its record (3 doubles), one flag and 15 statistics per other
- * rank; at a re-estimate (every row shared) per row entry the node (4 bytes) and 3
- * doubles per force part (f_int, the stabilization's, the particle-mode control's two),
- * the gradients (3) and the stabilization operator (6, gradient stabilization); between
- * re-estimates the split assembly's records and node sums (semilag_split.c, counted
- * there). */
+ * rank; at a re-estimate (every row shared for the capture) per row entry the node (4
+ * bytes), the gradients (3 doubles) and the stabilization operator (6, gradient
+ * stabilization); the split assembly's records and node sums are counted by
+ * semilag_split.c. */
 static double rows_bytes(const nm_solver *s)
 {
     const nm_semilag *sl = s->sl;
     const nm_par_map *m = &s->dist->map;
-    double entry = 4.0 + 24.0, pts = 0.0, entries = 0.0;
+    double entry = 4.0 + 24.0 + (sl->wk.gx.hess ? 48.0 : 0.0), pts = 0.0, entries = 0.0;
     int L, me = nm_par_rank();
-    if (sl->wk.gx.fs) entry += 24.0;
-    if (sl->wk.gx.fha) entry += 48.0;
-    entry += sl->wk.gx.hess ? 72.0 : 24.0;
     for (L = 0; L < s->n; L++)
         if (m->owner[L] != me) {
             pts += 1.0;
@@ -1114,9 +1110,9 @@ static double rows_bytes(const nm_solver *s)
 }
 
 /* Every point's record (row length, V, h: the search and the stable step read every
- * point's h and V), with the error flags in the same exchange; then the rows' parts:
- * at a re-estimate every row to every rank (the capture reads them all), otherwise each
- * row's entries to their nodes' owners only (semilag_split.h). */
+ * point's h and V), with the error flags in the same exchange; then each row's force
+ * parts to their nodes' owners (semilag_split.h) and, at a re-estimate, every row's
+ * nodes and derivatives to every rank (the capture reads them all). */
 static int share_rows(nm_solver *s, int rc)
 {
     nm_semilag *sl = s->sl;
@@ -1138,45 +1134,28 @@ static int share_rows(nm_solver *s, int rc)
         sl->st.h[L] = w->gx.pt[3 * L + 2];
     }
     s->dist->model_bytes += rows_bytes(s);
-    if (!sl->st.estimate_due) {   /* the split assembly: each rank's entries to their nodes' owners */
-        nm_slsplit_exchange(sl, m, start);
-        return NM_OK;
-    }
+    nm_slsplit_exchange(sl, m, start);
+    if (!sl->st.estimate_due) return NM_OK;
     nm_par_share_spans(m, w->gx.nb, sizeof(int), start, w->gx.len);
-    nm_par_share_spans(m, w->gx.f, 3 * sizeof(double), start, w->gx.len);
-    if (w->gx.fs) nm_par_share_spans(m, w->gx.fs, 3 * sizeof(double), start, w->gx.len);
-    if (w->gx.fha) {
-        nm_par_share_spans(m, w->gx.fha, 3 * sizeof(double), start, w->gx.len);
-        nm_par_share_spans(m, w->gx.fhb, 3 * sizeof(double), start, w->gx.len);
-    }
     nm_par_share_spans(m, w->gx.grad, 3 * sizeof(double), start, w->gx.len);
     if (w->gx.hess) nm_par_share_spans(m, w->gx.hess, 6 * sizeof(double), start, w->gx.len);
     return NM_OK;
 }
 
-/* After share_rows: every point's parts into the nodal sums, in ascending point order,
- * and its row into the stable-step capture (the order of the serial loop); between
- * re-estimates each rank sums its own nodes and the sums are shared (semilag_split.h). */
+/* After share_rows: at a re-estimate every row into the stable-step capture, in
+ * ascending point order (the order of the serial loop); then each rank sums its own
+ * nodes and the sums are shared (semilag_split.h). */
 static void accumulate_shared(nm_solver *s, double *fint)
 {
     nm_semilag *sl = s->sl;
     nm_semilag_work *w = &sl->wk;
     int L;
-    if (!sl->st.estimate_due) {
-        s->dist->model_bytes += nm_slsplit_accumulate(sl, &s->dist->map, sl->st.cand.rows.off, fint);
-        return;
-    }
-    for (L = 0; L < s->n; L++) {
+    for (L = 0; L < s->n && sl->st.estimate_due; L++) {
         size_t g = (size_t)sl->st.cand.rows.off[L];
-        row_parts p;
-        p.f = w->gx.f + 3 * g;
-        p.fs = w->gx.fs ? w->gx.fs + 3 * g : NULL;
-        p.fha = w->gx.fha ? w->gx.fha + 3 * g : NULL;
-        p.fhb = w->gx.fhb ? w->gx.fhb + 3 * g : NULL;
         nm_semilag_capture_row(sl, L, w->gx.len[L], w->gx.nb + g, w->gx.grad + 3 * g,
                                sl->stab == NM_STAB_GRADIENT ? w->gx.hess + 6 * g : NULL, sl->st.vol[L]);
-        accumulate_point(sl, w->gx.len[L], w->gx.nb + g, &p, fint);
     }
+    s->dist->model_bytes += nm_slsplit_accumulate(sl, &s->dist->map, sl->st.cand.rows.off, fint);
 }
 
 /* The step's statistics over the ranks, in one exchange: counts (integers: exact sums),
