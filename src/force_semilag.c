@@ -1030,27 +1030,40 @@ static void distribute_points(nm_solver *s, int searched)
     nm_free(w);
 }
 
-/* Room for the shared rows at the candidate offsets (gx, semilag.h). */
+/* The per-point arrays of the shared rows (gx, semilag.h); this rank's rows start empty. */
 static void ensure_shared_rows(nm_semilag *sl, int n)
 {
-    size_t need = (size_t)sl->st.cand.rows.off[n] + 1;
     if (!sl->wk.gx.len) {
         sl->wk.gx.len = nm_alloc((size_t)n + 1, sizeof(int), "shared row lengths");
+        sl->wk.gx.goff = nm_alloc((size_t)n + 1, sizeof(int), "own row offsets");
         sl->wk.gx.pt = nm_alloc(3 * (size_t)n + 1, sizeof(double), "shared point records");
     }
-    if (need <= sl->wk.gx.cap) return;
-    need += need / 8;
-    sl->wk.gx.nb = nm_realloc(sl->wk.gx.nb, need, sizeof(int), "shared rows");
-    sl->wk.gx.f = nm_realloc(sl->wk.gx.f, 3 * need, sizeof(double), "shared row forces");
-    sl->wk.gx.grad = nm_realloc(sl->wk.gx.grad, 3 * need, sizeof(double), "shared row gradients");
-    if (sl->stab == NM_STAB_GRADIENT)
-        sl->wk.gx.hess = nm_realloc(sl->wk.gx.hess, 6 * need, sizeof(double), "shared row stabilization operator");
-    if (sl->st.fstab) sl->wk.gx.fs = nm_realloc(sl->wk.gx.fs, 3 * need, sizeof(double), "shared row stabilization forces");
-    if (sl->st.fhg) {
-        sl->wk.gx.fha = nm_realloc(sl->wk.gx.fha, 3 * need, sizeof(double), "shared row particle-mode forces");
-        sl->wk.gx.fhb = nm_realloc(sl->wk.gx.fhb, 3 * need, sizeof(double), "shared row particle-mode forces");
+    sl->wk.gx.used = 0;
+}
+
+/* Room for `need` entries of this rank's rows (compact; 1/8 headroom), their
+ * derivatives too at a re-estimate. */
+static void own_rows_room(nm_semilag *sl, size_t need)
+{
+    nm_semilag_work *w = &sl->wk;
+    if (need > w->gx.cap) {
+        size_t cap = need + need / 8 + 1024;
+        w->gx.nb = nm_realloc(w->gx.nb, cap, sizeof(int), "own rows");
+        w->gx.f = nm_realloc(w->gx.f, 3 * cap, sizeof(double), "own row forces");
+        if (sl->st.fstab) w->gx.fs = nm_realloc(w->gx.fs, 3 * cap, sizeof(double), "own row stabilization forces");
+        if (sl->st.fhg) {
+            w->gx.fha = nm_realloc(w->gx.fha, 3 * cap, sizeof(double), "own row particle-mode forces");
+            w->gx.fhb = nm_realloc(w->gx.fhb, 3 * cap, sizeof(double), "own row particle-mode forces");
+        }
+        w->gx.cap = cap;
     }
-    sl->wk.gx.cap = need;
+    if (sl->st.estimate_due && need > w->gx.dcap) {
+        size_t cap = w->gx.cap;
+        w->gx.grad = nm_realloc(w->gx.grad, 3 * cap, sizeof(double), "own row gradients");
+        if (sl->stab == NM_STAB_GRADIENT)
+            w->gx.hess = nm_realloc(w->gx.hess, 6 * cap, sizeof(double), "own row stabilization operator");
+        w->gx.dcap = cap;
+    }
 }
 
 /* A contact pair split across ranks: L's row holds a node of another body that another
@@ -1066,14 +1079,17 @@ static void count_split_contact(nm_solver *s, int L, int nnb, const int *nb)
         }
 }
 
-/* Point L's row (block offset o, nnb entries) to its candidate offset in gx. */
+/* Point L's row (block offset o, nnb entries) to the end of this rank's rows in gx. */
 static void keep_row(nm_solver *s, int L, int o, int nnb)
 {
     nm_semilag *sl = s->sl;
     nm_semilag_work *w = &sl->wk;
-    size_t g = (size_t)sl->st.cand.rows.off[L];
+    size_t g = w->gx.used;
     w->gx.len[L] = nnb;
+    w->gx.goff[L] = (int)g;
     if (nnb == 0) return;
+    own_rows_room(sl, g + (size_t)nnb);
+    w->gx.used += (size_t)nnb;
     if (sl->ct && w->mixed_row[L]) count_split_contact(s, L, nnb, w->bnb + o);
     memcpy(w->gx.nb + g, w->bnb + o, (size_t)nnb * sizeof(int));
     memcpy(w->gx.f + 3 * g, w->bf + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
@@ -1109,6 +1125,28 @@ static double rows_bytes(const nm_solver *s)
     return 8.0 * (3.0 * pts + (double)(m->nranks - 1)) + entry * entries + 8.0 * ST_N * (double)(m->nranks - 1);
 }
 
+/* At a re-estimate: every row into the stable-step capture, in point order (the
+ * serial layout): this rank's rows copied, the others' received in place. */
+static void capture_shared(nm_solver *s)
+{
+    nm_semilag *sl = s->sl;
+    nm_semilag_work *w = &sl->wk;
+    nm_par_map *m = &s->dist->map;
+    const int *mine, *eoff = sl->wk.est.nb.off;
+    int j, count;
+    nm_semilag_capture_layout(sl, w->gx.len);
+    mine = nm_par_map_mine(m, &count);
+    for (j = 0; j < count; j++) {
+        int L = mine[j];
+        size_t g = (size_t)w->gx.goff[L];
+        nm_semilag_capture_row(sl, L, w->gx.len[L], w->gx.nb + g, w->gx.len[L] ? w->gx.grad + 3 * g : NULL,
+                               w->gx.hess && w->gx.len[L] ? w->gx.hess + 6 * g : NULL, sl->st.vol[L]);
+    }
+    nm_par_share_spans(m, sl->wk.est.nb.idx, sizeof(int), eoff, w->gx.len);
+    nm_par_share_spans(m, sl->wk.est.grad, 3 * sizeof(double), eoff, w->gx.len);
+    if (sl->wk.est.hess) nm_par_share_spans(m, sl->wk.est.hess, 6 * sizeof(double), eoff, w->gx.len);
+}
+
 /* Every point's record (row length, V, h: the search and the stable step read every
  * point's h and V), with the error flags in the same exchange; then each row's force
  * parts to their nodes' owners (semilag_split.h) and, at a re-estimate, every row's
@@ -1118,7 +1156,7 @@ static int share_rows(nm_solver *s, int rc)
     nm_semilag *sl = s->sl;
     nm_semilag_work *w = &sl->wk;
     nm_par_map *m = &s->dist->map;
-    const int *mine, *start = sl->st.cand.rows.off;
+    const int *mine;
     int j, count, L;
     mine = nm_par_map_mine(m, &count);
     for (j = 0; j < count; j++) {
@@ -1134,28 +1172,16 @@ static int share_rows(nm_solver *s, int rc)
         sl->st.h[L] = w->gx.pt[3 * L + 2];
     }
     s->dist->model_bytes += rows_bytes(s);
-    nm_slsplit_exchange(sl, m, start);
-    if (!sl->st.estimate_due) return NM_OK;
-    nm_par_share_spans(m, w->gx.nb, sizeof(int), start, w->gx.len);
-    nm_par_share_spans(m, w->gx.grad, 3 * sizeof(double), start, w->gx.len);
-    if (w->gx.hess) nm_par_share_spans(m, w->gx.hess, 6 * sizeof(double), start, w->gx.len);
+    nm_slsplit_exchange(sl, m, w->gx.goff);
+    if (sl->st.estimate_due) capture_shared(s);
     return NM_OK;
 }
 
-/* After share_rows: at a re-estimate every row into the stable-step capture, in
- * ascending point order (the order of the serial loop); then each rank sums its own
- * nodes and the sums are shared (semilag_split.h). */
+/* After share_rows: each rank sums its own nodes and the sums are shared
+ * (semilag_split.h). */
 static void accumulate_shared(nm_solver *s, double *fint)
 {
-    nm_semilag *sl = s->sl;
-    nm_semilag_work *w = &sl->wk;
-    int L;
-    for (L = 0; L < s->n && sl->st.estimate_due; L++) {
-        size_t g = (size_t)sl->st.cand.rows.off[L];
-        nm_semilag_capture_row(sl, L, w->gx.len[L], w->gx.nb + g, w->gx.grad + 3 * g,
-                               sl->stab == NM_STAB_GRADIENT ? w->gx.hess + 6 * g : NULL, sl->st.vol[L]);
-    }
-    s->dist->model_bytes += nm_slsplit_accumulate(sl, &s->dist->map, sl->st.cand.rows.off, fint);
+    s->dist->model_bytes += nm_slsplit_accumulate(s->sl, &s->dist->map, s->sl->wk.gx.goff, fint);
 }
 
 /* The step's statistics over the ranks, in one exchange: counts (integers: exact sums),

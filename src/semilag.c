@@ -354,6 +354,20 @@ void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const
     sl->wk.est.nb.off[L + 1] = (int)need;
 }
 
+void nm_semilag_capture_layout(nm_semilag *sl, const int *len)
+{
+    size_t total = 0;
+    int L;
+    for (L = 0; L < sl->n; L++) total += (size_t)len[L];
+    if (total > sl->wk.est_cap) capture_grow(sl, total + total / 16 + 4096);
+    for (L = 0; L < sl->n; L++) {
+        double V = sl->st.vol[L];
+        sl->wk.est.nb.off[L + 1] = sl->wk.est.nb.off[L] + len[L];
+        sl->wk.est.vol[L] = V;
+        if (sl->wk.est.stab_w) sl->wk.est.stab_w[L] = sl->stab_coef * V * sl->st.h[L] * sl->st.h[L] / 12.0;
+    }
+}
+
 int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m, const double *hist, const int *hist_off)
 {
     nm_dtinfo info;
@@ -654,6 +668,6 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_free(sl->wk.bfs); nm_free(sl->wk.bfha); nm_free(sl->wk.bfhb); nm_free(sl->wk.gx.nb); nm_free(sl->wk.gx.len);
     nm_free(sl->wk.gx.all); nm_free(sl->wk.gx.sph_off); nm_free(sl->wk.gx.f); nm_free(sl->wk.gx.fs); nm_free(sl->wk.gx.fha);
     nm_free(sl->wk.gx.fhb); nm_free(sl->wk.gx.grad); nm_free(sl->wk.gx.hess); nm_free(sl->wk.gx.pt);
-    nm_free(sl->wk.gx.sbuf); nm_free(sl->wk.gx.rbuf); nm_free(sl->wk.gx.scount); nm_free(sl->wk.gx.nodes);
+    nm_free(sl->wk.gx.sbuf); nm_free(sl->wk.gx.rbuf); nm_free(sl->wk.gx.scount); nm_free(sl->wk.gx.nodes); nm_free(sl->wk.gx.goff);
     nm_free(sl);
 }

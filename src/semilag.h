@@ -205,13 +205,16 @@ typedef struct nm_semilag_work {
     /* the distributed point loop (force_semilag.c, docs/notes/mpi.md): the block's
      * per-entry parts of the stabilization force and of the particle-mode control's
      * (its own share, then the contact rest), accumulated per node in point order; with
-     * more than one rank every point's row contributions at its candidate offsets (gx),
-     * shared before that accumulation, and the per-point record (row length, V, h) */
+     * more than one rank this rank's rows and their contributions, compact (gx; the
+     * gradients and second derivatives only at a re-estimate, for the capture), the
+     * entries sent to the nodes' owners before that accumulation, and the per-point
+     * record (row length, V, h) of every point */
     double *bfs, *bfha, *bfhb;
     struct {
-        size_t cap;                 /* entries allocated (>= candidate entries) */
+        size_t cap, dcap, used;     /* entries allocated (grad, hess: dcap), filled this step */
+        int *goff;                  /* [n] this rank's rows, compact: row L at goff[L] (own L) */
         int *nb, *len, *all, *sph_off;   /* [cap] row nodes, [n] lengths, [n] 0..n-1, [n + 1] 6 hist_off */
-        double *f, *fs, *fha, *fhb, *grad, *hess;   /* [3 cap] ([6 cap] hess) */
+        double *f, *fs, *fha, *fhb, *grad, *hess;   /* [3 cap] ([3 dcap], [6 dcap] grad, hess) */
         double *pt;                 /* [3n] per point: row length, V, h */
         /* the split assembly (semilag_split.c): the records sent and received, the
          * node sums shared */
@@ -268,6 +271,10 @@ void nm_semilag_mark_rows(nm_semilag *sl, const nm_model *m);
 void nm_semilag_capture_begin(nm_semilag *sl);
 void nm_semilag_capture_row(nm_semilag *sl, int L, int nnb, const int *nb, const double *grad, const double *hess,
                             double V);
+/* With more than one rank: the capture laid out at once for rows of len[L] entries (the
+ * volumes and cell sides from sl->st), so that each rank appends its own rows with
+ * nm_semilag_capture_row and the others' rows arrive in place (force_semilag.c). */
+void nm_semilag_capture_layout(nm_semilag *sl, const int *len);
 int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m, const double *hist, const int *hist_off);
 
 /* Safety * alpha * min h/c, the adaptive step (0 when not adaptive). */
