@@ -1105,8 +1105,8 @@ static void keep_row(nm_solver *s, int L, int o, int nnb)
 }
 
 /* Bytes this rank receives in share_rows and step_statistics (docs/notes/mpi.md): per
- * point of another rank its record (3 doubles), one flag and 15 statistics per other
- * rank; at a re-estimate (every row shared for the capture) per row entry the node (4
+ * point of another rank its record (3 doubles), one flag, its byte counts for every rank
+ * (p doubles) and 15 statistics per other rank; at a re-estimate (every row shared for the capture) per row entry the node (4
  * bytes), the gradients (3 doubles) and the stabilization operator (6, gradient
  * stabilization); the split assembly's records and node sums are counted by
  * semilag_split.c. */
@@ -1122,7 +1122,8 @@ static double rows_bytes(const nm_solver *s)
             entries += (double)sl->wk.gx.len[L];
         }
     if (!sl->st.estimate_due) entries = 0.0;
-    return 8.0 * (3.0 * pts + (double)(m->nranks - 1)) + entry * entries + 8.0 * ST_N * (double)(m->nranks - 1);
+    return 8.0 * (3.0 * pts + (double)(1 + m->nranks) * (double)(m->nranks - 1)) + entry * entries
+           + 8.0 * ST_N * (double)(m->nranks - 1);
 }
 
 /* At a re-estimate: every row into the stable-step capture, in point order (the
@@ -1157,7 +1158,8 @@ static int share_rows(nm_solver *s, int rc)
     nm_semilag_work *w = &sl->wk;
     nm_par_map *m = &s->dist->map;
     const int *mine;
-    int j, count, L;
+    int j, count, L, p = m->nranks, me = nm_par_rank();
+    double *cnt = nm_alloc((size_t)p * (size_t)(p + 1), sizeof(double), "split assembly counts"), *all = cnt + p;
     mine = nm_par_map_mine(m, &count);
     for (j = 0; j < count; j++) {
         L = mine[j];
@@ -1165,14 +1167,19 @@ static int share_rows(nm_solver *s, int rc)
         w->gx.pt[3 * L + 1] = sl->st.vol[L];
         w->gx.pt[3 * L + 2] = sl->st.h[L];
     }
-    if (nm_par_share_rows_agree(m, w->gx.pt, 3, NULL, rc) != NM_OK) return NM_ERR;
+    nm_slsplit_pack(sl, m, w->gx.goff, rc != NM_OK);   /* the byte counts ride with the records */
+    for (j = 0; j < p; j++) cnt[j] = (double)w->gx.scount[j];
+    rc = nm_par_share_rows_extra(m, w->gx.pt, 3, NULL, rc, cnt, p, all);
+    for (j = 0; j < p; j++) w->gx.rcount[j] = (size_t)all[(size_t)j * (size_t)p + (size_t)me];
+    nm_free(cnt);
+    if (rc != NM_OK) return NM_ERR;
     for (L = 0; L < s->n; L++) {
         w->gx.len[L] = (int)w->gx.pt[3 * L];
         sl->st.vol[L] = w->gx.pt[3 * L + 1];
         sl->st.h[L] = w->gx.pt[3 * L + 2];
     }
     s->dist->model_bytes += rows_bytes(s);
-    nm_slsplit_exchange(sl, m, w->gx.goff);
+    nm_slsplit_send(sl);
     if (sl->st.estimate_due) capture_shared(s);
     return NM_OK;
 }
@@ -1184,28 +1191,39 @@ static void accumulate_shared(nm_solver *s, double *fint)
     s->dist->model_bytes += nm_slsplit_accumulate(s->sl, &s->dist->map, s->sl->wk.gx.goff, fint);
 }
 
+
 /* The step's statistics over the ranks, in one exchange: counts (integers: exact sums),
  * min h/c and the first free particle (exact minima), the contact statistics (counts;
  * the force sums in rank order; the largest friction ratio).  rows0, skipped0: the run's
  * sums before this step; had_free: a free particle was announced before it. */
 
-static void step_statistics(nm_solver *s, double rows0, double skipped0, int had_free, size_t *rows_now)
+/* This rank's statistics of the step into v[ST_N]. */
+static void statistics_mine(nm_solver *s, double rows0, double skipped0, int had_free, size_t rows_now, double *v)
 {
     nm_semilag *sl = s->sl;
-    double v[ST_N], *all = nm_alloc((size_t)nm_par_size() * ST_N, sizeof(double), "step statistics"), t[ST_N];
     nm_contact_stats cs;
-    int r, i;
     nm_contact_get_stats(sl->ct, &cs);
     v[ST_ROWS] = sl->stats.rows - rows0;
     v[ST_SKIP] = sl->stats.skipped - skipped0;
     v[ST_FREE] = (double)sl->stats.free_now;
-    v[ST_ROWS_NOW] = (double)*rows_now;
+    v[ST_ROWS_NOW] = (double)rows_now;
     v[ST_HC] = sl->st.hc_min;
     v[ST_FIRST] = !had_free && sl->stats.free_first_node >= 0 ? (double)sl->stats.free_first_node : (double)s->n;
     v[ST_CPTS] = cs.points; v[ST_CPAIRS] = cs.pairs; v[ST_CTENS] = cs.tension; v[ST_CSLIP] = cs.slip;
     v[ST_CFALL] = cs.fallbacks; v[ST_CSKIP] = cs.skipped; v[ST_CFN] = cs.fn_sum; v[ST_CFT] = cs.ft_sum;
     v[ST_CRATIO] = cs.ratio_max;
-    nm_par_allgather(v, ST_N, all);
+}
+
+/* Every rank's statistics (all[r * ST_N + i], gathered with the node sums) combined in
+ * rank order. */
+static void step_statistics(nm_solver *s, const double *all, double rows0, double skipped0, int had_free,
+                            size_t *rows_now)
+{
+    nm_semilag *sl = s->sl;
+    double t[ST_N];
+    nm_contact_stats cs;
+    int r, i;
+    nm_contact_get_stats(sl->ct, &cs);
     for (i = 0; i < ST_N; i++) t[i] = all[i];
     for (r = 1; r < nm_par_size(); r++)
         for (i = 0; i < ST_N; i++) {
@@ -1214,7 +1232,6 @@ static void step_statistics(nm_solver *s, double rows0, double skipped0, int had
             else if (i == ST_CRATIO) t[i] = x > t[i] ? x : t[i];
             else t[i] += x;
         }
-    nm_free(all);
     sl->stats.rows = rows0 + t[ST_ROWS];
     sl->stats.skipped = skipped0 + t[ST_SKIP];
     sl->stats.free_now = (int)t[ST_FREE];
@@ -1229,6 +1246,16 @@ static void step_statistics(nm_solver *s, double rows0, double skipped0, int had
     cs.fallbacks = (int)t[ST_CFALL]; cs.skipped = (int)t[ST_CSKIP]; cs.fn_sum = t[ST_CFN]; cs.ft_sum = t[ST_CFT];
     cs.ratio_max = t[ST_CRATIO];
     nm_contact_set_stats(sl->ct, &cs);
+}
+
+/* The node sums shared, the step's statistics riding along (combined in rank order). */
+static void share_sums(nm_solver *s, double *fint, double rows0, double skipped0, int had_free, size_t *rows_now)
+{
+    double v[ST_N], *all = nm_alloc((size_t)nm_par_size() * ST_N, sizeof(double), "step statistics");
+    statistics_mine(s, rows0, skipped0, had_free, *rows_now, v);
+    s->dist->model_bytes += nm_slsplit_share(s->sl, &s->dist->map, fint, v, ST_N, all);
+    step_statistics(s, all, rows0, skipped0, had_free, rows_now);
+    nm_free(all);
 }
 
 /* The three passes over one block of this rank's points mine[j0 .. j1): rows, strain and
@@ -1361,7 +1388,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
             nm_timer_start(NM_T_FORCE);
             accumulate_shared(s, fint);
             nm_timer_stop(NM_T_FORCE);
-            step_statistics(s, rows0, skipped0, had_free, &rows_now);
+            share_sums(s, fint, rows0, skipped0, had_free, &rows_now);
             if (sl->st.estimate_due) {   /* the estimate reads the histories */
                 s->dist->model_bytes += state_bytes(s);
                 nm_force_semilag_share_points(s);

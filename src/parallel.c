@@ -223,15 +223,19 @@ static double *row_ptr(double *data, int L, int stride, const int *row_off)
     return data + (row_off ? (size_t)row_off[L] : (size_t)stride * L);
 }
 
-/* One flag per rank rides after its rows (1.0: this rank failed). */
-int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc)
+/* One flag per rank rides after its rows (1.0: this rank failed), then its ne extras. */
+int nm_par_share_rows_extra(nm_par_map *m, double *data, int stride, const int *row_off, int rc, const double *extra,
+                            int ne, double *all_extra)
 {
     int r, j, *counts, from = -1;
     size_t total = 0, pos, mine_at = 0;
-    if (m->nranks == 1 || par_size == 1) return rc;
+    if (m->nranks == 1 || par_size == 1) {
+        if (ne > 0) memmove(all_extra, extra, (size_t)ne * sizeof(double));
+        return rc;
+    }
     counts = nm_alloc((size_t)par_size, sizeof(int), "exchange counts");
     for (r = 0; r < par_size; r++) {
-        counts[r] = 1;
+        counts[r] = 1 + ne;
         for (j = m->off[r]; j < m->off[r + 1]; j++) counts[r] += row_len(m->rows[j], stride, row_off);
         if (r < par_rank) mine_at += (size_t)counts[r];
         total += (size_t)counts[r];
@@ -247,6 +251,7 @@ int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *
         pos += (size_t)len;
     }
     m->buf[pos] = rc != NM_OK ? 1.0 : 0.0;
+    if (ne > 0) memcpy(m->buf + pos + 1, extra, (size_t)ne * sizeof(double));
     allgatherv_in_place(m->buf, counts);
     for (r = 0, pos = 0; r < par_size; r++) {
         for (j = m->off[r]; j < m->off[r + 1]; j++) {
@@ -255,11 +260,18 @@ int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *
             pos += (size_t)len;
         }
         if (m->buf[pos++] != 0.0 && from < 0) from = r;
+        if (ne > 0) memcpy(all_extra + (size_t)r * (size_t)ne, m->buf + pos, (size_t)ne * sizeof(double));
+        pos += (size_t)ne;
     }
     nm_free(counts);
     if (from < 0) return NM_OK;
     share_message(from);
     return NM_ERR;
+}
+
+int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc)
+{
+    return nm_par_share_rows_extra(m, data, stride, row_off, rc, NULL, 0, NULL);
 }
 
 void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off)
@@ -330,7 +342,9 @@ void nm_par_share_blocks(void *data, size_t size, const int *first)
     nm_free(cnt);
 }
 
-void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got)
+/* known: got[] holds the counts already (no MPI_Alltoall). */
+static void exchange_bytes(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got,
+                           int known)
 {
     int r, *sc, *sd, *rc, *rd;
     size_t total = 0, stot = 0;
@@ -347,14 +361,15 @@ void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv
         sc[r] = r == par_rank ? 0 : (int)count[r];
         sd[r] = (int)stot;
         stot += (size_t)sc[r];
+        rc[r] = r == par_rank ? 0 : (int)got[r];
     }
     t0 = nm_wall_seconds();
-    MPI_Alltoall(sc, 1, MPI_INT, rc, 1, MPI_INT, MPI_COMM_WORLD);
+    if (!known) MPI_Alltoall(sc, 1, MPI_INT, rc, 1, MPI_INT, MPI_COMM_WORLD);
     for (r = 0; r < par_size; r++) {
         rd[r] = (int)total;
         total += (size_t)rc[r];
         got[r] = (size_t)rc[r];
-        if (r != par_rank) comm_bytes += (double)sizeof(int) + (double)rc[r];
+        if (r != par_rank) comm_bytes += (known ? 0.0 : (double)sizeof(int)) + (double)rc[r];
     }
     if (total + 1 > *cap) {
         *cap = total + total / 8 + 1;
@@ -363,6 +378,16 @@ void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv
     MPI_Alltoallv((void *)send, sc, sd, MPI_BYTE, *recv, rc, rd, MPI_BYTE, MPI_COMM_WORLD);
     comm_seconds += nm_wall_seconds() - t0;
     nm_free(sc);
+}
+
+void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got)
+{
+    exchange_bytes(send, count, recv, cap, got, 0);
+}
+
+void nm_par_exchange_known(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got)
+{
+    exchange_bytes(send, count, recv, cap, got, 1);
 }
 int nm_par_exchange_agree(const double *send, const int *count, double *recv, const int *rcount, int rc)
 {
@@ -402,6 +427,12 @@ void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv
     got[0] = 0;
 }
 
+void nm_par_exchange_known(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got)
+{
+    (void)send; (void)count; (void)recv; (void)cap;
+    got[0] = 0;
+}
+
 void nm_par_share_blocks(void *data, size_t size, const int *first)
 {
     (void)data; (void)size; (void)first;
@@ -410,6 +441,14 @@ void nm_par_share_blocks(void *data, size_t size, const int *first)
 int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc)
 {
     (void)m; (void)data; (void)stride; (void)row_off;
+    return rc;
+}
+
+int nm_par_share_rows_extra(nm_par_map *m, double *data, int stride, const int *row_off, int rc, const double *extra,
+                            int ne, double *all_extra)
+{
+    (void)m; (void)data; (void)stride; (void)row_off;
+    if (ne > 0) memmove(all_extra, extra, (size_t)ne * sizeof(double));
     return rc;
 }
 

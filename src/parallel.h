@@ -56,6 +56,10 @@ const int *nm_par_map_mine(const nm_par_map *m, int *count);
 void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off);
 /* The same, and nm_par_agree(rc) in the same exchange (one collective, not two). */
 int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *row_off, int rc);
+/* The same, and each rank's ne doubles `extra` to every rank in the same exchange:
+ * all_extra[r * ne + i] = extra[i] of rank r (all_extra holds nm_par_size() * ne). */
+int nm_par_share_rows_extra(nm_par_map *m, double *data, int stride, const int *row_off, int rc, const double *extra,
+                            int ne, double *all_extra);
 
 /* Rows of any element type: row L is the len[L] elements of `size` bytes at element
  * start[L] of data (rows of other ranks must not overlap this rank's).  Every rank has
@@ -83,6 +87,9 @@ void nm_par_share_blocks(void *data, size_t size, const int *first);
  * MPI_Alltoall of the counts and one MPI_Alltoallv (each count below 2^31).  Serial:
  * nothing is received.  (The semi-Lagrangian path's row parts, sent to the nodes' owners.) */
 void nm_par_exchange(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got);
+/* The same when every rank knows already what it receives: got[q] the bytes from rank q
+ * on entry (no MPI_Alltoall of the counts). */
+void nm_par_exchange_known(const void *send, const size_t *count, unsigned char **recv, size_t *cap, size_t *got);
 
 /* A personal exchange of doubles with known counts and nm_par_agree(rc) in it: send holds,
  * in rank order, count[q] doubles for rank q, the last of them the sender's error flag

@@ -11,6 +11,7 @@
  * its points in ascending order from 0.0, as accumulate_point's do (force_semilag.c):
  * the same bits as the serial loop. */
 #include <string.h>
+#include "error.h"
 #include "mem.h"
 #include "semilag_split.h"
 
@@ -68,7 +69,7 @@ static size_t pack_record(const nm_semilag *sl, int L, size_t g, int len, int q,
     return record_bytes(c, entry_width(sl));
 }
 
-void nm_slsplit_exchange(nm_semilag *sl, const nm_par_map *m, const int *off)
+void nm_slsplit_pack(nm_semilag *sl, const nm_par_map *m, const int *off, int empty)
 {
     nm_semilag_work *w = &sl->wk;
     int me = nm_par_rank(), wd = entry_width(sl), q, j, count;
@@ -80,7 +81,7 @@ void nm_slsplit_exchange(nm_semilag *sl, const nm_par_map *m, const int *off)
     }
     for (q = 0; q < m->nranks; q++) {
         size_t at = pos;
-        for (j = 0; j < count && q != me; j++) {
+        for (j = 0; j < count && q != me && !empty; j++) {
             int L = mine[j], len = w->gx.len[L], c = 0, k;
             size_t g = (size_t)off[L];
             const int *nb = w->gx.nb + g;
@@ -92,7 +93,11 @@ void nm_slsplit_exchange(nm_semilag *sl, const nm_par_map *m, const int *off)
         w->gx.scount[q] = pos - at;
     }
     send_room(sl, 1);
-    nm_par_exchange(w->gx.sbuf, w->gx.scount, &w->gx.rbuf, &w->gx.rcap, w->gx.rcount);
+}
+
+void nm_slsplit_send(nm_semilag *sl)
+{
+    nm_par_exchange_known(sl->wk.gx.sbuf, sl->wk.gx.scount, &sl->wk.gx.rbuf, &sl->wk.gx.rcap, sl->wk.gx.rcount);
 }
 
 /* Node I's share of one entry, its parts at f (stride 3), fs, fha, fhb (NULL: absent):
@@ -137,9 +142,9 @@ static size_t add_record(nm_semilag *sl, const unsigned char *at, double *fint)
     return record_bytes(c, wd);
 }
 
-/* Every node's sums from its owner (one exchange); returns the bytes received by the
- * formula: w doubles per node of another rank and one flag per other rank. */
-static double share_nodes(nm_semilag *sl, nm_par_map *m, double *fint)
+/* The bytes by the formula: w doubles per node of another rank and one flag per other
+ * rank (the extras counted by the caller). */
+double nm_slsplit_share(nm_semilag *sl, nm_par_map *m, double *fint, const double *extra, int ne, double *all_extra)
 {
     int w = 3 * (1 + (sl->st.fstab != NULL) + (sl->st.fhg != NULL)), me = nm_par_rank(), j, count, I;
     const int *mine = nm_par_map_mine(m, &count);
@@ -152,7 +157,7 @@ static double share_nodes(nm_semilag *sl, nm_par_map *m, double *fint)
         if (sl->st.fstab) memcpy(x + w * i + 3, sl->st.fstab + 3 * i, 3 * sizeof(double));
         if (sl->st.fhg) memcpy(x + w * i + w - 3, sl->st.fhg + 3 * i, 3 * sizeof(double));
     }
-    nm_par_share_rows(m, x, w, NULL);
+    (void)nm_par_share_rows_extra(m, x, w, NULL, NM_OK, extra, ne, all_extra);
     for (I = 0; I < m->n; I++) {
         size_t i = (size_t)I;
         if (m->owner[I] == me) continue;
@@ -163,7 +168,7 @@ static double share_nodes(nm_semilag *sl, nm_par_map *m, double *fint)
     return 8.0 * ((double)w * (double)(m->n - count) + (double)(m->nranks - 1));
 }
 
-double nm_slsplit_accumulate(nm_semilag *sl, nm_par_map *m, const int *off, double *fint)
+double nm_slsplit_accumulate(nm_semilag *sl, const nm_par_map *m, const int *off, double *fint)
 {
     int me = nm_par_rank(), q, L;
     size_t *pos = nm_alloc(2 * (size_t)m->nranks, sizeof(size_t), "split assembly positions"), *end = pos + m->nranks;
@@ -182,5 +187,5 @@ double nm_slsplit_accumulate(nm_semilag *sl, nm_par_map *m, const int *off, doub
         }
     }
     nm_free(pos);
-    return bytes + (double)sizeof(int) * (double)(m->nranks - 1) + share_nodes(sl, m, fint);
+    return bytes;
 }

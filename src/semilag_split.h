@@ -16,15 +16,22 @@
 #include "parallel.h"
 #include "semilag.h"
 
-/* Send each other rank the entries of this rank's rows (the points of m it owns, row L
- * at off[L] of sl->wk.gx, sl->wk.gx.len[L] entries) whose nodes it owns, and receive
- * theirs. */
-void nm_slsplit_exchange(nm_semilag *sl, const nm_par_map *m, const int *off);
+/* Pack, for each other rank, the entries of this rank's rows (the points of m it owns,
+ * row L at off[L] of sl->wk.gx, sl->wk.gx.len[L] entries) whose nodes it owns; the bytes
+ * for rank q in sl->wk.gx.scount[q] (the caller tells the other ranks).  empty: nothing
+ * (this rank failed in its point loop, its rows are incomplete; the run stops). */
+void nm_slsplit_pack(nm_semilag *sl, const nm_par_map *m, const int *off, int empty);
+/* Send the packs and receive the others', sl->wk.gx.rcount[q] bytes from rank q (set by
+ * the caller from the counts the other ranks told it). */
+void nm_slsplit_send(nm_semilag *sl);
 /* f_int (and sl->st.fstab, sl->st.fhg) of this rank's nodes: for L = 0 .. n-1 the entries
  * on them of L's row (own rows from sl->wk.gx, the others from the exchange), added in
- * ascending L to the zeroed sums; then every node's sums shared.  Returns the bytes this
- * rank received in the exchange and the sharing by the formula of docs/notes/mpi.md,
- * evaluated on the received records. */
-double nm_slsplit_accumulate(nm_semilag *sl, nm_par_map *m, const int *off, double *fint);
+ * ascending L to the zeroed sums.  Returns the bytes of the records received, by the
+ * formula of docs/notes/mpi.md evaluated as they are read. */
+double nm_slsplit_accumulate(nm_semilag *sl, const nm_par_map *m, const int *off, double *fint);
+/* Then every node's sums shared by its owner, each rank's ne doubles extra riding along
+ * (into all_extra, nm_par_share_rows_extra).  Returns the bytes received by the formula,
+ * the extras aside. */
+double nm_slsplit_share(nm_semilag *sl, nm_par_map *m, double *fint, const double *extra, int ne, double *all_extra);
 
 #endif
