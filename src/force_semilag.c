@@ -108,9 +108,13 @@ static void ensure_block(nm_semilag *sl, int need)
 enum { SKIP_NONE = 0, SKIP_DORMANT = 1, SKIP_FREE = 2 };
 
 /* Row of point L at offset o of the block's arrays (o_blk its place in the block).  A
- * point whose support covers fewer than 4 nodes (NSNI; a particle that has left its
- * body: a fragment, a spalled particle) gets no row and is marked SKIP_FREE (free_point);
- * any other singular moment matrix stops the run with the node and the step. */
+ * point whose NSNI moment matrix is singular gets no row and is marked SKIP_FREE
+ * (free_point): its support covers fewer than 4 nodes (a particle that has left its body:
+ * a fragment, a spalled particle), or 4 or more whose spread is degenerate (rank-deficient
+ * M: collinear or coplanar nodes, a spalled sheet one particle thick; counted apart,
+ * stats.degen_now).  Either way the linear basis cannot be fitted there, so the point has
+ * no integration point.  Any other failure (and every SNNI one) stops the run with the
+ * node and the step. */
 static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int *nnb)
 {
     int rc;
@@ -138,9 +142,10 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int 
         sl->wk.bsurf[o_blk] = (unsigned char)((sl->ct && sl->wk.mixed_row[L])
                                            || sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]) > VCI_SURFACE * sl->st.h[L]);
     }
-    if (rc != NM_OK && sl->integ == NM_INTEG_NSNI && nm_nsni_last_cover(sl->wk.nws) < 4) {
-        /* fewer nodes than the linear basis needs: a particle that has left its body */
+    if (rc != NM_OK && sl->integ == NM_INTEG_NSNI && nm_nsni_last_singular(sl->wk.nws)) {
+        /* fewer nodes than the linear basis needs, or a degenerate spread of them */
         nm_clear_error();
+        if (nm_nsni_last_cover(sl->wk.nws) >= 4) sl->stats.degen_now++;
         sl->wk.bskip[o_blk] = SKIP_FREE;
         *nnb = 0;
         return NM_OK;
@@ -409,20 +414,41 @@ static int stabilization_increment(nm_solver *s, nm_semilag *sl, const nm_materi
  * and S_k = c (sigma_k(+) - sigma_k(-)) / (2 r).  For linear elasticity this is exactly
  * S_k += c C : d eps_,k (the elastic-tangent form); in plastic flow each stress point
  * stays on its yield surface, so the stress gradient the stabilization carries is bounded
- * by what the material can carry, where the tangent forms accumulate it without bound. */
+ * by what the material can carry, where the tangent forms accumulate it without bound.
+ * Each stress point is the material at its own place (session 8, VALIDATION 4d): its
+ * volume follows its own strain deps(+-) (the context's J, the particle's volume ratio,
+ * is withheld: J = 0, "unknown" in material.h; a model that reads J, the AFC's EOS, then
+ * advances its own mu by exp(-tr deps)), and it is at least as damaged as its particle
+ * (damage_floor).  With the particle's J the AFC stress points had the particle's
+ * pressure, so the stabilization carried no pressure gradient at all, and a stress point
+ * stayed intact where its particle had failed (shear damage 0.48 beside a particle at 1). */
+
+/* A stress point's damage variables (the model's shear and tension damage, when it has
+ * them) raised to its particle's hpt: damage only grows, and the stress point shares the
+ * particle's failure (the particle's update has run first this step). */
+static void damage_floor(const nm_material *mat, const double *hpt, double *hp)
+{
+    int ks = mat->cls->hist_damage_shear, kt = mat->cls->hist_damage_tension;
+    if (ks >= 0 && hp[ks] < hpt[ks]) hp[ks] = hpt[ks];
+    if (kt >= 0 && hp[kt] < hpt[kt]) hp[kt] = hpt[kt];
+}
+
 static int stress_points_update(nm_solver *s, nm_semilag *sl, const nm_material *mat, int L, double e[3][6],
                                 const double Q[9], const material_step *pre)
 {
     double r = sl->st.h[L] / sqrt(12.0);
     int dir, sg, i, nh = pre->nh;
+    nm_matctx ctx = pre->ctx;
+    ctx.J = 0.0;   /* each stress point's volume follows its own strain (material.h: J <= 0, unknown) */
     for (dir = 0; dir < 3; dir++) {
         double *S = sl->st.sstab + 18 * (size_t)L + 6 * dir;
         for (sg = 0; sg < 2; sg++) {
             double *sp = sl->st.spts + 36 * (size_t)L + 12 * dir + 6 * sg, de[6], sgn = sg ? 1.0 : -1.0;
             double *hp = nh ? sl->st.sphist + 6 * (size_t)s->hist_off[L] + (size_t)(2 * dir + sg) * (size_t)nh : NULL;
             for (i = 0; i < 6; i++) de[i] = pre->deps[i] + sgn * r * e[dir][i];
+            if (hp) damage_floor(mat, s->hist + s->hist_off[L], hp);
             nm_rotate_voigt(Q, sp);
-            if (mat->cls->update(mat, &pre->ctx, de, sp, hp) != NM_OK)
+            if (mat->cls->update(mat, &ctx, de, sp, hp) != NM_OK)
                 return nm_fail(NULL, 0, "material update failed at a stress point of node %d (step %d, t = %.6g)",
                                L + 1, s->step, s->t);
         }
@@ -838,16 +864,17 @@ static void skip_point(const nm_solver *s, nm_semilag *sl, int L)
     sl->stats.skipped += 1.0;
 }
 
-/* A free particle (build_row: its support covers fewer than 4 nodes, so it has no
- * integration point): it carries no stress and does no internal work; it moves on with
- * its velocity (and still enters the rows of the points whose supports reach it).  Its
+/* A free particle (build_row: its support covers fewer than 4 nodes, or a degenerate
+ * spread of them, so it has no integration point): it carries no stress and does no
+ * internal work; it moves on with its velocity (and still enters the rows of the points whose supports reach it).  Its
  * stress, its stabilization stresses and stress points and its particle-mode force are
  * set to zero: should it rejoin a body it starts unstressed.  Its plastic history is
  * kept for the output.  The first such particle is announced; the summary counts them. */
 static void free_warn(const nm_solver *s, const nm_semilag *sl, int L)
 {
     nm_warn(NULL, 0, "semi-Lagrangian: node %d at step %d (t = %.6g, x = (%.6g, %.6g, %.6g)) has fewer than 4 nodes "
-            "in its support: it moves on as a free particle with zero stress (counted in the summary)", L + 1,
+            "in its support, or a degenerate (collinear or coplanar) spread of them: it moves on as a free particle "
+            "with zero stress (counted in the summary)", L + 1,
             s->step, s->t, sl->st.x[3 * (size_t)L], sl->st.x[3 * (size_t)L + 1], sl->st.x[3 * (size_t)L + 2]);
 }
 
@@ -927,7 +954,7 @@ static void vci_correct(nm_semilag *sl, int n, double *fint)
  * computes every point (no s->dist), as before. */
 
 /* The statistics exchanged per step (step_statistics). */
-enum { ST_ROWS, ST_SKIP, ST_FREE, ST_ROWS_NOW, ST_HC, ST_FIRST, ST_CPTS, ST_CPAIRS, ST_CTENS, ST_CSLIP, ST_CFALL,
+enum { ST_ROWS, ST_SKIP, ST_FREE, ST_DEGEN, ST_ROWS_NOW, ST_HC, ST_FIRST, ST_CPTS, ST_CPAIRS, ST_CTENS, ST_CSLIP, ST_CFALL,
        ST_CSKIP, ST_CFN, ST_CFT, ST_CRATIO, ST_N };
 
 static int distributable(const nm_semilag *sl)
@@ -1182,6 +1209,7 @@ static void step_statistics(nm_solver *s, double rows0, double skipped0, int had
     v[ST_ROWS] = sl->stats.rows - rows0;
     v[ST_SKIP] = sl->stats.skipped - skipped0;
     v[ST_FREE] = (double)sl->stats.free_now;
+    v[ST_DEGEN] = (double)sl->stats.degen_now;
     v[ST_ROWS_NOW] = (double)*rows_now;
     v[ST_HC] = sl->st.hc_min;
     v[ST_FIRST] = !had_free && sl->stats.free_first_node >= 0 ? (double)sl->stats.free_first_node : (double)s->n;
@@ -1201,6 +1229,7 @@ static void step_statistics(nm_solver *s, double rows0, double skipped0, int had
     sl->stats.rows = rows0 + t[ST_ROWS];
     sl->stats.skipped = skipped0 + t[ST_SKIP];
     sl->stats.free_now = (int)t[ST_FREE];
+    sl->stats.degen_now = (int)t[ST_DEGEN];
     *rows_now = (size_t)t[ST_ROWS_NOW];
     sl->st.hc_min = t[ST_HC];
     if (!had_free && t[ST_FIRST] < (double)s->n) {
@@ -1315,6 +1344,7 @@ static void begin_evaluation(nm_solver *s, double *fint)
     sl->st.hc_min = HUGE_VAL;
     sl->wk.hg_used = 0;
     sl->stats.free_now = 0;
+    sl->stats.degen_now = 0;
 }
 
 int nm_force_semilag(nm_solver *s, const double *d, double *fint)
@@ -1361,6 +1391,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
     if (s->dist) (void)nm_dist_step_done(s->dist);
     sl->stats.cands += (double)sl->st.cand.rows.off[n];
     sl->stats.free_steps += (double)sl->stats.free_now;
+    sl->stats.degen_steps += (double)sl->stats.degen_now;
     sl->stats.points += (double)n;
     memcpy(sl->st.dprev, d, 3 * (size_t)n * sizeof(double));
     sl->st.first = 0;

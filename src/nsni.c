@@ -41,6 +41,7 @@ struct nm_nsni_ws {
     double *p[4], *zd[3], *o[9];   /* the rows of phi, z and out (separate bases for the vectorizer) */
     double centroid[3];   /* of the last row (nm_nsni_last_centroid) */
     int last_cover;       /* nodes covering the last row's point (nm_nsni_last_cover) */
+    int last_singular;    /* 1: the last row's moment matrix was singular (nm_nsni_last_singular) */
 };
 
 /* packed index of entry (a, b) of the symmetric 4x4 H H^T */
@@ -293,6 +294,7 @@ int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const in
     invs = 1.0 / h;
     ns = windows(w, xL, ncand, cand, x, a, ainv);
     w->last_cover = ns;
+    w->last_singular = ns < 4;
     if (ns < 4)
         return nm_fail(NULL, 0, "NSNI: moment matrix singular at (%.9g, %.9g, %.9g): %d nodes cover the point, "
                        "NORDER 1 needs at least 4 with a non-degenerate spread", xL[0], xL[1], xL[2], ns);
@@ -302,9 +304,11 @@ int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const in
     /* C = M^-1 by one Cholesky factorization and four solves */
     for (r = 0; r < 4; r++)
         for (c = 0; c < 4; c++) Mf[4 * r + c] = Lf[4 * r + c] = M[PK[r][c]];
-    if (nm_chol_factor(4, Lf, NSNI_PIVOT_TOL) != 0)
+    if (nm_chol_factor(4, Lf, NSNI_PIVOT_TOL) != 0) {
+        w->last_singular = 1;
         return nm_fail(NULL, 0, "NSNI: moment matrix singular at (%.9g, %.9g, %.9g): %d nodes cover the point "
                        "but their spread is degenerate", xL[0], xL[1], xL[2], ns);
+    }
     if (rcond) *rcond = nm_chol_rcond(4, Mf, Lf);
     for (c = 0; c < 4; c++) {
         for (r = 0; r < 4; r++) t4[r] = r == c ? 1.0 : 0.0;
@@ -345,6 +349,11 @@ int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const in
 int nm_nsni_last_cover(const nm_nsni_ws *w)
 {
     return w->last_cover;
+}
+
+int nm_nsni_last_singular(const nm_nsni_ws *w)
+{
+    return w->last_singular;
 }
 
 void nm_nsni_last_centroid(const nm_nsni_ws *w, double c[3])

@@ -57,4 +57,9 @@ void nm_nsni_last_centroid(const nm_nsni_ws *w, double c[3]);
  * that has left its body, force_semilag.c). */
 int nm_nsni_last_cover(const nm_nsni_ws *w);
 
+/* 1 when the last row failed on a singular moment matrix: fewer than 4 covering nodes, or
+ * 4 or more whose spread is degenerate (collinear, coplanar: the Cholesky pivot of M falls
+ * to 1e-12 of its largest diagonal); 0 after a row that was built or failed otherwise. */
+int nm_nsni_last_singular(const nm_nsni_ws *w);
+
 #endif

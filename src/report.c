@@ -159,9 +159,10 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
         fprintf(f, "semi-Lagrangian: %.1f %% of the point evaluations skipped (all candidates fixed, zero stress, "
                    "or a free particle)\n", 100.0 * rep->skipped_fraction);
         if (rep->free_first_node >= 0)
-            fprintf(f, "free particles (their supports cover fewer than 4 nodes: no integration point, zero stress): "
-                       "%d in the last step, %.0f point-steps in all; the first, node %d, at step %d\n",
-                    rep->free_last, rep->free_steps, rep->free_first_node + 1, rep->free_first_step);
+            fprintf(f, "free particles (their supports cover fewer than 4 nodes, or a degenerate spread: no integration "
+                       "point, zero stress): %d in the last step, %.0f point-steps in all (%.0f of them a degenerate "
+                       "spread of 4 or more nodes); the first, node %d, at step %d\n",
+                    rep->free_last, rep->free_steps, rep->degen_steps, rep->free_first_node + 1, rep->free_first_step);
         if (rep->contact)
             fprintf(f, "kernel contact: %.0f point-steps in contact, %.0f of them slipping; largest |F_t| / (mu |F_n|) "
                        "%.6g%s\n", rep->contact_points, rep->contact_slips, rep->contact_ratio_max,

@@ -189,6 +189,8 @@ static const rs_field stats_table[] = {
     FLD(nm_semilag_stats, dt_max, RS_DBL, LEN_1),
     FLD(nm_semilag_stats, free_now, RS_INT, LEN_1),
     FLD(nm_semilag_stats, free_steps, RS_DBL, LEN_1),
+    FLD(nm_semilag_stats, degen_now, RS_INT, LEN_1),
+    FLD(nm_semilag_stats, degen_steps, RS_DBL, LEN_1),
     FLD(nm_semilag_stats, free_first_node, RS_INT, LEN_1),
     FLD(nm_semilag_stats, free_first_step, RS_INT, LEN_1),
     END

@@ -499,6 +499,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         rep->contact_normal = opt->contact_normal;
         rep->free_last = s.sl->stats.free_now;
         rep->free_steps = s.sl->stats.free_steps;
+        rep->degen_steps = s.sl->stats.degen_steps;
         rep->free_first_node = s.sl->stats.free_first_node;
         rep->free_first_step = s.sl->stats.free_first_step;
         if (s.sl->stats.points > 0.0) {

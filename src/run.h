@@ -61,6 +61,7 @@ typedef struct {
     int contact_normal;                 /* NM_CNORMAL_* asked for (0: the ICONTACT's own) */
     int free_last;                      /* free particles (no integration point) in the last step */
     double free_steps;                  /* their point-steps over the run */
+    double degen_steps;                 /* of them, degenerate spreads of 4 or more nodes */
     int free_first_node, free_first_step;   /* 0-based node and step of the first (-1: none) */
     /* kernel contact over the run (semi-Lagrangian with a contact object) */
     int contact;                        /* 1 when a contact object existed */

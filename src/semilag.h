@@ -153,6 +153,8 @@ typedef struct nm_semilag_stats {
     double dt_min, dt_max;        /* smallest and largest step taken */
     int free_now;                 /* free particles (force_semilag.c free_point) this evaluation */
     double free_steps;            /* their point-steps over the run */
+    int degen_now;                /* of them, supports of 4 or more nodes with a degenerate spread */
+    double degen_steps;           /* their point-steps over the run */
     int free_first_node, free_first_step;   /* the first one (-1: none yet) */
 } nm_semilag_stats;
 

@@ -48,6 +48,53 @@ static int row_at(nm_nsni_ws *w, const double p[3], int n, const int *all, const
     return nnb;
 }
 
+/* Degenerate supports (nsni.h nm_nsni_last_singular, which force_semilag.c's build_row
+ * turns into a free particle): on a sheet one particle thick (a 5 x 5 layer of spacing 1,
+ * supports 2.5) the row at its centre is covered by 9 or more nodes, all in one plane, and
+ * fails with last_singular 1; so does a line of 5 nodes (collinear); a point with 3
+ * nodes (too few) too; the same point in a 5 x 5 x 2 double layer builds, last_singular 0. */
+NM_TEST(nsni_degenerate_supports_are_flagged_singular)
+{
+    nm_rk rk;
+    nm_nsni_ws *w;
+    double X[3 * 50], a[3 * 50], ainv[3 * 50], psi[50], grad[150], hess[300], p[3] = {2.0, 2.0, 0.0};
+    int all[50], nb[50], nnb, i, j, k, n;
+    CHECK(nm_rk_init(&rk, 1, 4) == 0, "rk");
+    for (k = 0; k < 2; k++)
+        for (i = 0; i < 5; i++)
+            for (j = 0; j < 5; j++) {
+                int q = 25 * k + 5 * i + j;
+                X[3 * q] = i; X[3 * q + 1] = j; X[3 * q + 2] = k;
+                a[3 * q] = a[3 * q + 1] = a[3 * q + 2] = 2.5;
+                ainv[3 * q] = ainv[3 * q + 1] = ainv[3 * q + 2] = 0.4;
+                all[q] = q;
+            }
+    w = nm_nsni_ws_create(&rk, 64);
+    CHECK(w != NULL, "%s", nm_errmsg());
+    if (!w) return;
+    /* the sheet: the first 25 nodes */
+    CHECK(nm_nsni_row(w, p, 1.0, 25, all, X, a, ainv, nb, psi, grad, hess, &nnb, NULL) != NM_OK, "sheet: row built");
+    nm_clear_error();
+    CHECK(nm_nsni_last_cover(w) >= 9 && nm_nsni_last_singular(w) == 1, "sheet: cover %d, singular %d",
+          nm_nsni_last_cover(w), nm_nsni_last_singular(w));
+    /* the double layer: builds */
+    CHECK(nm_nsni_row(w, p, 1.0, 50, all, X, a, ainv, nb, psi, grad, hess, &nnb, NULL) == NM_OK, "double layer: %s",
+          nm_errmsg());
+    CHECK(nm_nsni_last_singular(w) == 0 && nnb >= 18, "double layer: singular %d, row %d", nm_nsni_last_singular(w), nnb);
+    /* a line: the 5 nodes x = 2, z = 0 (nodes 10..14) */
+    n = 5;
+    CHECK(nm_nsni_row(w, p, 1.0, n, all + 10, X, a, ainv, nb, psi, grad, hess, &nnb, NULL) != NM_OK, "line: row built");
+    nm_clear_error();
+    CHECK(nm_nsni_last_cover(w) == 5 && nm_nsni_last_singular(w) == 1, "line: cover %d, singular %d",
+          nm_nsni_last_cover(w), nm_nsni_last_singular(w));
+    /* too few: 3 nodes of the line */
+    CHECK(nm_nsni_row(w, p, 1.0, 3, all + 11, X, a, ainv, nb, psi, grad, hess, &nnb, NULL) != NM_OK, "3 nodes: row built");
+    nm_clear_error();
+    CHECK(nm_nsni_last_cover(w) == 3 && nm_nsni_last_singular(w) == 1, "3 nodes: cover %d, singular %d",
+          nm_nsni_last_cover(w), nm_nsni_last_singular(w));
+    nm_nsni_ws_destroy(w);
+}
+
 /* At points of a jittered 7^3 cloud (jitter 0.4 spacings, supports 2.5 spacings, quartic
  * spline; interior, face, edge and corner points): sum Psi = 1, sum Psi x = x_L; the
  * implicit gradient sum G^j = 0, sum G^j x_m = delta_jm; its derivatives sum d_k G^j = 0,

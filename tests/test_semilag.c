@@ -586,3 +586,4 @@ NM_TEST(semilag_particle_leaving_its_body_flies_on_free)
         CHECK(v10[i] == v20[i] && v10[i] < -50.0, "node 1 not in free flight: v %g then %g", v10[i], v20[i]);
     CHECK(rep.max_energy_error < 1e-3, "energy balance %.3g", rep.max_energy_error);
 }
+
