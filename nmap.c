@@ -64,8 +64,8 @@ static void usage(FILE *f)
         "  --write-cells     write the Voronoi cells used (boun.dat, data.id) into the output dir\n"
         "  --voronoi         build the cells even when the case has boun.dat and data.id\n"
         "  --max-steps N     stop after N steps\n"
-        "  --dt-safety F     stable step = F * 2/omega_max (default 0.9; 0.5 with LSEMI = 1,\n"
-        "                    where the step follows the current configuration)\n"
+        "  --dt-safety F     stable step = F * 2/omega_max (default 0.9; 0.5 with LSEMI = 1\n"
+        "                    when two bodies move, with snni7 or with --hourglass-filter)\n"
         "  --integration=I   LSEMI = 1: nsni (default: one point per particle, implicit\n"
         "                    gradients) or snni7 (the manual's SNNI, 7 points per cube cell)\n"
         "  --stabilize=MODE  LSEMI = 1: stabilization of the nodal integration's zero-energy\n"
@@ -276,7 +276,7 @@ int main(int argc, char **argv)
         return fail_case(&cs, NM_EXIT_IO);
     nm_par_barrier();   /* MPI: rank 0 alone prepares and writes the output directory */
     if (write_cells_if_asked(&o, &cs) != NM_OK) return fail_case(&cs, NM_EXIT_IO);
-    o.dt_safety = nm_dt_safety(o.dt_safety, cs.ctl.lsemi);
+    o.dt_safety = nm_dt_safety(o.dt_safety, cs.ctl.lsemi, nm_dt_full_safety(&cs.mdl, o.integration == NM_INTEG_SNNI7, o.hg_filter));
     /* the step count must fit the int counter (refused before it is computed) */
     if (nm_control_check_steps(&cs.ctl, nm_dt_first(cs.ctl.tims[2], o.dt_safety, cs.dt.dt_crit)) != NM_OK)
         return fail_case(&cs, NM_EXIT_INPUT);

@@ -316,7 +316,8 @@ int nm_run_restart_key(const nm_case *cs, const nm_run_options *opt, nm_restart_
     k->vci = opt->vci;
     k->vtk = opt->vtk;
     k->stab_coef = opt->stab_coef;
-    k->dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi);
+    k->dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi,
+                                 nm_dt_full_safety(&cs->mdl, opt->integration == NM_INTEG_SNNI7, opt->hourglass_filter));
     k->hourglass = opt->hourglass;
     k->hg_filter = opt->hourglass_filter;
     k->contact_normal = opt->contact_normal;
@@ -410,7 +411,8 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     slo.hourglass = opt->hourglass;
     slo.hourglass_filter = opt->hourglass_filter;
     slo.contact_normal = opt->contact_normal;
-    slo.dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi);
+    slo.dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi,
+                                 nm_dt_full_safety(&cs->mdl, opt->integration == NM_INTEG_SNNI7, opt->hourglass_filter));
     slo.dt_crit0 = cs->dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode, &slo) != NM_OK)
         return NM_ERR;

@@ -360,7 +360,9 @@ int nm_semilag_capture_estimate(nm_semilag *sl, const nm_model *m, const double 
     int rc;
     sl->st.estimate_due = 0;
     nm_timer_start(NM_T_TIMESTEP);
-    rc = nm_stable_timestep_quick(&sl->wk.est, m, sl->mats, hist, hist_off, &info);
+    /* the 7-point SNNI keeps the quick estimate (its earlier bytes); NSNI the loose one */
+    rc = sl->integ == NM_INTEG_SNNI7 ? nm_stable_timestep_quick(&sl->wk.est, m, sl->mats, hist, hist_off, &info)
+                                     : nm_stable_timestep_loose(&sl->wk.est, m, sl->mats, hist, hist_off, &info);
     nm_timer_stop(NM_T_TIMESTEP);
     if (rc != NM_OK) return NM_ERR;
     nm_dt_calibrate(info.dt_crit, sl->st.hc_min, &sl->st.alpha);   /* the policy: timestep.h */

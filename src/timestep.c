@@ -13,11 +13,14 @@
  * r_j <= 1e-4 theta_j (nm_stable_timestep) or 1e-3 theta_j (the quick re-estimate), and
  * the estimate used is the upper end theta_j + r_j (on the wave bar the top of the
  * spectrum is dense and theta creeps up slowly: at r = 7.7e-4 theta, theta + r is still
- * above the value theta reaches 220 steps later).  No reorthogonalization: its loss only adds copies of
+ * above the value theta reaches 220 steps later).  The loose re-estimate stops at
+ * r_j <= 2e-2 theta_j and takes theta_j + 2 r_j: twice the residual bound as margin.  No reorthogonalization: its loss only adds copies of
  * converged Ritz values, which does not move the largest.  A second pass over the same
  * recurrence forms the Ritz vector (the mode: the node where it is largest is reported,
  * and it starts the next estimate). */
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "error.h"
 #include "mem.h"
@@ -278,7 +281,13 @@ static void split_free(split_op *sp)
     nm_free(sp);
 }
 
-static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const material_state *ms, double tol,
+/* The stop and the estimate of one Lanczos process: stop once r <= tol theta, estimate
+ * theta + margin r. */
+typedef struct {
+    double tol, margin;
+} lanczos_stop;
+
+static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const material_state *ms, lanczos_stop stop,
                             int want_node, nm_dtinfo *info);
 
 /* The split estimates' exchanges (timestep.h nm_timestep_comm). */
@@ -306,7 +315,7 @@ static double split_bytes(const split_op *sp, int n)
 }
 
 static int estimate_at(const nm_smooth *sm, const nm_model *m, const nm_material *mats, const double *hist,
-                       const int *hist_off, double tol, int want_node, nm_dtinfo *info)
+                       const int *hist_off, lanczos_stop stop, int want_node, nm_dtinfo *info)
 {
     material_state ms;
     int rc;
@@ -317,7 +326,7 @@ static int estimate_at(const nm_smooth *sm, const nm_model *m, const nm_material
     if (nm_par_size() > 1) {   /* every rank estimates together on the same data */
         double b0 = nm_par_comm_bytes(), t0 = nm_par_comm_seconds();
         ms.split = split_create(sm, m->n);
-        rc = lanczos_estimate(sm, m, &ms, tol, want_node, info);
+        rc = lanczos_estimate(sm, m, &ms, stop, want_node, info);
         comm.estimates++;
         comm.bytes += nm_par_comm_bytes() - b0;
         comm.seconds += nm_par_comm_seconds() - t0;
@@ -330,19 +339,31 @@ static int estimate_at(const nm_smooth *sm, const nm_model *m, const nm_material
         split_free(ms.split);
         return rc;
     }
-    return lanczos_estimate(sm, m, &ms, tol, want_node, info);
+    return lanczos_estimate(sm, m, &ms, stop, want_node, info);
 }
 
 int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                        const double *hist, const int *hist_off, nm_dtinfo *info)
 {
-    return estimate_at(sm, m, mats, hist, hist_off, 1e-4, 1, info);
+    lanczos_stop stop = {1e-4, 1.0};
+    return estimate_at(sm, m, mats, hist, hist_off, stop, 1, info);
 }
 
 int nm_stable_timestep_quick(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                              const double *hist, const int *hist_off, nm_dtinfo *info)
 {
-    return estimate_at(sm, m, mats, hist, hist_off, 1e-3, 0, info);
+    lanczos_stop stop = {1e-3, 1.0};
+    return estimate_at(sm, m, mats, hist, hist_off, stop, 0, info);
+}
+
+/* Stop at r <= 2e-2 theta and take theta + 2 r (timestep.h; VALIDATION.md 3, session 8:
+ * on the NR 4 and NR 5 Taylor bars at every re-estimate 1.011-1.038 times the estimate
+ * of nm_stable_timestep_quick, with 45 % of its products). */
+int nm_stable_timestep_loose(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                             const double *hist, const int *hist_off, nm_dtinfo *info)
+{
+    lanczos_stop stop = {2e-2, 2.0};
+    return estimate_at(sm, m, mats, hist, hist_off, stop, 0, info);
 }
 
 /* Number of eigenvalues of the symmetric tridiagonal (a[0..j-1], b[0..j-2]) below x
@@ -460,7 +481,19 @@ static double lanczos_step(const nm_smooth *sm, const nm_model *m, const materia
     return alpha;
 }
 
-static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const material_state *ms, double tol,
+/* NMAP_ESTIMATE_TRACE set (read once): every Lanczos step of pass 0 as a line on stderr
+ * (rank 0): "lanczos j theta r", then "lanczos-end J theta r"; a loose estimate
+ * (nm_stable_timestep_loose) goes on to the quick one's stop and prints "lanczos-both
+ * J_used lambda_used J_quick lambda_quick ratio", the estimate used unchanged
+ * (diagnostic only: the extra products change no number of the run). */
+static int trace_on(void)
+{
+    static int on = -1;
+    if (on < 0) on = getenv("NMAP_ESTIMATE_TRACE") != NULL;
+    return on;
+}
+
+static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const material_state *ms, lanczos_stop stop,
                             int want_node, nm_dtinfo *info)
 {
     int n = m->n, n3 = 3 * n, j, k, J = 0, best = -1, pass;
@@ -469,7 +502,9 @@ static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const materi
     double *start = buf + 5 * (size_t)n3, *y = buf + 6 * (size_t)n3;
     double *a = nm_alloc(4 * (size_t)LANCZOS_MAX, sizeof(double), "time-step tridiagonal");
     double *b = a + LANCZOS_MAX, *s = b + LANCZOS_MAX, *work = s + LANCZOS_MAX;
-    double theta = 0.0, r = 0.0, lambda, bestval = -1.0;
+    double theta = 0.0, r = 0.0, lambda, bestval = -1.0, used_lambda = 0.0;
+    /* NMAP_ESTIMATE_TRACE with a loose stop: also the quick estimate, for the trace */
+    int checking = trace_on() && stop.tol > 1e-3 && !want_node, used_J = 0, done;
 
     for (k = 0; k < 3; k++) V[k] = buf + (size_t)k * n3;
     if (lanczos_start(m, start) < 0) {
@@ -499,11 +534,26 @@ static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const materi
             theta = tridiag_top(a, b, J);
             tridiag_top_vector(a, b, J, theta, s, work);
             r = b[j] * fabs(s[J - 1]);
-            if (!(b[j] > 1e-300 * (fabs(theta) + 1e-300)) || r <= tol * fabs(theta)) break;
+            if (trace_on() && nm_par_rank() == 0) fprintf(stderr, "lanczos %d %.9e %.9e\n", J, theta, r);
+            done = !(b[j] > 1e-300 * (fabs(theta) + 1e-300)) || r <= stop.tol * fabs(theta);
+            if (done && checking && used_J == 0) {   /* the trace goes on to the quick estimate */
+                used_J = J;
+                used_lambda = theta + stop.margin * r;
+            }
+            if (used_J) done = !(b[j] > 1e-300 * (fabs(theta) + 1e-300)) || r <= 1e-3 * fabs(theta);
+            if (done) break;
             for (k = 0; k < n3; k++) qn[k] = w[k] / b[j];
         }
     }
-    lambda = theta + r;
+    lambda = theta + stop.margin * r;
+    if (trace_on() && nm_par_rank() == 0) fprintf(stderr, "lanczos-end %d %.9e %.9e\n", J, theta, r);
+    if (used_J) {   /* the estimate used, and the quick one (theta + r at r <= 1e-3 theta) */
+        if (nm_par_rank() == 0)
+            fprintf(stderr, "lanczos-both %d %.9e %d %.9e %.6f\n", used_J, used_lambda, J, theta + r,
+                    used_lambda / (theta + r));
+        lambda = used_lambda;
+        J = used_J;
+    }
     for (k = 0; want_node && k < n; k++) {
         double v = y[3 * k] * y[3 * k] + y[3 * k + 1] * y[3 * k + 1] + y[3 * k + 2] * y[3 * k + 2];
         if (v > bestval) { bestval = v; best = k; }
@@ -523,14 +573,33 @@ static int lanczos_estimate(const nm_smooth *sm, const nm_model *m, const materi
 
 /* ---- the stable-step policy (timestep.h) ---- */
 
-double nm_dt_default_safety(int lsemi)
+/* At most one body with a degree of freedom that is not fixed (free or prescribed):
+ * contact, if any, is against bodies whose every dof is fixed (the Taylor bar's plate). */
+static int one_moving_body(const nm_model *m)
 {
-    return lsemi == 1 ? 0.5 : 0.9;
+    int L, first = -1;
+    for (L = 0; L < m->n; L++) {
+        int moves = m->dof[3 * L] != NM_DOF_FIXED || m->dof[3 * L + 1] != NM_DOF_FIXED || m->dof[3 * L + 2] != NM_DOF_FIXED;
+        if (!moves) continue;
+        if (first < 0) first = m->body[L];
+        else if (m->body[L] != first) return 0;
+    }
+    return 1;
 }
 
-double nm_dt_safety(double requested, int lsemi)
+int nm_dt_full_safety(const nm_model *m, int seven_point, int filtered)
 {
-    return requested > 0.0 ? requested : nm_dt_default_safety(lsemi);
+    return !seven_point && !filtered && one_moving_body(m);
+}
+
+double nm_dt_default_safety(int lsemi, int full)
+{
+    return lsemi == 1 && !full ? 0.5 : 0.9;
+}
+
+double nm_dt_safety(double requested, int lsemi, int full)
+{
+    return requested > 0.0 ? requested : nm_dt_default_safety(lsemi, full);
 }
 
 double nm_dt_first(double tims_inc, double safety, double dt_crit0)

@@ -31,6 +31,15 @@ int nm_stable_timestep(const nm_smooth *sm, const nm_model *m, const nm_material
 int nm_stable_timestep_quick(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
                              const double *hist, const int *hist_off, nm_dtinfo *info);
 
+/* The loose re-estimate of the one-point (NSNI) semi-Lagrangian path: the Lanczos
+ * process stops once the residual bound r is below 2e-2 of the Ritz value theta, and the
+ * estimate is theta + 2 r (twice the bound as margin), in one pass; info->node is -1.
+ * Measured against nm_stable_timestep_quick at every re-estimate of the NR 4 and NR 5
+ * Taylor bars (VALIDATION.md 3, session 8): 1.011 to 1.038 times its omega_max^2 (never
+ * below: the step is 0.5-1.8 % shorter), with 45 % of its operator products. */
+int nm_stable_timestep_loose(const nm_smooth *sm, const nm_model *m, const nm_material *mats,
+                             const double *hist, const int *hist_off, nm_dtinfo *info);
+
 /* With more than one rank (parallel.h) every rank calls the estimate at once on the same
  * operator; it is split among them (timestep.c, docs/notes/mpi.md), the same bits as one
  * rank.  The exchanges of the split estimates so far on this rank: estimates, operator
@@ -43,13 +52,19 @@ void nm_timestep_comm(int *estimates, double *products, double *bytes, double *s
 /* ---- The stable-step policy: which step the run takes (the one owner; timestep.c) ----
  *
  * 1. Safety.  The step is safety x an estimate of 2/omega_max.  Default 0.9 on the
- *    Lagrangian path and 0.5 with LSEMI = 1, whose estimate (the SNNI operator of the rows
- *    actually used, re-estimated after every neighbour search) leaves out the
- *    kernel-contact projection and the stabilization: at 0.9 the Taylor bar blows up at
- *    its rim next to the plate (NR 5 at scale 2.0, 29 us; NR 3 with the sub-cell
- *    stabilization at 20 us), at 0.5 it runs (VALIDATION.md 4b; Guan et al. 2011 show the
- *    contact's stability depends on the velocity gradient across it).  --dt-safety
- *    overrides (nm_dt_safety).
+ *    Lagrangian path.  With LSEMI = 1 the estimate (the operator of the rows actually
+ *    used, re-estimated after every neighbour search) leaves out the kernel-contact
+ *    projection between bodies that both move: 0.5 there, and for the 7-point SNNI
+ *    (`--integration=snni7`, its earlier bytes: at 0.9 its Taylor bar blew up at the rim
+ *    next to the plate, NR 5 at scale 2.0 at 29 us, NR 3 with the sub-cell stabilization
+ *    at 20 us; VALIDATION.md 4b; Guan et al. 2011 show the contact's stability depends on
+ *    the velocity gradient across it) and the filtered particle-mode control (its NR 5
+ *    bar blew up at 0.5, VALIDATION.md 4c).  The one-point NSNI with at most one moving
+ *    body (contact only against fixed bodies, the Taylor bar on its plate) takes 0.9
+ *    (nm_dt_full_safety; session 8, VALIDATION.md 3: the Taylor bar balances its energy
+ *    at 0.9 at NR 3, 4, 5 and 7, while the two-body contrast rows of the catalogue,
+ *    E_B/E_A 1e3 and rho_B/rho_A 1e6, exceed their energy tolerances at 0.9: 8.65e-3
+ *    against 3e-3, 1.41e-2 against 1e-2).  --dt-safety overrides (nm_dt_safety).
  * 2. Initial estimate.  dt_crit0 = 2/omega_max of the case's operator on the initial
  *    configuration (case.c calls nm_stable_timestep).
  * 3. Fixed step (every run starts with one).  TIMS(3), or, when TIMS(3) exceeds
@@ -68,9 +83,15 @@ void nm_timestep_comm(int *estimates, double *products, double *bytes, double *s
  * 6. Variable step (nm_dt_variable): the estimate of 4 or 5 (the previous step if it is
  *    not a positive finite number), never above TIMS(3), cut to end exactly at TIMS(2)
  *    (a remainder below 1e-6 of the step is absorbed). */
-double nm_dt_default_safety(int lsemi);
+/* 1 when a semi-Lagrangian run of model m takes the full default safety 0.9 (policy 1):
+ * not the 7-point SNNI (seven_point: NM_INTEG_SNNI7 of semilag.h), not the filtered
+ * particle-mode control (filtered: --hourglass-filter), and at most one body with a
+ * degree of freedom that is not fixed. */
+int nm_dt_full_safety(const nm_model *m, int seven_point, int filtered);
+/* 0.9, or 0.5 with LSEMI = 1 unless full (nm_dt_full_safety) */
+double nm_dt_default_safety(int lsemi, int full);
 /* requested when > 0, else the default of the path */
-double nm_dt_safety(double requested, int lsemi);
+double nm_dt_safety(double requested, int lsemi, int full);
 /* min(TIMS(3), safety dt_crit0) */
 double nm_dt_first(double tims_inc, double safety, double dt_crit0);
 /* The fixed step of 3 over span; *nstep its step count (>= 1), *reduced 1 when TIMS(3)

@@ -117,7 +117,7 @@ static int run_loaded(nm_case *cs, const char *outdir, double dt_safety, int sch
     if (nm_make_dir(outdir) != NM_OK) return NM_ERR;
     snprintf(lp, sizeof lp, "%s/timestep.log", outdir);
     log = fopen(lp, "w");
-    dt_safety = nm_dt_safety(dt_safety, cs->ctl.lsemi);
+    dt_safety = nm_dt_safety(dt_safety, cs->ctl.lsemi, nm_dt_full_safety(&cs->mdl, scheme == NM_VS_SNNI7, 0));
     ro.dt = nm_choose_timestep(log, cs, dt_safety, &nstep);
     if (log) fclose(log);
     ro.bc_mode = NM_BC_COEFFICIENT;
@@ -392,7 +392,7 @@ static int case_block(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_ver
         return NM_ERR;
     tend = cs.ctl.tims[1];
     memset(&so, 0, sizeof so);
-    so.dt_safety = nm_dt_default_safety(lsemi ? 1 : 0);
+    so.dt_safety = nm_dt_default_safety(lsemi ? 1 : 0, nm_dt_full_safety(&cs.mdl, 0, 0));
     so.dt_crit0 = cs.dt.dt_crit;
     dt = nm_dt_first(cs.ctl.tims[2], so.dt_safety, cs.dt.dt_crit);
     if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT, &so) != NM_OK) {
@@ -865,7 +865,7 @@ static int init_semilag(nm_case *cs, nm_solver *s, int scheme)
     double dt;
     memset(&so, 0, sizeof so);
     scheme_options(scheme, 0, &so.integration, &so.stabilize, &so.tangent, &so.hourglass);
-    so.dt_safety = nm_dt_default_safety(1);
+    so.dt_safety = nm_dt_default_safety(1, nm_dt_full_safety(&cs->mdl, scheme == NM_VS_SNNI7, 0));
     so.dt_crit0 = cs->dt.dt_crit;
     dt = nm_dt_first(cs->ctl.tims[2], so.dt_safety, cs->dt.dt_crit);
     return nm_solver_init_ex(s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, dt, NM_BC_COEFFICIENT, &so);

@@ -84,7 +84,7 @@ NM_TEST(contact_stabilization_sends_no_force_across_the_interface)
         return;
     }
     memset(&so, 0, sizeof so);   /* the defaults: NSNI, gradient stabilization, stress points */
-    so.dt_safety = nm_dt_default_safety(1);
+    so.dt_safety = nm_dt_default_safety(1, nm_dt_full_safety(&cs.mdl, 0, 0));
     so.dt_crit0 = cs.dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, nm_dt_first(cs.ctl.tims[2], so.dt_safety, cs.dt.dt_crit),
                           NM_BC_COEFFICIENT, &so) != NM_OK) {

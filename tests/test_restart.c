@@ -226,9 +226,10 @@ NM_TEST(restart_lagrangian_taylor_bar_resumes_to_the_same_bytes)
 
 /* The semi-Lagrangian Taylor bar (examples/taylor_bar/make_case.sh NR 3 at scale 2.0:
  * 741 bar and 1,156 plate particles, J2, level-set kernel contact ICONTACT 2) with TIMS(3)
- * 1e-6 so that the step follows the estimate (1.17e-7 to 1.26e-7 over the 60 steps),
- * IOUTFREQ 20: 60 steps straight equal 27 + restart + 33 (4 neighbour searches, 3 of
- * them early, stable-step re-estimates, contact; as many with SNNI7), with the options
+ * 1e-6 so that the step follows the estimate (1.9e-7 to 2.3e-7 over the 60 steps at the
+ * default safety 0.9 since session 8; 1.24e-7 to 1.31e-7 with the filter and SNNI7),
+ * IOUTFREQ 20: 60 steps straight equal 27 + restart + 33 (4 to 7 neighbour searches,
+ * most of them early, stable-step re-estimates, contact), with the options
  * ARGS: the default NSNI with the gradient stabilization's stress points (their
  * stresses and histories are state), the same with the particle-mode control beside it
  * (its forces H are state), SNNI7, the filtered control. */
@@ -262,19 +263,19 @@ static void semilag_taylor_restart(const char *name, const char *args, const cha
 
 NM_TEST(restart_semilag_taylor_bar_resumes_to_the_same_bytes)
 {
-    semilag_taylor_restart("rs_sl_nsni", "", "s/^0 0 0 0$/0 0 0 0/", 5);
+    semilag_taylor_restart("rs_sl_nsni", "", "s/^0 0 0 0$/0 0 0 0/", 7);
 }
 
 NM_TEST(restart_semilag_with_particle_mode_control_resumes_to_the_same_bytes)
 {
-    semilag_taylor_restart("rs_sl_hg", "--hourglass 0.03", "s/^0 0 0 0$/0 0 0 0/", 4);
+    semilag_taylor_restart("rs_sl_hg", "--hourglass 0.03", "s/^0 0 0 0$/0 0 0 0/", 6);
 }
 
 /* The filtered particle-mode control alone (hourglass.h): its rows are rebuilt each step,
  * its forces H are state. */
 NM_TEST(restart_semilag_filtered_control_resumes_to_the_same_bytes)
 {
-    semilag_taylor_restart("rs_sl_filter", "--stabilize=none --hourglass 0.05 --hourglass-filter", "s/^0 0 0 0$/0 0 0 0/", 5);
+    semilag_taylor_restart("rs_sl_filter", "--stabilize=none --hourglass 0.05 --hourglass-filter", "s/^0 0 0 0$/0 0 0 0/", 4);
 }
 
 /* The same with the manual's 7-point SNNI, the sub-cell stabilization and LSUPADJ = 1

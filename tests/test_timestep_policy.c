@@ -2,6 +2,7 @@
  * the fixed step dividing the span, the calibration, the Lagrangian bound and the
  * variable step's cap and cut at the end time. */
 #include <math.h>
+#include <string.h>
 #include "harness.h"
 #include "timestep.h"
 
@@ -9,8 +10,25 @@ NM_TEST(timestep_policy_safety_and_fixed_step)
 {
     int nstep, reduced;
     double dt;
-    CHECK(nm_dt_default_safety(1) == 0.5 && nm_dt_default_safety(0) == 0.9, "default safeties");
-    CHECK(nm_dt_safety(0.0, 1) == 0.5 && nm_dt_safety(0.7, 1) == 0.7, "requested safety overrides");
+    CHECK(nm_dt_default_safety(1, 0) == 0.5 && nm_dt_default_safety(1, 1) == 0.9 && nm_dt_default_safety(0, 0) == 0.9,
+          "default safeties");
+    CHECK(nm_dt_safety(0.0, 1, 0) == 0.5 && nm_dt_safety(0.0, 1, 1) == 0.9 && nm_dt_safety(0.7, 1, 1) == 0.7,
+          "requested safety overrides");
+    {   /* the full safety: one moving body (the other fixed in every dof), NSNI, no filter */
+        int body[4] = {0, 0, 1, 1}, dof[12];
+        nm_model m;
+        int k;
+        memset(&m, 0, sizeof m);
+        m.n = 4;
+        m.body = body;
+        m.dof = dof;
+        for (k = 0; k < 12; k++) dof[k] = k < 6 ? NM_DOF_FREE : NM_DOF_FIXED;
+        dof[7] = NM_DOF_FIXED;
+        CHECK(nm_dt_full_safety(&m, 0, 0) == 1, "a moving body on a fixed one");
+        CHECK(nm_dt_full_safety(&m, 1, 0) == 0 && nm_dt_full_safety(&m, 0, 1) == 0, "snni7, the filter: 0.5");
+        dof[10] = NM_DOF_FREE;   /* one free dof makes body 1 move */
+        CHECK(nm_dt_full_safety(&m, 0, 0) == 0, "two moving bodies");
+    }
     CHECK(nm_dt_first(1e-6, 0.9, 2e-6) == 1e-6 && nm_dt_first(1e-5, 0.5, 2e-6) == 1e-6, "first step");
     /* TIMS(3) below the stable step: kept, the span counts the steps */
     dt = nm_dt_fixed(1e-4, 1e-6, 0.9, 2e-6, &nstep, &reduced);

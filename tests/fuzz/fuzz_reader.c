@@ -104,7 +104,7 @@ static int restart_one(const char *file)
     ro.dt = cs.ctl.tims[2] < 0.9 * cs.dt.dt_crit ? cs.ctl.tims[2] : 0.9 * cs.dt.dt_crit;
     if (nm_run_restart_key(&cs, &ro, &key) != NM_OK) { nm_case_free(&cs); return 2; }
     memset(&slo, 0, sizeof slo);   /* as nm_run sets them up (run.c) */
-    slo.dt_safety = nm_dt_safety(0.0, cs.ctl.lsemi);
+    slo.dt_safety = nm_dt_safety(0.0, cs.ctl.lsemi, nm_dt_full_safety(&cs.mdl, 0, 0));
     slo.dt_crit0 = cs.dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, ro.dt, ro.bc_mode, &slo) != NM_OK) {
         nm_case_free(&cs);
