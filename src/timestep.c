@@ -594,7 +594,8 @@ int nm_dt_full_safety(const nm_model *m, int seven_point, int filtered)
 
 double nm_dt_default_safety(int lsemi, int full)
 {
-    return lsemi == 1 && !full ? 0.5 : 0.9;
+    if (lsemi != 1) return 0.9;
+    return full ? 0.75 : 0.5;
 }
 
 double nm_dt_safety(double requested, int lsemi, int full)

@@ -60,11 +60,12 @@ void nm_timestep_comm(int *estimates, double *products, double *bytes, double *s
  *    at 20 us; VALIDATION.md 4b; Guan et al. 2011 show the contact's stability depends on
  *    the velocity gradient across it) and the filtered particle-mode control (its NR 5
  *    bar blew up at 0.5, VALIDATION.md 4c).  The one-point NSNI with at most one moving
- *    body (contact only against fixed bodies, the Taylor bar on its plate) takes 0.9
- *    (nm_dt_full_safety; session 8, VALIDATION.md 3: the Taylor bar balances its energy
- *    at 0.9 at NR 3, 4, 5 and 7, while the two-body contrast rows of the catalogue,
- *    E_B/E_A 1e3 and rho_B/rho_A 1e6, exceed their energy tolerances at 0.9: 8.65e-3
- *    against 3e-3, 1.41e-2 against 1e-2).  --dt-safety overrides (nm_dt_safety).
+ *    body (contact only against fixed bodies, the Taylor bar on its plate) takes 0.75
+ *    (nm_dt_full_safety; session 8, VALIDATION.md 3: the Taylor bar at NR 7 balances its
+ *    energy to 5.3e-4 at 0.75 and 1.6e-3 at 0.9 (3.1e-4 at 0.5), while the two-body
+ *    contrast rows of the catalogue, E_B/E_A 1e3 and rho_B/rho_A 1e6, exceed their energy
+ *    tolerances at 0.9: 8.65e-3 against 3e-3, 1.41e-2 against 1e-2).  --dt-safety
+ *    overrides (nm_dt_safety).
  * 2. Initial estimate.  dt_crit0 = 2/omega_max of the case's operator on the initial
  *    configuration (case.c calls nm_stable_timestep).
  * 3. Fixed step (every run starts with one).  TIMS(3), or, when TIMS(3) exceeds
@@ -83,12 +84,12 @@ void nm_timestep_comm(int *estimates, double *products, double *bytes, double *s
  * 6. Variable step (nm_dt_variable): the estimate of 4 or 5 (the previous step if it is
  *    not a positive finite number), never above TIMS(3), cut to end exactly at TIMS(2)
  *    (a remainder below 1e-6 of the step is absorbed). */
-/* 1 when a semi-Lagrangian run of model m takes the full default safety 0.9 (policy 1):
+/* 1 when a semi-Lagrangian run of model m takes the larger default safety 0.75 (policy 1):
  * not the 7-point SNNI (seven_point: NM_INTEG_SNNI7 of semilag.h), not the filtered
  * particle-mode control (filtered: --hourglass-filter), and at most one body with a
  * degree of freedom that is not fixed. */
 int nm_dt_full_safety(const nm_model *m, int seven_point, int filtered);
-/* 0.9, or 0.5 with LSEMI = 1 unless full (nm_dt_full_safety) */
+/* 0.9; with LSEMI = 1, 0.75 when full (nm_dt_full_safety), else 0.5 */
 double nm_dt_default_safety(int lsemi, int full);
 /* requested when > 0, else the default of the path */
 double nm_dt_safety(double requested, int lsemi, int full);

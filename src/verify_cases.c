@@ -858,7 +858,8 @@ static int case_spin(const nm_verify_ctx *ctx, const nm_verify_case *vc, nm_veri
 }
 
 /* Solver on a loaded semi-Lagrangian case with the scheme's integration and the
- * adaptive step of the command line (safety 0.5, re-estimated at every search). */
+ * adaptive step of the command line (nm_dt_default_safety with nm_dt_full_safety,
+ * re-estimated at every search). */
 static int init_semilag(nm_case *cs, nm_solver *s, int scheme)
 {
     nm_semilag_options so;

@@ -226,8 +226,8 @@ NM_TEST(restart_lagrangian_taylor_bar_resumes_to_the_same_bytes)
 
 /* The semi-Lagrangian Taylor bar (examples/taylor_bar/make_case.sh NR 3 at scale 2.0:
  * 741 bar and 1,156 plate particles, J2, level-set kernel contact ICONTACT 2) with TIMS(3)
- * 1e-6 so that the step follows the estimate (1.9e-7 to 2.3e-7 over the 60 steps at the
- * default safety 0.9 since session 8; 1.24e-7 to 1.31e-7 with the filter and SNNI7),
+ * 1e-6 so that the step follows the estimate (1.6e-7 to 1.9e-7 over the 60 steps at the
+ * default safety 0.75 since session 8; 1.24e-7 to 1.31e-7 with the filter and SNNI7),
  * IOUTFREQ 20: 60 steps straight equal 27 + restart + 33 (4 to 7 neighbour searches,
  * most of them early, stable-step re-estimates, contact), with the options
  * ARGS: the default NSNI with the gradient stabilization's stress points (their

@@ -32,7 +32,7 @@ static int bar_geometry(const char *path, const double *X, int n, int nbar, doub
 }
 
 /* NR = 3 (1,897 particles), 45 us, no stabilization, the library's default step safety
- * for the semi-Lagrangian path (0.5, nm_dt_default_safety; at 0.9 this case blows up at
+ * for the semi-Lagrangian 7-point SNNI (0.5, nm_dt_default_safety; at 0.9 this case blows up at
  * 25 us).  Must finish (no blow-up, no inverted cell), balance energy to 1e-2 (measured
  * 5.5e-4 largest over the run), end with the bar at rest (kinetic energy below 1 % of the
  * initial 211.6 J; measured 1.87 J), never let a bar particle into the plate (measured

@@ -10,9 +10,9 @@ NM_TEST(timestep_policy_safety_and_fixed_step)
 {
     int nstep, reduced;
     double dt;
-    CHECK(nm_dt_default_safety(1, 0) == 0.5 && nm_dt_default_safety(1, 1) == 0.9 && nm_dt_default_safety(0, 0) == 0.9,
+    CHECK(nm_dt_default_safety(1, 0) == 0.5 && nm_dt_default_safety(1, 1) == 0.75 && nm_dt_default_safety(0, 0) == 0.9,
           "default safeties");
-    CHECK(nm_dt_safety(0.0, 1, 0) == 0.5 && nm_dt_safety(0.0, 1, 1) == 0.9 && nm_dt_safety(0.7, 1, 1) == 0.7,
+    CHECK(nm_dt_safety(0.0, 1, 0) == 0.5 && nm_dt_safety(0.0, 1, 1) == 0.75 && nm_dt_safety(0.7, 1, 1) == 0.7,
           "requested safety overrides");
     {   /* the full safety: one moving body (the other fixed in every dof), NSNI, no filter */
         int body[4] = {0, 0, 1, 1}, dof[12];

@@ -177,7 +177,7 @@ NM_TEST(catalogue_tension_semilagrangian_tear)
 /* Impacts at 1, 2 and 5 km/s on the Taylor bar NR 3: Lagrangian SCNI on the frictionless
  * wall stable at 1 and 2 km/s (energy balance 3.0e-3, 8.3e-3), stopped at 5 km/s by an
  * inverted volume in step 4; semi-Lagrangian (plate, kernel contact, the default step
- * safety 0.5) stopped at every speed, by an energy blow-up at 1 and 2 km/s (steps 1,392
+ * safety, 0.5 when these were measured; 0.75 since session 8) stopped at every speed, by an energy blow-up at 1 and 2 km/s (steps 1,392
  * and 68) and an inverted volume at 5 km/s (step 13): the stops are named (step, node,
  * value); that the semi-Lagrangian path fails at all is the defect VALIDATION.md 6
  * reports. */
