@@ -36,6 +36,7 @@ typedef struct {
     char outdir[1024];
     int check, verify_bar, write_cells, force_voronoi, quiet, vtk, max_steps, integration, stabilize, tangent, vci, hg_filter, cnormal;
     double dt_safety, stab_coef, hourglass;
+    nm_penalty_options penalty;               /* --contact-method=penalty and its --penalty-* */
     int nmatopt;                              /* --material-option specs (argv strings) */
     const char *matopt[NM_RUN_MAX_MATOPT];
 } nm_options;
@@ -95,6 +96,16 @@ static void usage(FILE *f)
         "                    default of ICONTACT 2), orientation (the default of 3) or density,\n"
         "                    the gradient of the two bodies' kernel densities, which does not\n"
         "                    tilt where a face meets empty space (contact.h, VALIDATION.md 4c)\n"
+        "  --contact-method=M  kernel (default: the manual's kernel contact, rows spanning both\n"
+        "                    bodies) or penalty: rows of one body each and a short-reach pair\n"
+        "                    force between particles of different bodies closer than the sum of\n"
+        "                    their contact radii (contact_penalty.h, VALIDATION.md 4c)\n"
+        "  --penalty-law=L   hertz (default, as LAMMPS smd/hertz) or linear\n"
+        "  --penalty-dir=D   line (default: the pair's centre line), normal (the bodies'\n"
+        "                    kernel-density surface normal) or normal-gap (the overlap along\n"
+        "                    that normal with a smooth lateral weight: a flat surface)\n"
+        "  --penalty-coef C  stiffness factor on the bulk modulus (default 1)\n"
+        "  --penalty-radius F  contact radius in half initial spacings (default 1)\n"
         "  --material-option [SET:]NAME=VALUE  a model option (the choices the manual leaves\n"
         "                    open, nmap material --list) for material set SET, or for every\n"
         "                    material that has it; repeatable, applied in order\n"
@@ -118,18 +129,26 @@ static int parse_choice(const char *a, nm_options *o)
         {"--stab-tangent=current", NM_TAN_CURRENT}, {"--stab-tangent=elastic", NM_TAN_ELASTIC},
         {"--stab-tangent=points", NM_TAN_POINTS},
         {"--contact-normal=levelset", NM_CNORMAL_LEVELSET}, {"--contact-normal=orientation", NM_CNORMAL_ORIENTATION},
-        {"--contact-normal=density", NM_CNORMAL_DENSITY}};
+        {"--contact-normal=density", NM_CNORMAL_DENSITY},
+        {"--contact-method=kernel", NM_CMETHOD_KERNEL}, {"--contact-method=penalty", NM_CMETHOD_PENALTY},
+        {"--penalty-law=hertz", NM_PLAW_HERTZ}, {"--penalty-law=linear", NM_PLAW_LINEAR},
+        {"--penalty-dir=line", NM_PDIR_LINE}, {"--penalty-dir=normal", NM_PDIR_NORMAL},
+        {"--penalty-dir=normal-gap", NM_PDIR_NORMAL_GAP}};
     size_t i;
     for (i = 0; i < sizeof words / sizeof words[0]; i++)
         if (strcmp(a, words[i].opt) == 0) {
             if (strncmp(a, "--integration=", 14) == 0) o->integration = words[i].value;
             else if (strncmp(a, "--stabilize=", 12) == 0) o->stabilize = words[i].value;
             else if (strncmp(a, "--contact-normal=", 17) == 0) o->cnormal = words[i].value;
+            else if (strncmp(a, "--contact-method=", 17) == 0) o->penalty.method = words[i].value;
+            else if (strncmp(a, "--penalty-law=", 14) == 0) o->penalty.law = words[i].value;
+            else if (strncmp(a, "--penalty-dir=", 14) == 0) o->penalty.dir = words[i].value;
             else o->tangent = words[i].value;
             return 0;
         }
     fprintf(stderr, "error: %s: expected --integration=nsni|snni7, --stabilize=none|subcell|gradient "
-                    "--stab-tangent=current|elastic|points or --contact-normal=levelset|orientation|density\n", a);
+                    "--stab-tangent=current|elastic|points, --contact-normal=levelset|orientation|density, "
+                    "--contact-method=kernel|penalty, --penalty-law=hertz|linear or --penalty-dir=line|normal|normal-gap\n", a);
     return 2;
 }
 
@@ -150,13 +169,23 @@ static int parse_options(int argc, char **argv, nm_options *o)
         else if (strcmp(a, "--voronoi") == 0) o->force_voronoi = 1;
         else if (strcmp(a, "--no-vtk") == 0) o->vtk = 0;
         else if (strncmp(a, "--integration", 13) == 0 || strncmp(a, "--stabilize", 11) == 0
-                 || strncmp(a, "--stab-tangent", 14) == 0 || strncmp(a, "--contact-normal", 16) == 0) {
+                 || strncmp(a, "--stab-tangent", 14) == 0 || strncmp(a, "--contact-normal", 16) == 0
+                 || strncmp(a, "--contact-method", 16) == 0 || strncmp(a, "--penalty-law", 13) == 0
+                 || strncmp(a, "--penalty-dir", 13) == 0) {
             if (parse_choice(a, o) != 0) return 2;
         } else if (strcmp(a, "--stab-coef") == 0 && i + 1 < argc) {
             char *end;
             double v = strtod(argv[++i], &end);
             if (*end || !(v > 0.0 && v < 1e6)) { fprintf(stderr, "error: --stab-coef: expected a positive number, found '%s'\n", argv[i]); return 2; }
             o->stab_coef = v;
+        }
+        else if ((strcmp(a, "--penalty-coef") == 0 || strcmp(a, "--penalty-radius") == 0) && i + 1 < argc) {
+            char *end;
+            double v = strtod(argv[i + 1], &end);
+            if (*end || !(v > 0.0 && v <= 1e6)) { fprintf(stderr, "error: %s: expected a positive number, found '%s'\n", a, argv[i + 1]); return 2; }
+            if (a[10] == 'c') o->penalty.coef = v;
+            else o->penalty.radius = v;
+            i++;
         }
         else if (strcmp(a, "--quiet") == 0) o->quiet = 1;
         else if (strcmp(a, "--vci") == 0) o->vci = 1;
@@ -305,6 +334,10 @@ int main(int argc, char **argv)
     ropt.contact_normal = o.cnormal;
     if (o.cnormal && !(cs.ctl.lsemi == 1 && cs.ctl.icontact > 0 && cs.ctl.nbody > 1))
         nm_warn(NULL, 0, "--contact-normal has no effect: the case has no kernel contact "
+                         "(it needs LSEMI 1, ICONTACT 1-3 and two bodies)");
+    ropt.penalty = o.penalty;
+    if (o.penalty.method && !(cs.ctl.lsemi == 1 && cs.ctl.icontact > 0 && cs.ctl.nbody > 1))
+        nm_warn(NULL, 0, "--contact-method=penalty has no effect: the case has no contact "
                          "(it needs LSEMI 1, ICONTACT 1-3 and two bodies)");
     ropt.stab_coef = o.stab_coef;
     ropt.hourglass = o.hourglass;

@@ -94,6 +94,7 @@ struct nm_contact {
     const double *x;    /* current positions (ICONTACT = 3), not owned, may be NULL */
     const double *vol;  /* initial particle volumes (the density normal), not owned, may be NULL */
     int normal_kind;    /* NM_CNORMAL_*: 0 the ICONTACT's own */
+    int own_rows;       /* 1: select keeps L's own body only (contact_penalty.h) */
     nm_contact_stats st;
 };
 
@@ -161,6 +162,11 @@ void nm_contact_set_normal_kind(nm_contact *ct, int kind)
     if (ct) ct->normal_kind = kind;
 }
 
+void nm_contact_set_own_rows(nm_contact *ct, int on)
+{
+    if (ct) ct->own_rows = on;
+}
+
 double nm_contact_mu(const nm_contact *ct, int body_a, int body_b)
 {
     return ct->mu[body_a * ct->nbody + body_b];
@@ -193,8 +199,8 @@ void nm_contact_select(const nm_contact *ct, int L, int ncand, const int *cand,
     for (k = 0; k < ncand; k++) {
         int J = cand[k];
         double d[3], r2, r, vn, n[3], sn;
-        if (ct->body[J] == bL) {
-            keep[k] = 1;
+        if (ct->body[J] == bL || ct->own_rows) {   /* own rows: penalty contact instead */
+            keep[k] = (unsigned char)(ct->body[J] == bL);
             continue;
         }
         d[0] = xL[0] - x[3 * J];
@@ -295,33 +301,40 @@ static int covers(const double *psi, const double *grad, int k)
     return psi[k] != 0.0 || grad[3 * k] != 0.0 || grad[3 * k + 1] != 0.0 || grad[3 * k + 2] != 0.0;
 }
 
-/* Kernel-density normal grad(rho_other - rho_own)/|...| (header) over the row nodes that
- * cover x_L.  Returns 1 when defined. */
-static int density_normal(const nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
-                          const double *grad, double n[3])
+/* Node k of the list counts for the density normal: with a row (psi, grad), when it
+ * covers x_L; without one (a candidate list), when it lies within R0 of x_L. */
+static int density_member(const double *psi, const double *grad, double R0, int k, double r)
+{
+    return psi ? covers(psi, grad, k) : r < R0;
+}
+
+/* Kernel-density normal grad(rho_other - rho_own)/|...| (header) over the nodes of the
+ * list that count (density_member).  Returns 1 when defined. */
+static int density_sum(const nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
+                       const double *grad, double R0, int own_only, double n[3])
 {
     const double *x = ct->x, *xL;
     double s[3] = {0.0, 0.0, 0.0}, wsum = 0.0, R = 0.0, sn;
     int k, bL = ct->body[L];
     if (!x) return 0;
     xL = x + 3 * L;
-    for (k = 0; k < nnb; k++) {
+    for (k = 0; k < nnb && psi; k++) {
         const double *xk = x + 3 * nb[k];
         double d0 = xk[0] - xL[0], d1 = xk[1] - xL[1], d2 = xk[2] - xL[2];
         double r = sqrt(d0 * d0 + d1 * d1 + d2 * d2);
-        if (covers(psi, grad, k) && r > R) R = r;
+        if (density_member(psi, grad, R0, k, r) && r > R) R = r;
     }
+    R = psi ? R * 1.0001 : R0;   /* a ball: its own radius (the normal then moves smoothly) */
     if (!(R > 0.0)) return 0;
-    R *= 1.0001;
     for (k = 0; k < nnb; k++) {
         const double *xk = x + 3 * nb[k];
         double d[3], r, w;
-        if (!covers(psi, grad, k)) continue;
         d[0] = xk[0] - xL[0];
         d[1] = xk[1] - xL[1];
         d[2] = xk[2] - xL[2];
         r = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        if (r <= 0.0) continue;
+        if (!density_member(psi, grad, R0, k, r)) continue;
+        if (r <= 0.0 || (own_only && ct->body[nb[k]] != bL)) continue;
         w = cubic_slope(r / R) * (ct->vol ? ct->vol[nb[k]] : 1.0);
         wsum += w;
         if (ct->body[nb[k]] == bL) w = -w;   /* - grad rho_own */
@@ -335,6 +348,18 @@ static int density_normal(const nm_contact *ct, int L, int nnb, const int *nb, c
     n[1] = s[1] / sn;
     n[2] = s[2] / sn;
     return 1;
+}
+
+static int density_normal(const nm_contact *ct, int L, int nnb, const int *nb, const double *psi,
+                          const double *grad, double n[3])
+{
+    return density_sum(ct, L, nnb, nb, psi, grad, 0.0, 0, n);
+}
+
+int nm_contact_density_normal_ball(const nm_contact *ct, int L, int ncand, const int *cand, double R0, int own_only,
+                                   double n[3])
+{
+    return density_sum(ct, L, ncand, cand, NULL, NULL, R0, own_only, n);
 }
 
 /* The normal of ICONTACT's kind, or the other kind when that one is undefined

@@ -79,6 +79,17 @@ void nm_contact_set_volumes(nm_contact *ct, const double *vol);
 enum { NM_CNORMAL_DEFAULT = 0, NM_CNORMAL_LEVELSET = 1, NM_CNORMAL_ORIENTATION = 2, NM_CNORMAL_DENSITY = 3 };
 void nm_contact_set_normal_kind(nm_contact *ct, int kind);
 
+/* on = 1: nm_contact_select releases every node of another body, so that each point's row
+ * holds its own body's nodes only (the penalty contact of contact_penalty.h acts instead). */
+void nm_contact_set_own_rows(nm_contact *ct, int on);
+
+/* The kernel-density normal at node L (outward from L's body, as --contact-normal=density)
+ * over the nodes of cand[0..ncand-1] within R0 of x_L (a candidate list instead of a row;
+ * needs nm_contact_set_positions); own_only = 1: -grad rho_own alone (L's body's own
+ * surface normal).  Returns 1 when defined. */
+int nm_contact_density_normal_ball(const nm_contact *ct, int L, int ncand, const int *cand, double R0, int own_only,
+                                   double n[3]);
+
 /* Statistics of one point treated by the kinematic contact of force_semilag.c
  * (ICONTACT 2, 3): F = V sigma g_other, the force L's integration would send to the other
  * bodies' nodes, of which n (n.F) + beta P_t F is transmitted (P_t = I - n n); mu of the

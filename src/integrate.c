@@ -242,6 +242,8 @@ static void account_work(nm_solver *s, const double *dold, const double *vold)
                 s->en.stabilization += 0.5 * (s->sl->st.fstab[k] + s->sl->st.fstab_old[k]) * dd;
             if (s->sl && s->sl->st.fhg)
                 s->en.hourglass += 0.5 * (s->sl->st.fhg[k] + s->sl->st.fhg_old[k]) * dd;
+            if (s->sl && s->sl->pen)   /* contact_penalty.h */
+                s->en.contact += 0.5 * (nm_penalty_fnow(s->sl->pen)[k] + nm_penalty_fold(s->sl->pen)[k]) * dd;
             s->en.damping += c * m->mass[i] * 0.5 * (s->v[k] + vold[k]) * dd;
             if (m->dof[k] == NM_DOF_PRESCRIBED) {
                 /* The boundary imposes this motion: it supplies the force f_int + c m v - f_ext

@@ -176,6 +176,13 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
         double iw = fabs(rep->energy.internal);
         fprintf(f, "stabilization work %.4g %% of the internal work\n",
                 iw > 0.0 ? 100.0 * rep->energy.stabilization / iw : 0.0);
+        if (rep->penalty)
+            fprintf(f, "penalty contact (%s law, %s, coefficient %g, radius %g): its work %.6g, %.4g %% of the internal "
+                       "work; stored energy at the end %.6g; %d pairs in contact at the end, %d at most; deepest overlap "
+                       "%.4g of r_I + r_J; %.0f pair-evaluations on the centre line for want of a normal\n",
+                    nm_penalty_law_name(rep->pen.law), nm_penalty_dir_name(rep->pen.dir), rep->pen.coef, rep->pen.radius,
+                    rep->energy.contact, iw > 0.0 ? 100.0 * rep->energy.contact / iw : 0.0, rep->pen.energy,
+                    rep->pen.pairs, rep->pen.pairs_max, rep->pen.overlap_max, rep->pen.fallbacks);
         if (rep->hourglass > 0.0)
             fprintf(f, "particle-mode control%s: coefficient %g; its work %.6g, %.4g %% of the internal work\n",
                     rep->hourglass_filter ? " (filtered)" : "", rep->hourglass, rep->energy.hourglass, iw > 0.0 ? 100.0 * rep->energy.hourglass / iw : 0.0);

@@ -105,6 +105,7 @@ static const rs_field energy_table[] = {
     FLD(nm_energy, kinetic0, RS_DBL, LEN_1),
     FLD(nm_energy, stabilization, RS_DBL, LEN_1),
     FLD(nm_energy, hourglass, RS_DBL, LEN_1),
+    FLD(nm_energy, contact, RS_DBL, LEN_1),
     FLD(nm_energy, error, RS_DBL, LEN_1),
     END
 };
@@ -142,6 +143,11 @@ static const rs_field key_table[] = {
     FLD(nm_restart_key, dt_safety, RS_CHK_DBL, LEN_1),
     FLD(nm_restart_key, dt, RS_CHK_DBL, LEN_1),
     FLD(nm_restart_key, hourglass, RS_CHK_DBL, LEN_1),
+    FLD(nm_restart_key, penalty_method, RS_CHK_INT, LEN_1),
+    FLD(nm_restart_key, penalty_law, RS_CHK_INT, LEN_1),
+    FLD(nm_restart_key, penalty_dir, RS_CHK_INT, LEN_1),
+    FLD(nm_restart_key, penalty_coef, RS_CHK_DBL, LEN_1),
+    FLD(nm_restart_key, penalty_radius, RS_CHK_DBL, LEN_1),
     END
 };
 

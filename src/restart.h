@@ -41,6 +41,8 @@ typedef struct nm_restart_key {
     int n;
     int bc_mode, integration, stabilize, tangent, vci, vtk, hg_filter, contact_normal;
     double stab_coef, dt_safety, dt, hourglass;
+    int penalty_method, penalty_law, penalty_dir;   /* contact_penalty.h options */
+    double penalty_coef, penalty_radius;
 } nm_restart_key;
 
 /* The run loop's own state (run.c): what the summary and the outputs of a resumed run

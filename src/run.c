@@ -33,6 +33,12 @@ static int with_hourglass(const nm_solver *s)
     return s->sl && s->sl->hg_coef > 0.0;
 }
 
+/* The "contact" column (the penalty contact's work) only in runs with it. */
+static int with_penalty(const nm_solver *s)
+{
+    return s->sl && s->sl->pen;
+}
+
 /* history.csv.tmp with its header line, or, resuming, with the rows the restart file
  * carries (o->rs.history, which starts with the header). */
 static int open_history(nm_outstate *o, const char *dir, const nm_solver *s)
@@ -43,8 +49,8 @@ static int open_history(nm_outstate *o, const char *dir, const nm_solver *s)
     o->history = o->history_file.fp;
     if (o->rs.history_len == 0) {
         char head[160];
-        int k = snprintf(head, sizeof head, "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization%s\n",
-                         with_hourglass(s) ? ",hourglass" : "");
+        int k = snprintf(head, sizeof head, "step,time,dt,kinetic,internal,external,damping,energy_error,stabilization%s%s\n",
+                         with_hourglass(s) ? ",hourglass" : "", with_penalty(s) ? ",contact" : "");
         nm_restart_run_append(&o->rs, head, (size_t)k);
     }
     fwrite(o->rs.history, 1, o->rs.history_len, o->history);
@@ -60,6 +66,7 @@ static void write_history_row(nm_outstate *o, const nm_solver *s)
                      s->en.stabilization);
     if (k < 0 || (size_t)k >= sizeof row - 24) k = (int)strlen(row);
     if (with_hourglass(s)) k += snprintf(row + k, sizeof row - (size_t)k, ",%.9e", s->en.hourglass);
+    if (with_penalty(s)) k += snprintf(row + k, sizeof row - (size_t)k, ",%.9e", s->en.contact);
     row[k++] = '\n';
     row[k] = '\0';
     fputs(row, o->history);
@@ -320,6 +327,11 @@ int nm_run_restart_key(const nm_case *cs, const nm_run_options *opt, nm_restart_
     k->hourglass = opt->hourglass;
     k->hg_filter = opt->hourglass_filter;
     k->contact_normal = opt->contact_normal;
+    k->penalty_method = opt->penalty.method;
+    k->penalty_law = opt->penalty.law;
+    k->penalty_dir = opt->penalty.dir;
+    k->penalty_coef = opt->penalty.coef;
+    k->penalty_radius = opt->penalty.radius;
     k->dt = opt->dt;
     return NM_OK;
 }
@@ -410,6 +422,7 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
     slo.hourglass = opt->hourglass;
     slo.hourglass_filter = opt->hourglass_filter;
     slo.contact_normal = opt->contact_normal;
+    slo.penalty = opt->penalty;
     slo.dt_safety = nm_dt_safety(opt->dt_safety, cs->ctl.lsemi);
     slo.dt_crit0 = cs->dt.dt_crit;
     if (nm_solver_init_ex(&s, &cs->ctl, &cs->mdl, cs->mats, &cs->sm, opt->dt, opt->bc_mode, &slo) != NM_OK)
@@ -497,6 +510,10 @@ int nm_run(nm_case *cs, const nm_run_options *opt, nm_run_report *rep)
         rep->hourglass = s.sl->hg_coef;
         rep->hourglass_filter = s.sl->hg_filter;
         rep->contact_normal = opt->contact_normal;
+        if (s.sl->pen) {
+            rep->penalty = 1;
+            nm_penalty_get_stats(s.sl->pen, &rep->pen);
+        }
         rep->free_last = s.sl->stats.free_now;
         rep->free_steps = s.sl->stats.free_steps;
         rep->free_first_node = s.sl->stats.free_first_node;

@@ -5,6 +5,7 @@
 #define NM_RUN_H
 
 #include "case.h"
+#include "contact_penalty.h"
 #include "order.h"
 #include "restart.h"
 #include "solver.h"
@@ -30,6 +31,7 @@ typedef struct {
     double hourglass;       /* particle-mode control coefficient (semilag.h: 0 default, < 0 off) */
     int hourglass_filter;   /* 1: its filtered form (hourglass.h) */
     int contact_normal;     /* NM_CNORMAL_* (contact.h; 0: the ICONTACT's own) */
+    nm_penalty_options penalty;   /* --contact-method=penalty (contact_penalty.h) */
     double dt_safety;       /* dt = safety * alpha * min h/c each step (0: the default, nm_dt_safety) */
     /* the --material-option specs applied to the case's materials (for the restart key:
      * a set written with other options is refused as another case) */
@@ -66,6 +68,8 @@ typedef struct {
     int contact;                        /* 1 when a contact object existed */
     double contact_points, contact_slips;   /* point-steps in contact, of which slipping */
     double contact_ratio_max;           /* largest |F_t| / (mu |F_n|) met */
+    int penalty;                        /* 1: the penalty contact ran (pen its statistics) */
+    nm_penalty_stats pen;
     nm_order_stats order;               /* particle order at the end (order.h) */
     int have_order;
 } nm_run_report;

@@ -432,8 +432,10 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
 
 double nm_semilag_stable_dt(const nm_semilag *sl)
 {
+    double dt;
     if (!sl->adaptive) return 0.0;
-    return nm_dt_semilag(sl->safety, sl->st.alpha, sl->st.hc_min);
+    dt = nm_dt_semilag(sl->safety, sl->st.alpha, sl->st.hc_min);
+    return sl->pen ? nm_dt_with_penalty(dt, sl->safety, nm_penalty_omega2(sl->pen)) : dt;   /* timestep.h */
 }
 
 int nm_semilag_resolve_options(nm_semilag_options *o)
@@ -606,6 +608,11 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
         nm_contact_set_positions(sl->ct, sl->st.x);
         nm_contact_set_volumes(sl->ct, sl->st.vol0);
         nm_contact_set_normal_kind(sl->ct, opt ? opt->contact_normal : NM_CNORMAL_DEFAULT);
+        if (opt && nm_penalty_create(&opt->penalty, m, mats, &sl->pen) != NM_OK) {
+            nm_semilag_destroy(sl);
+            return NM_ERR;
+        }
+        nm_contact_set_own_rows(sl->ct, sl->pen != NULL);   /* contact_penalty.h */
         sl->wk.sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
         sl->wk.mixed_row = nm_alloc((size_t)n, sizeof(unsigned char), "rows meeting another body");
         /* ICONTACT 2, 3: projected kinematics with a Coulomb stick fraction (force_semilag.c) */
@@ -635,6 +642,7 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_free(sl->st.x); nm_free(sl->st.a); nm_free(sl->st.ainv); nm_free(sl->st.a0); nm_free(sl->st.ell0);
     nm_free(sl->st.vol); nm_free(sl->st.vol0); nm_free(sl->st.h); nm_free(sl->st.dprev);
     nm_free(sl->wk.frozen_node); nm_free(sl->wk.frozen_row); nm_free(sl->wk.mixed_row);
+    nm_penalty_destroy(sl->pen);
     nm_csr_free(&sl->wk.est.nb); nm_free(sl->wk.est.grad); nm_free(sl->wk.est.vol); nm_free(sl->wk.est.hess); nm_free(sl->wk.est.stab_w);
     nm_slcand_free(&sl->st.cand);
     nm_free(sl->st.sstab); nm_free(sl->st.fstab); nm_free(sl->st.fstab_old); nm_free(sl->wk.tan_hist);

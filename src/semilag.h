@@ -31,6 +31,7 @@
 #define NM_SEMILAG_H
 
 #include "contact.h"
+#include "contact_penalty.h"
 #include "hourglass.h"
 #include "control.h"
 #include "material.h"
@@ -69,6 +70,7 @@ typedef struct nm_semilag_options {
     int hourglass_filter;   /* 1: the filtered particle-mode control (hourglass.h) */
     int vci;            /* NSNI: 1 turns the interior integration correction on (force_semilag.c) */
     int contact_normal; /* NM_CNORMAL_* (contact.h): 0 the ICONTACT's own normal */
+    nm_penalty_options penalty;   /* --contact-method=penalty (contact_penalty.h); 0: kernel */
     double dt_safety;   /* adaptive step = safety * alpha * min h/c; 0 keeps dt fixed */
     double dt_crit0;    /* stable step of the initial operator (case.c) */
 } nm_semilag_options;
@@ -235,6 +237,7 @@ typedef struct nm_semilag {
     double safety;
     nm_contact *ct;     /* contact (NULL without) */
     int kinematic;      /* ICONTACT 2, 3: kernel contact by projection of the kinematics */
+    nm_penalty *pen;    /* the penalty contact instead of the kernel's (NULL: kernel) */
     nm_semilag_state st;
     nm_semilag_stats stats;
     nm_semilag_work wk;

@@ -32,6 +32,8 @@ typedef struct {
                             internal; 0 without stabilization) */
     double hourglass;    /* work of the particle-mode control forces (hourglass.h; part of
                             internal; 0 without it) */
+    double contact;      /* work of the penalty contact's pair forces (contact_penalty.h;
+                            part of internal; 0 without it) */
     double error;        /* |KE + Wint + Wdamp - KE0 - Wext| / max(KE, Wint, Wext, KE0) */
 } nm_energy;
 

@@ -579,3 +579,11 @@ double nm_dt_variable(double estimate, double dt_prev, double tims_inc, double t
     *last = dt >= left || left - dt < 1e-6 * dt;
     return *last ? left : dt;
 }
+
+double nm_dt_with_penalty(double dt, double safety, double omega2_pen)
+{
+    double wb;
+    if (!(omega2_pen > 0.0) || !(dt > 0.0) || !(safety > 0.0)) return dt;
+    wb = 2.0 * safety / dt;   /* omega_b of the step of 4 */
+    return 2.0 * safety / sqrt(wb * wb + omega2_pen);
+}

@@ -67,7 +67,11 @@ void nm_timestep_comm(int *estimates, double *products, double *bytes, double *s
  *    10 steps).  The run switches to a variable step once the bound falls below the step.
  * 6. Variable step (nm_dt_variable): the estimate of 4 or 5 (the previous step if it is
  *    not a positive finite number), never above TIMS(3), cut to end exactly at TIMS(2)
- *    (a remainder below 1e-6 of the step is absorbed). */
+ *    (a remainder below 1e-6 of the step is absorbed).
+ * 7. Penalty contact (--contact-method=penalty, contact_penalty.h): its pair springs add
+ *    to the operator, and lambda_max(A + B) <= lambda_max(A) + lambda_max(B), so the step
+ *    of 4, dt = safety 2/omega_b, becomes safety 2/sqrt(omega_b^2 + omega_p^2), omega_p^2
+ *    the springs' Gershgorin bound at the last evaluation (nm_dt_with_penalty). */
 double nm_dt_default_safety(int lsemi);
 /* requested when > 0, else the default of the path */
 double nm_dt_safety(double requested, int lsemi);
@@ -81,6 +85,9 @@ int nm_dt_calibrate(double dt_crit, double hc_min, double *alpha);
 double nm_dt_semilag(double safety, double alpha, double hc_min);
 /* worst = min_L sigma_min(F_L)/sqrt(J_L) */
 double nm_dt_lagrangian(double safety, double dt_crit0, double worst);
+/* The step of 7: dt of 4 (safety included) with the penalty springs' omega_p^2 (<= 0:
+ * dt unchanged). */
+double nm_dt_with_penalty(double dt, double safety, double omega2_pen);
 /* The step of 6 from time t; *last = 1 when it ends the run at t_end. */
 double nm_dt_variable(double estimate, double dt_prev, double tims_inc, double t, double t_end, int *last);
 

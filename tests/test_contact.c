@@ -15,6 +15,7 @@
 #include "harness.h"
 #include "kernel.h"
 #include "semilag.h"
+#include "timestep.h"
 #include "solver.h"
 #include "verify.h"
 
@@ -892,6 +893,82 @@ static void two_bars(int icontact)
         CHECK(dmin >= 0.5 * h, "closest approach %.4g h < 0.5 h", dmin / h);
     }
     free(force);
+    nm_solver_free(&s);
+    nm_case_free(&cs);
+}
+
+/* The same two bars with --contact-method=penalty (contact_penalty.h; Hertz, centre line,
+ * adaptive step at the default safety): rows of one body each, so only the pair forces
+ * act across.  Checks: the bars stay apart (the contact radii are h/2 each, so the pair
+ * force starts at h; no facing pair closer than 0.25 h, i.e. an overlap of at most 3/4 of
+ * the reach; measured 0.451 h), momentum exact to 1e-12 M v0, the
+ * pulse starts and ends within the run, bar 1 rebounds at -v0 within 5 %, the energy
+ * balances to 1e-3 and the contact's work returns to 0 after the separation (1e-3 of the
+ * kinetic energy: the centre-line force is a potential one). */
+NM_TEST(contact_two_bars_penalty_contact_keeps_them_apart)
+{
+    const double h = 0.05, E = 1.0e4, rho = 1.0, v0 = 2.0, tend = 0.045, dt = 0.2 * h / 100.0;
+    const double va[3] = {v0, 0.0, 0.0}, vb[3] = {-v0, 0.0, 0.0};
+    char ctl[512], dir[512];
+    nm_case cs;
+    nm_solver s;
+    nm_semilag_options so;
+    int n1 = 21 * 5 * 5, step, rc = NM_OK, contact_steps = 0, last = 0;
+    double M1 = 0.0, Mtot = 0.0, P[3], P1[3], dmin = HUGE_VAL, perr = 0.0;
+    if (semilag_missing("contact_two_bars_penalty_contact_keeps_them_apart")) return;
+    snprintf(ctl, sizeof ctl, "%s/barspen_ctl.dat", nm_test_tmpdir);
+    write_two_body_control(ctl, n1, n1, 2, 1.5, 0.0, E, 0.0, rho, tend, dt, va, vb);
+    CHECK(build_case("barspen", "box 0 0 0 1 0.2 0.2 21 5 5\nbox 1.1 0 0 2.1 0.2 0.2 21 5 5\n", ctl, dir, sizeof dir) == 0,
+          "prepro failed (see %s/barspen.prepro.log)", nm_test_tmpdir);
+    if (open_case(dir, &cs) != NM_OK) {
+        CHECK(0, "case: %s", nm_errmsg());
+        nm_clear_error();
+        return;
+    }
+    memset(&so, 0, sizeof so);
+    so.penalty.method = NM_CMETHOD_PENALTY;
+    so.dt_safety = nm_dt_default_safety(1);
+    so.dt_crit0 = cs.dt.dt_crit;
+    if (nm_solver_init_ex(&s, &cs.ctl, &cs.mdl, cs.mats, &cs.sm, dt, NM_BC_COEFFICIENT, &so) != NM_OK) {
+        CHECK(0, "init: %s", nm_errmsg());
+        nm_clear_error();
+        nm_case_free(&cs);
+        return;
+    }
+    CHECK(s.sl && s.sl->ct && s.sl->pen, "the solver created no penalty contact");
+    for (step = 0; step < cs.mdl.n; step++) {
+        Mtot += cs.mdl.mass[step];
+        if (step < n1) M1 += cs.mdl.mass[step];
+    }
+    for (step = 1; !nm_solver_done(&s) && rc == NM_OK; step++) {
+        nm_penalty_stats st;
+        double e;
+        rc = nm_solver_step(&s);
+        if (rc != NM_OK) break;
+        momentum(&s, 0, cs.mdl.n, P);
+        e = sqrt(P[0] * P[0] + P[1] * P[1] + P[2] * P[2]);
+        if (e > perr) perr = e;
+        e = closest_approach(&s, n1 - 25 * 3, n1, n1, n1 + 25 * 3);
+        if (e < dmin) dmin = e;
+        nm_penalty_get_stats(s.sl->pen, &st);
+        if (st.pairs > 0) {
+            contact_steps++;
+            last = step;
+        }
+    }
+    CHECK(rc == NM_OK, "step %d: %s", step, nm_errmsg());
+    nm_clear_error();
+    momentum(&s, 0, n1, P1);
+    printf("  penalty contact: %d steps, %d in contact (the last %d); max |P| %.3g (M v0 %.3g); bar 1 velocity %.4g;\n"
+           "    closest approach %.4g h; energy balance %.3g, contact work at the end %.3g (kinetic %.4g)\n",
+           step - 1, contact_steps, last, perr, Mtot * v0, P1[0] / M1, dmin / h, s.en.error, s.en.contact, s.en.kinetic);
+    CHECK(contact_steps > 10 && last < step - 10, "contact must start and end within the run (%d steps, last %d of %d)",
+          contact_steps, last, step - 1);
+    CHECK(perr <= 1e-12 * Mtot * v0, "momentum error %.3g > 1e-12 M v0", perr);
+    CHECK(dmin >= 0.25 * h, "closest approach %.4g h < 0.25 h", dmin / h);
+    CHECK(fabs(P1[0] / M1 + v0) <= 0.05 * v0, "rebound velocity %.4g, expected %.4g", P1[0] / M1, -v0);
+    CHECK(s.en.error <= 1e-3, "energy balance %.3g", s.en.error);
+    CHECK(fabs(s.en.contact) <= 1e-3 * s.en.kinetic, "contact work %.3g left after the separation", s.en.contact);
     nm_solver_free(&s);
     nm_case_free(&cs);
 }
