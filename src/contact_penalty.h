@@ -20,8 +20,10 @@
  *    normal is undefined.  Frictionless.  Physical forces -F e on I and +F e on J: the sum
  *    is zero exactly (momentum); the normal direction is not central (angular momentum
  *    and path independence are not exact; the ledger records the work done);
- *    or (--penalty-dir=normal-gap) a flat-surface potential: with e as for normal, the
- *    overlap measured along it, delta = s - e.(x_J - x_I), and a lateral weight
+ *    or (--penalty-dir=normal-gap) a flat-surface potential: e = (m_I - m_J)/|m_I - m_J|
+ *    from the bodies' OWN density normals m = -grad rho_own/|...| (so that the other
+ *    body's lattice does not tilt it), the overlap measured along it,
+ *    delta = s - e.(x_J - x_I), and a lateral weight
  *    w(rho) = A W(rho/Rw) / (integral of W dA), rho the distance of x_J - x_I across e,
  *    W the radial cubic B-spline, Rw = 2 initial spacings, A the initial spacing squared:
  *    U = w G(delta) (G the law's energy), forces -dU/dx with e held fixed.  Summed over a
@@ -29,8 +31,8 @@
  *    F(delta) whatever its place over it (no bumps), and the force is conservative where
  *    e is constant; pairs within sqrt(s^2 + Rw^2); falls back to the centre line.
  * The pairs come from the semi-Lagrangian candidate lists (O(N)): a pair in contact is in
- * one of the two lists whenever the supports reach r_I + r_J (the kernels are 2-2.5
- * spacings, the contact reach one).  Each unordered pair is taken once: at the smaller
+ * one of the two lists whenever the supports reach the contact distance (r_I + r_J, one
+ * spacing; normal-gap: sqrt(s^2 + Rw^2), 2.24 spacings; the Taylor bar's are 2.5).  Each unordered pair is taken once: at the smaller
  * index, or at the one whose list holds the other.
  * The forces enter f_int (f_int += F e at I, -F e at J) and, for the energy ledger, their
  * own array (history.csv column "contact", part of the internal work).  The stable step

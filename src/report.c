@@ -162,7 +162,7 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
             fprintf(f, "free particles (their supports cover fewer than 4 nodes: no integration point, zero stress): "
                        "%d in the last step, %.0f point-steps in all; the first, node %d, at step %d\n",
                     rep->free_last, rep->free_steps, rep->free_first_node + 1, rep->free_first_step);
-        if (rep->contact)
+        if (rep->contact && !rep->penalty)   /* the penalty contact has its own line */
             fprintf(f, "kernel contact: %.0f point-steps in contact, %.0f of them slipping; largest |F_t| / (mu |F_n|) "
                        "%.6g%s\n", rep->contact_points, rep->contact_slips, rep->contact_ratio_max,
                     rep->contact_normal == NM_CNORMAL_LEVELSET ? "; level-set normal (--contact-normal)"
