@@ -163,7 +163,7 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
                        "point, zero stress): %d in the last step, %.0f point-steps in all (%.0f of them a degenerate "
                        "spread of 4 or more nodes); the first, node %d, at step %d\n",
                     rep->free_last, rep->free_steps, rep->degen_steps, rep->free_first_node + 1, rep->free_first_step);
-        if (rep->contact)
+        if (rep->contact && !rep->penalty)   /* the penalty contact has its own line */
             fprintf(f, "kernel contact: %.0f point-steps in contact, %.0f of them slipping; largest |F_t| / (mu |F_n|) "
                        "%.6g%s\n", rep->contact_points, rep->contact_slips, rep->contact_ratio_max,
                     rep->contact_normal == NM_CNORMAL_LEVELSET ? "; level-set normal (--contact-normal)"
@@ -177,6 +177,13 @@ void nm_report_summary(FILE *f, const nm_case *cs, const nm_run_report *rep, dou
         double iw = fabs(rep->energy.internal);
         fprintf(f, "stabilization work %.4g %% of the internal work\n",
                 iw > 0.0 ? 100.0 * rep->energy.stabilization / iw : 0.0);
+        if (rep->penalty)
+            fprintf(f, "penalty contact (%s law, %s, coefficient %g, radius %g): its work %.6g, %.4g %% of the internal "
+                       "work; stored energy at the end %.6g; %d pairs in contact at the end, %d at most; deepest overlap "
+                       "%.4g of r_I + r_J; %.0f pair-evaluations on the centre line for want of a normal\n",
+                    nm_penalty_law_name(rep->pen.law), nm_penalty_dir_name(rep->pen.dir), rep->pen.coef, rep->pen.radius,
+                    rep->energy.contact, iw > 0.0 ? 100.0 * rep->energy.contact / iw : 0.0, rep->pen.energy,
+                    rep->pen.pairs, rep->pen.pairs_max, rep->pen.overlap_max, rep->pen.fallbacks);
         if (rep->hourglass > 0.0)
             fprintf(f, "particle-mode control%s: coefficient %g; its work %.6g, %.4g %% of the internal work\n",
                     rep->hourglass_filter ? " (filtered)" : "", rep->hourglass, rep->energy.hourglass, iw > 0.0 ? 100.0 * rep->energy.hourglass / iw : 0.0);
