@@ -290,11 +290,10 @@ void nm_penalty_forces(nm_penalty *p, const nm_contact *ct, const nm_csr *cand, 
     p->evals++;
 }
 
-void nm_penalty_prime(nm_penalty *p, const nm_contact *ct, const nm_csr *cand, const unsigned char *mixed,
-                      const double *xprev)
+void nm_penalty_restore(nm_penalty *p, const double *f, double omega2)
 {
-    if (p->evals > 0) return;
-    all_pairs(p, ct, cand, mixed, xprev, p->f);   /* swapped into fold by the next evaluation */
+    memcpy(p->f, f, 3 * (size_t)p->n * sizeof(double));   /* swapped into fold by the next evaluation */
+    p->omega2 = omega2;
 }
 
 const double *nm_penalty_fnow(const nm_penalty *p)

@@ -79,10 +79,10 @@ void nm_penalty_forces(nm_penalty *p, const nm_contact *ct, const nm_csr *cand, 
 /* The ledger's view: this and the previous evaluation's pair forces [3n]. */
 const double *nm_penalty_fnow(const nm_penalty *p);
 const double *nm_penalty_fold(const nm_penalty *p);
-/* Before the first evaluation of a resumed run: the previous evaluation's forces from its
- * positions xprev (the ledger's trapezoid needs them; a fresh run has none). */
-void nm_penalty_prime(nm_penalty *p, const nm_contact *ct, const nm_csr *cand, const unsigned char *mixed,
-                      const double *xprev);
+/* Before the first evaluation of a resumed run: the last evaluation's forces f [3n] and
+ * spring bound omega2, from the restart state (the ledger's trapezoid and the next step
+ * need them; a fresh run has none). */
+void nm_penalty_restore(nm_penalty *p, const double *f, double omega2);
 /* Evaluations done (nm_penalty_forces calls). */
 int nm_penalty_evaluations(const nm_penalty *p);
 /* omega^2 bound of the pair springs of the last evaluation (0: no pair). */

@@ -1391,18 +1391,14 @@ static void begin_evaluation(nm_solver *s, double *fint)
     sl->stats.degen_now = 0;
 }
 
-/* The penalty contact (contact_penalty.h) at x = X + d; in the first evaluation of a
- * resumed run, first the previous evaluation's forces for the ledger (at X + dprev). */
-static void penalty_contact(nm_solver *s, const double *d, double *fint)
+/* The penalty contact (contact_penalty.h) at x = X + d; its forces and spring bound are
+ * kept in the state (a restart carries them: nm_semilag_resume). */
+static void penalty_contact(nm_solver *s, double *fint)
 {
     nm_semilag *sl = s->sl;
-    int i, n = s->n;
-    if (!sl->st.first && nm_penalty_evaluations(sl->pen) == 0) {
-        for (i = 0; i < 3 * n; i++) sl->st.x[i] = s->mdl->X[i] + sl->st.dprev[i];
-        nm_penalty_prime(sl->pen, sl->ct, &sl->st.cand.rows, sl->wk.mixed_row, sl->st.x);
-        for (i = 0; i < 3 * n; i++) sl->st.x[i] = s->mdl->X[i] + d[i];
-    }
     nm_penalty_forces(sl->pen, sl->ct, &sl->st.cand.rows, sl->wk.mixed_row, sl->st.x, fint);
+    memcpy(sl->st.pen_f, nm_penalty_fnow(sl->pen), 3 * (size_t)s->n * sizeof(double));
+    sl->st.pen_omega2 = nm_penalty_omega2(sl->pen);
 }
 
 int nm_force_semilag(nm_solver *s, const double *d, double *fint)
@@ -1443,7 +1439,7 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
     }
     if (rc == NM_OK && sl->hg_filter) hourglass_filter(sl, n, fint);
     if (rc == NM_OK && sl->vci) vci_correct(sl, n, fint);
-    if (rc == NM_OK && sl->pen) penalty_contact(s, d, fint);
+    if (rc == NM_OK && sl->pen) penalty_contact(s, fint);
     if (rc == NM_OK && sl->st.estimate_due) rc = nm_semilag_capture_estimate(sl, m, s->hist, s->hist_off);
     sl->stats.rows_last = rows_now;
     if (rc != NM_OK) return NM_ERR;

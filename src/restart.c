@@ -172,6 +172,8 @@ static const rs_field semilag_table[] = {
     NOT(nm_semilag_state, fstab_old, "swapped with fstab and overwritten in every force evaluation"),
     FLD(nm_semilag_state, hg, RS_DARR, LEN_3N),
     FLD(nm_semilag_state, fhg, RS_DARR, LEN_3N),
+    FLD(nm_semilag_state, pen_f, RS_DARR, LEN_3N),
+    FLD(nm_semilag_state, pen_omega2, RS_DBL, LEN_1),
     NOT(nm_semilag_state, fhg_old, "swapped with fhg and overwritten in every force evaluation"),
     FLD(nm_semilag_state, restimates, RS_INT, LEN_1),
     FLD(nm_semilag_state, since_estimate, RS_INT, LEN_1),
@@ -905,7 +907,7 @@ int nm_restart_read(const char *path, const nm_restart_key *key, nm_solver *s, n
     if (rc == NM_OK) rc = take_table(&r, 2, run, &L);
     if (rc == NM_OK && s->sl) rc = take_table(&r, 3, &s->sl->st, &L);
     if (rc == NM_OK && s->sl) rc = take_table(&r, 5, &s->sl->stats, &L);
-    if (rc == NM_OK && s->sl) nm_semilag_mark_rows(s->sl, s->mdl);   /* from the restored lists */
+    if (rc == NM_OK && s->sl) nm_semilag_resume(s->sl, s->mdl);   /* from the restored lists */
     if (rc == NM_OK && r.pos != r.len) rc = bad(&r, "end", "bytes left after the last record", NULL);
     nm_free(b);
     if (rc != NM_OK) {

@@ -415,6 +415,16 @@ void nm_semilag_mark_rows(nm_semilag *sl, const nm_model *m)
     if (sl->wk.mixed_row) mark_mixed_rows(sl, m);
 }
 
+/* After a restart (restart.c): the workspace derived from the restored lists, and the
+ * penalty contact's pair forces and spring bound of the last evaluation from the state
+ * (the first step's size takes the bound, timestep.h policy 7, and the contact ledger's
+ * trapezoid the forces), as the straight run holds them. */
+void nm_semilag_resume(nm_semilag *sl, const nm_model *m)
+{
+    nm_semilag_mark_rows(sl, m);
+    if (sl->pen) nm_penalty_restore(sl->pen, sl->st.pen_f, sl->st.pen_omega2);
+}
+
 int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, double dt)
 {
     int due, rc = NM_OK;
@@ -629,6 +639,7 @@ int nm_semilag_create(const nm_control *c, const nm_model *m, const nm_material 
             return NM_ERR;
         }
         nm_contact_set_own_rows(sl->ct, sl->pen != NULL);   /* contact_penalty.h */
+        if (sl->pen) sl->st.pen_f = nm_alloc(3 * (size_t)n, sizeof(double), "penalty contact forces (state)");
         sl->wk.sig_prev = nm_alloc(6 * (size_t)n, sizeof(double), "previous stresses (contact)");
         sl->wk.mixed_row = nm_alloc((size_t)n, sizeof(unsigned char), "rows meeting another body");
         /* ICONTACT 2, 3: projected kinematics with a Coulomb stick fraction (force_semilag.c) */
@@ -659,6 +670,7 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_free(sl->st.vol); nm_free(sl->st.vol0); nm_free(sl->st.h); nm_free(sl->st.dprev);
     nm_free(sl->wk.frozen_node); nm_free(sl->wk.frozen_row); nm_free(sl->wk.mixed_row);
     nm_penalty_destroy(sl->pen);
+    nm_free(sl->st.pen_f);
     nm_csr_free(&sl->wk.est.nb); nm_free(sl->wk.est.grad); nm_free(sl->wk.est.vol); nm_free(sl->wk.est.hess); nm_free(sl->wk.est.stab_w);
     nm_slcand_free(&sl->st.cand);
     nm_free(sl->st.sstab); nm_free(sl->st.fstab); nm_free(sl->st.fstab_old); nm_free(sl->wk.tan_hist);

@@ -138,6 +138,8 @@ typedef struct nm_semilag_state {
     double *fstab, *fstab_old;   /* [3n] stabilization part of f_int (energy ledger) */
     double *hg;                  /* [3n] particle-mode forces H_L (hourglass.h) or NULL */
     double *fhg, *fhg_old;       /* [3n] their part of f_int (energy ledger) */
+    double *pen_f;               /* [3n] the penalty contact's pair forces at the last evaluation, or NULL */
+    double pen_omega2;           /* the bound on its springs there (the next step takes it, timestep.h 7) */
     /* adaptive time step */
     int restimates;            /* stable-step re-estimates done */
     int since_estimate;        /* steps since the last re-estimate */
@@ -267,6 +269,8 @@ int nm_semilag_update_lists(nm_semilag *sl, const nm_model *m, const double *v, 
 /* Mark the frozen and mixed rows (nm_semilag_work) from the candidate lists: after
  * every search, and after a restart file restored the lists (restart.c). */
 void nm_semilag_mark_rows(nm_semilag *sl, const nm_model *m);
+/* After a restart: nm_semilag_mark_rows, and the penalty contact's last evaluation from the state. */
+void nm_semilag_resume(nm_semilag *sl, const nm_model *m);
 
 /* Stable-step re-estimate from the rows of a force evaluation (force_semilag.c calls
  * these while sl->estimate_due): start the capture, append point L's row (nnb nodes nb,

@@ -278,6 +278,15 @@ NM_TEST(restart_semilag_filtered_control_resumes_to_the_same_bytes)
     semilag_taylor_restart("rs_sl_filter", "--stabilize=none --hourglass 0.05 --hourglass-filter", "s/^0 0 0 0$/0 0 0 0/", 4);
 }
 
+/* The penalty contact (contact_penalty.h) with the particle-mode control: its work ledger
+ * (en.contact) and its options (in the case key) are state; the bar reaches the plate
+ * within the 60 steps, so the pair forces act on both sides of the restart. */
+NM_TEST(restart_semilag_penalty_contact_resumes_to_the_same_bytes)
+{
+    semilag_taylor_restart("rs_sl_pen", "--stabilize=none --hourglass 0.03 --contact-method=penalty --penalty-dir=normal",
+                           "s/^0 0 0 0$/0 0 0 0/", 6);
+}
+
 /* The same with the manual's 7-point SNNI, the sub-cell stabilization and LSUPADJ = 1
  * (the supports re-levelled at each search: initial supports and spacings are state). */
 NM_TEST(restart_semilag_snni7_lsupadj_resumes_to_the_same_bytes)
