@@ -30,7 +30,6 @@ struct nm_penalty {
     double *nrm;        /* [3n] outward normals of the point's body (NM_PDIR_NORMAL) */
     unsigned char *nok; /* [n] 0 not computed, 1 defined, 2 undefined */
     double omega2;
-    int evals;
     nm_penalty_stats st;
 };
 
@@ -287,7 +286,6 @@ void nm_penalty_forces(nm_penalty *p, const nm_contact *ct, const nm_csr *cand, 
     p->f = t;
     all_pairs(p, ct, cand, mixed, x, p->f);
     for (i = 0; i < 3 * p->n; i++) fint[i] += p->f[i];
-    p->evals++;
 }
 
 void nm_penalty_restore(nm_penalty *p, const double *f, double omega2)
@@ -304,11 +302,6 @@ const double *nm_penalty_fnow(const nm_penalty *p)
 const double *nm_penalty_fold(const nm_penalty *p)
 {
     return p->fold;
-}
-
-int nm_penalty_evaluations(const nm_penalty *p)
-{
-    return p->evals;
 }
 
 double nm_penalty_omega2(const nm_penalty *p)

@@ -83,8 +83,6 @@ const double *nm_penalty_fold(const nm_penalty *p);
  * spring bound omega2, from the restart state (the ledger's trapezoid and the next step
  * need them; a fresh run has none). */
 void nm_penalty_restore(nm_penalty *p, const double *f, double omega2);
-/* Evaluations done (nm_penalty_forces calls). */
-int nm_penalty_evaluations(const nm_penalty *p);
 /* omega^2 bound of the pair springs of the last evaluation (0: no pair). */
 double nm_penalty_omega2(const nm_penalty *p);
 
