@@ -552,6 +552,55 @@ NM_TEST(midm_tension_softening_threshold_and_energy)
     nm_free(rs.r);
 }
 
+/* The cracked point creates no energy (issue 9, VALIDATION 4d session 9): a closed cycle in
+ * strain space from the virgin state, run twice: triaxial stretch to 1 % (every direction
+ * cracks, d_t = 1), y compressed to -0.5 % (the y crack closes, then the ligament is
+ * compressed), x and z brought back to 0 (their cracks close), y back to 0.  The work
+ * done on the point over each closed cycle must be >= 0, and what the closures and the
+ * compression give back may not exceed what they took: the work after the first cycle
+ * is at least the work of the stretch (the cracking energy).  With the unbounded
+ * effective stress of sessions 6-8 (midm_ligament=unbounded) the first cycle returns
+ * 4.8e5 J/m^3 more than it took, 48 times the G_c / L of the crack. */
+NM_TEST(midm_closed_strain_cycle_creates_no_energy)
+{
+    static const double cyc[24] = { 0.01, 0.01, 0.01, 0, 0, 0,   0.01, -0.005, 0.01, 0, 0, 0,
+                                    0.0, -0.005, 0.0, 0, 0, 0,   0, 0, 0, 0, 0, 0 };
+    nm_material m;
+    rows rs = { 0, NULL };
+    int pass, i;
+    for (pass = 0; pass < 2; pass++) {
+        nm_mp_path pa = path_of(NM_MP_STRAIN, 0.0, 200);
+        double wstretch, w1, w2, smax = 0.0;
+        if (make(&m, 5, CORTUF, 27) != NM_OK) { CHECK(0, "setup"); return; }
+        if (pass) opt(&m, "midm_ligament", "unbounded");
+        pa.ntarget = 48;
+        memcpy(pa.target, cyc, sizeof cyc);
+        memcpy(pa.target + 24, cyc, sizeof cyc);
+        if (run(&m, &pa, &rs) != NM_OK || rs.n != 1601) { CHECK(0, "run, pass %d: %d rows", pass, rs.n); break; }
+        for (i = 0; i < rs.n; i++) {
+            int j;
+            for (j = 0; j < 3; j++) if (fabs(rs.r[i].sig[j]) > smax) smax = fabs(rs.r[i].sig[j]);
+            CHECK(rs.r[i].dmg_t >= 0.0 && rs.r[i].dmg_t <= 1.0, "row %d d_t %g", i, rs.r[i].dmg_t);
+        }
+        wstretch = rs.r[200].work;
+        w1 = rs.r[800].work;
+        w2 = rs.r[1600].work - w1;
+        CHECK(rs.r[200].dmg_t > 0.999 && smax > 1e8, "pass %d: d_t %g after the stretch, largest stress %g",
+              pass, rs.r[200].dmg_t, smax);
+        if (pass == 0) {
+            /* cracking energy: three cracks of G_c / L = 1e4 J/m^3 each (h = 0.01 m) */
+            CHECK(wstretch > 2.9e4 && wstretch < 3.1e4, "work of the stretch %g J/m^3", wstretch);
+            CHECK(w1 >= wstretch, "first cycle: %.9g J/m^3 after it, %.9g after the stretch", w1, wstretch);
+            CHECK(w2 >= 0.0, "second cycle: work %.9g J/m^3", w2);
+            for (i = 0; i < 6; i++)
+                CHECK(fabs(rs.r[800].sig[i]) <= 1e-6 * smax, "stress %d at the end of the cycle %g", i, rs.r[800].sig[i]);
+        } else {
+            CHECK(w1 < -1e5, "unbounded: the defect this test guards against, work %g J/m^3", w1);
+        }
+    }
+    nm_free(rs.r);
+}
+
 /* ======================================================== objectivity, every model */
 
 NM_TEST(materials_objectivity_every_model)
@@ -614,6 +663,17 @@ NM_TEST(material_driver_command)
     rc = nm_test_system("%s", cmd);
     t = nm_test_read_file(out);
     CHECK(rc == 1 && t && strstr(t, "takes 9 parameters, found 3"), "rc %d: %s", rc, t ? t : "");
+    free(t);
+    /* the strain path: six values per target */
+    rc = nm_test_system("%s material --deck tests/data/manual/fig42_NMAP_Input.dat --set 2 --path strain "
+                        "--to 0.001,0,0,0,0,0,0,0.001,0,0,0,0 --steps 10 -o %s", nm_test_nmap, out);
+    t = nm_test_read_file(out);
+    CHECK(rc == 0 && t && strstr(t, "\n20,1,0.0000000000e+00,0.0000000000e+00,1.0000000000e-03,"), "rc %d: %.300s", rc, t ? t : "");
+    free(t);
+    snprintf(cmd, sizeof cmd, "%s material --type 4 --params \"1\" --path strain --to 0.1 > %s 2>&1", nm_test_nmap, out);
+    rc = nm_test_system("%s", cmd);
+    t = nm_test_read_file(out);
+    CHECK(rc == 1 || rc == 2, "strain path with one value: rc %d: %s", rc, t ? t : "");
     free(t);
     snprintf(cmd, sizeof cmd, "%s material --type 4 --params \"1\" --path spiral > %s 2>&1", nm_test_nmap, out);
     rc = nm_test_system("%s", cmd);

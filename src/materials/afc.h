@@ -28,6 +28,8 @@ double nm_afc_tension_cutoff(const nm_afc_const *c, double D);
  * cut-off applied; *dmu_p = the plastic volumetric strain increment (>= 0, only on the
  * compaction branch): mu_p(mu_max) = mu_max - P_load(mu_max)/K_u(mu_max). */
 double nm_afc_eos(const nm_afc_const *c, double mu, double *mu_max, double D, double *dmu_p);
+/* Volumetric strain at zero pressure on the unloading line of mu_max (0 below crush). */
+double nm_afc_plastic_mu(const nm_afc_const *c, double mu_max);
 /* The same without the tension cut-off (type 5, midm_cutoff=nominal). */
 double nm_afc_eos_uncut(const nm_afc_const *c, double mu, double *mu_max, double *dmu_p);
 
@@ -67,6 +69,10 @@ double nm_afc_viscosity(const nm_afc_const *c, double rho, double h, double csou
  * griffith: the dilute single-crack cell of physics.md 2.3, severed (d = 1) when the
  * crack reaches the cell size. */
 double nm_midm_damage(const nm_afc_const *c, double kappa, double L);
+/* midm_ligament=bounded: the damage that multiplies the effective stress once that stress
+ * is bounded by Fc, d~ = 1 - (1 - d) kappa / kappa0 in [0, 1], so that the nominal uniaxial
+ * tension (1 - d~) Fc equals the law's (1 - d) E kappa (docs/notes/materials.md). */
+double nm_midm_ligament_damage(const nm_afc_const *c, double d, double kappa);
 /* kappa_f of the exponential law (<= 0: the cell is too large for G_c, brittle). */
 double nm_midm_softening_strain(const nm_afc_const *c, double L);
 /* sigma <- (1 - d) sigma+ + sigma- (principal split; closed cracks carry compression);

@@ -51,7 +51,7 @@ double nm_afc_tension_cutoff(const nm_afc_const *c, double D)
 }
 
 /* permanent volumetric strain at zero pressure after compaction to mu_max */
-static double plastic_mu(const nm_afc_const *c, double mu_max)
+double nm_afc_plastic_mu(const nm_afc_const *c, double mu_max)
 {
     if (mu_max <= c->C7) return 0.0;
     return mu_max - nm_afc_eos_load(c, mu_max) / nm_afc_unload_modulus(c, mu_max);
@@ -62,7 +62,7 @@ static double plastic_mu(const nm_afc_const *c, double mu_max)
  * below crush (never compacted) the elastic line.  Barotropic: no energy term (item 5). */
 double nm_afc_eos_uncut(const nm_afc_const *c, double mu, double *mu_max, double *dmu_p)
 {
-    double P, mp0 = plastic_mu(c, *mu_max);
+    double P, mp0 = nm_afc_plastic_mu(c, *mu_max);
     if (mu > *mu_max) *mu_max = mu;
     if (*mu_max <= c->C7) {
         P = c->Ke * mu;
@@ -71,7 +71,7 @@ double nm_afc_eos_uncut(const nm_afc_const *c, double mu, double *mu_max, double
     } else {
         P = nm_afc_eos_load(c, *mu_max) - nm_afc_unload_modulus(c, *mu_max) * (*mu_max - mu);
     }
-    *dmu_p = plastic_mu(c, *mu_max) - mp0;
+    *dmu_p = nm_afc_plastic_mu(c, *mu_max) - mp0;
     if (*dmu_p < 0.0) *dmu_p = 0.0;
     return P;
 }

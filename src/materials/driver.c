@@ -17,7 +17,7 @@
 #define NEWTON_MAXIT 60
 
 static const char *const path_names[NM_MP_NPATH] = {
-    "hydro", "uniaxial-strain", "unconfined", "tension", "triaxial-c", "triaxial-e", "shear" };
+    "hydro", "uniaxial-strain", "unconfined", "tension", "triaxial-c", "triaxial-e", "shear", "strain" };
 
 int nm_mp_path_of(const char *name)
 {
@@ -251,8 +251,8 @@ static void fill_row(const mp_state *st, int stage, double e, nm_mp_row *row)
 }
 
 /* The strain/stress split of one increment of the path. */
-static int increment_spec(const nm_mp_path *pa, int stage, double de, double frac, double d[6],
-                          int *idx, double *tgt)
+static int increment_spec(const nm_mp_path *pa, int stage, double de, const double dv[6], double frac,
+                          double d[6], int *idx, double *tgt)
 {
     int nu = 0, i;
     for (i = 0; i < 6; i++) d[i] = 0.0;
@@ -281,6 +281,9 @@ static int increment_spec(const nm_mp_path *pa, int stage, double de, double fra
         idx[1] = 2; tgt[1] = -pa->confine;
         nu = 2;
         break;
+    case NM_MP_STRAIN:
+        for (i = 0; i < 6; i++) d[i] = dv[i];
+        break;
     default:
         d[3] = de;
         break;
@@ -296,25 +299,35 @@ int nm_mp_run(const nm_material *m, const nm_mp_path *pa, nm_mp_row_fn row, void
     double e = 0.0, last_u[6] = { 0, 0, 0, 0, 0, 0 };
     int triax = pa->type == NM_MP_TRIAXIAL_C || pa->type == NM_MP_TRIAXIAL_E;
     int nconf = triax ? (pa->confine_steps > 0 ? pa->confine_steps : pa->steps) : 0;
+    int full = pa->type == NM_MP_STRAIN, nseg = full ? pa->ntarget / 6 : pa->ntarget;
     int seg, k, i;
     if (m->cls->nhist > NM_MP_MAXHIST) {
         snprintf(err, (size_t)errlen, "model history of %d values exceeds the driver's %d", m->cls->nhist, NM_MP_MAXHIST);
         return NM_ERR;
     }
-    if (pa->steps < 1 || pa->ntarget < 1 || pa->ntarget > NM_MP_MAXTARGET || !(pa->rate > 0.0)) {
-        snprintf(err, (size_t)errlen, "path: need steps >= 1, 1..%d targets and rate > 0", NM_MP_MAXTARGET);
+    if (pa->steps < 1 || pa->ntarget < 1 || pa->ntarget > NM_MP_MAXTARGET || !(pa->rate > 0.0)
+        || (full && pa->ntarget % 6 != 0)) {
+        snprintf(err, (size_t)errlen, "path: need steps >= 1, 1..%d targets (strain: six per target) and rate > 0",
+                 NM_MP_MAXTARGET);
         return NM_ERR;
     }
     memset(&st, 0, sizeof st);
     st.m = m;
     st.path = pa;
-    st.ntot = nconf + pa->ntarget * pa->steps;
+    st.ntot = nconf + nseg * pa->steps;
     if (m->cls->init_history) m->cls->init_history(m, st.hist);
     fill_row(&st, triax ? 0 : 1, 0.0, &r);
     if (row && row(&r, user)) return NM_OK;
-    for (seg = -1; seg < pa->ntarget; seg++) {
+    for (seg = -1; seg < nseg; seg++) {
         int stage = seg < 0 ? 0 : 1, nsteps = stage == 0 ? nconf : pa->steps;
-        double de = stage == 0 ? 0.0 : (pa->target[seg] - e) / pa->steps;
+        double de = stage == 0 ? 0.0 : (pa->target[seg] - e) / pa->steps, dv[6] = { 0, 0, 0, 0, 0, 0 };
+        if (full && stage == 1) {   /* the strain path: de the largest component increment */
+            de = 0.0;
+            for (i = 0; i < 6; i++) {
+                dv[i] = (pa->target[6 * seg + i] - st.eps[i]) / pa->steps;
+                if (fabs(dv[i]) > fabs(de)) de = dv[i];
+            }
+        }
         double scale = fabs(pa->confine) + m->G * (fabs(de) > 1e-6 ? fabs(de) : 1e-6);
         /* strain scale of one increment (finite-difference steps) */
         double escale = stage == 0 ? fabs(pa->confine) / (3.0 * m->K * (nconf > 0 ? nconf : 1)) : fabs(de);
@@ -322,7 +335,9 @@ int nm_mp_run(const nm_material *m, const nm_mp_path *pa, nm_mp_row_fn row, void
         for (k = 0; k < nsteps; k++) {
             double d[6], tgt[3], sA[6], hnew[NM_MP_MAXHIST], dt, dw = 0.0;
             int idx[3], nu;
-            nu = increment_spec(pa, stage, de, (double)(k + 1) / (nsteps > 0 ? nsteps : 1), d, idx, tgt);
+            nu = increment_spec(pa, stage, de, dv, (double)(k + 1) / (nsteps > 0 ? nsteps : 1), d, idx, tgt);
+            if (full && stage == 1 && k == nsteps - 1)   /* land on the target */
+                for (i = 0; i < 6; i++) d[i] = pa->target[6 * seg + i] - st.eps[i];
             for (i = 0; i < nu; i++)
                 if (last_u[idx[i]] != 0.0) d[idx[i]] = last_u[idx[i]];
             dt = stage == 0 ? 1e-3 / pa->rate / (nconf > 0 ? nconf : 1) : fabs(de) / pa->rate;
@@ -362,11 +377,11 @@ int nm_mp_run(const nm_material *m, const nm_mp_path *pa, nm_mp_row_fn row, void
             st.ev += d[0] + d[1] + d[2];
             st.work += dw;
             st.n++;
-            if (stage == 1) e += de;
+            if (stage == 1) e = full ? st.eps[0] : e + de;
             fill_row(&st, stage, e, &r);
             if (row && row(&r, user)) return NM_OK;
         }
-        if (stage == 1) e = pa->target[seg];
+        if (stage == 1) e = full ? st.eps[0] : pa->target[seg];
     }
     return NM_OK;
 }
@@ -393,7 +408,9 @@ static void driver_usage(FILE *f)
         "              tension (e = eps_xx, sigma_yy = sigma_zz = 0) | triaxial-c and\n"
         "              triaxial-e (confinement to --confine, then e = eps_xx with\n"
         "              sigma_yy = sigma_zz = -confine; e < 0 compression, e > 0 extension) |\n"
-        "              shear (e = eps_xy, tensor)            default uniaxial-strain\n"
+        "              shear (e = eps_xy, tensor) | strain (every strain prescribed; --to\n"
+        "              gives six values per target: eps_xx,eps_yy,eps_zz,eps_xy,eps_yz,eps_xz)\n"
+        "                                                    default uniaxial-strain\n"
         "  --to        targets of e, comma separated (several: cyclic)   default -0.01\n"
         "  --steps     increments per target segment                     default 200\n"
         "  --confine   confining pressure, Pa (compression positive)     default 0\n"
@@ -517,7 +534,7 @@ int nm_material_driver_main(int argc, char **argv)
             if (*end) return bad("--set: expected a material set id", v);
         } else if (strcmp(a, "--path") == 0) {
             pa.type = nm_mp_path_of(v);
-            if (pa.type < 0) return bad("--path: expected hydro, uniaxial-strain, unconfined, tension, triaxial-c, triaxial-e or shear", v);
+            if (pa.type < 0) return bad("--path: expected hydro, uniaxial-strain, unconfined, tension, triaxial-c, triaxial-e, shear or strain", v);
         } else if (strcmp(a, "--to") == 0) {
             pa.ntarget = parse_list(v, pa.target, NM_MP_MAXTARGET);
             if (pa.ntarget < 1) return bad("--to: expected 1 to 64 comma-separated strains", v);

@@ -14,6 +14,10 @@
  *   triaxial-e       stage 1 as above; stage 2: e = eps_xx (e > 0, axial unloading below the
  *                    confinement: triaxial extension), sigma_yy = sigma_zz = -confine
  *   shear            e = eps_xy (tensor component; engineering gamma = 2e), others 0
+ *   strain           every strain prescribed: the targets are taken six at a time, each
+ *                    six the strain tensor eps_xx eps_yy eps_zz eps_xy eps_yz eps_xz
+ *                    (tensor shears) reached linearly; e = eps_xx (non-proportional and
+ *                    closed cycles in strain space)
  * Shear strains not named are held at 0.  Stress-held components are solved per step by
  * Newton's method with a finite-difference Jacobian on copies of the state.
  * A rigid rotation may be superposed (angle rot_angle about rot_axis, growing linearly
@@ -27,7 +31,7 @@
 #include "material.h"
 
 enum { NM_MP_HYDRO, NM_MP_UNIAXIAL_STRAIN, NM_MP_UNCONFINED, NM_MP_TENSION, NM_MP_TRIAXIAL_C,
-       NM_MP_TRIAXIAL_E, NM_MP_SHEAR, NM_MP_NPATH };
+       NM_MP_TRIAXIAL_E, NM_MP_SHEAR, NM_MP_STRAIN, NM_MP_NPATH };
 
 #define NM_MP_MAXTARGET 64
 

@@ -106,6 +106,17 @@ void nm_midm_degrade(const double sig_eff[6], double d, double out[6], double *s
 
 /* ---------------------------------------------------------------- MIDM damage */
 
+/* The bounded ligament (midm_ligament=bounded): the effective stress of a cracking point is
+ * the stress of the uncracked ligament, bounded by its strength Fc; the MIDM law's nominal
+ * uniaxial stress (1 - d) E kappa is then carried as (1 - d~) Fc. */
+double nm_midm_ligament_damage(const nm_afc_const *c, double d, double kappa)
+{
+    double k0 = c->Fc / c->E, r;
+    if (!(d > 0.0) || !(kappa > k0)) return d > 0.0 ? d : 0.0;
+    r = (1.0 - d) * kappa / k0;
+    return r >= 1.0 ? 0.0 : r <= 0.0 ? 1.0 : 1.0 - r;
+}
+
 double nm_midm_softening_strain(const nm_afc_const *c, double L)
 {
     double k0 = c->Fc / c->E;
