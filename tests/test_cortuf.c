@@ -13,7 +13,9 @@
  * projectile perforates with a positive exit velocity.  Here the sphere is stopped within
  * about 20 us and moves back (-6.7 m/s at 60 us; on the full panel -22 to -26 m/s at
  * 100 us at N = 4 and 6), while the panel ahead of it fails in tension and is pushed out
- * at about 70 m/s.  Measured: energy balance 1.9e-4 (largest), 13 s of CPU.
+ * at about 70 m/s.  Measured: energy balance 1.9e-4 (largest), 13 s of CPU.  Session 9
+ * (midm_ligament=bounded, the default): -17.5 m/s at 60 us, panel at 60 m/s, energy
+ * balance 1.3e-4, 17 s of CPU; full panel N = 4 -33.4 m/s from 120 us to 400 us.
  */
 #include <stdio.h>
 #include <stdlib.h>
