@@ -276,6 +276,14 @@ static double gershgorin_max(const double a[6])
     return r0 > r1 ? (r0 > r2 ? r0 : r2) : (r1 > r2 ? r1 : r2);
 }
 
+/* a lower bound of the smallest eigenvalue of a symmetric Voigt tensor (Gershgorin) */
+static double gershgorin_min(const double a[6])
+{
+    double r0 = a[0] - fabs(a[3]) - fabs(a[5]), r1 = a[1] - fabs(a[3]) - fabs(a[4]);
+    double r2 = a[2] - fabs(a[4]) - fabs(a[5]);
+    return r0 < r1 ? (r0 < r2 ? r0 : r2) : (r1 < r2 ? r1 : r2);
+}
+
 static double von_mises_of(const double a[6])
 {
     double x = a[0] - a[1], y = a[1] - a[2], z = a[2] - a[0];
@@ -365,6 +373,7 @@ static void crack_close(double K, double G, double se[6], double ecr[6])
 {
     double w[3], V[9], o[3], g[3], t[3] = { 0.0, 0.0, 0.0 }, hi[3] = { 0.0, 0.0, 0.0 }, lo[3], d[6];
     int k, cand[3];
+    if (gershgorin_min(se) >= 0.0) return;   /* no compressed direction */
     nm_sym_eigen(se, w, V);
     if (!(w[0] < 0.0)) return;
     for (k = 0; k < 3; k++) {
