@@ -101,7 +101,7 @@ static const nm_option_info afc_options[O_N] = {
     { "midm_law", "exponential|griffith", "exponential", "MIDM damage curve of the cell" },
     { "midm_cutoff", "nominal|effective", "nominal", "type 5: PMIN cuts the nominal (degraded) or the effective pressure" },
     { "midm_surface", "nominal|effective", "nominal", "type 5: the strength surface bounds the nominal (degraded) or the effective stress" },
-    { "midm_ligament", "bounded|unbounded", "bounded", "type 5: a cracking point's effective principal stresses <= Fc (crack opening kept), or unbounded" } };
+    { "midm_ligament", "bounded|unbounded", "bounded", "type 5: a cracked point's principal stresses <= (1 - d_t) Fc, crack opening kept and closed at no stress; or the split of an unbounded effective stress" } };
 
 static int fail(char *err, int errlen, const char *name, const char *what, double v)
 {

@@ -69,8 +69,8 @@ double nm_afc_viscosity(const nm_afc_const *c, double rho, double h, double csou
  * griffith: the dilute single-crack cell of physics.md 2.3, severed (d = 1) when the
  * crack reaches the cell size. */
 double nm_midm_damage(const nm_afc_const *c, double kappa, double L);
-/* midm_ligament=bounded: the damage that multiplies the effective stress once that stress
- * is bounded by Fc, d~ = 1 - (1 - d) kappa / kappa0 in [0, 1], so that the nominal uniaxial
+/* midm_ligament=bounded: the tension damage of the cracked strength (1 - d~) Fc that bounds
+ * the principal stresses, d~ = 1 - (1 - d) kappa / kappa0 in [0, 1], so that uniaxial
  * tension (1 - d~) Fc equals the law's (1 - d) E kappa (docs/notes/materials.md). */
 double nm_midm_ligament_damage(const nm_afc_const *c, double d, double kappa);
 /* kappa_f of the exponential law (<= 0: the cell is too large for G_c, brittle). */

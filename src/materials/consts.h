@@ -48,8 +48,9 @@ typedef struct {
     int midm_law;       /* 0 exponential (energy-bridged), 1 griffith (dilute cell, physics.md 2.3) */
     int midm_cutoff;    /* type 5: 0 nominal (PMIN on the degraded stress), 1 effective */
     int midm_surface;   /* type 5: 0 nominal (the surface bounds the degraded stress), 1 effective */
-    int midm_ligament;  /* type 5: 0 bounded (a cracked point's effective principal stress <= Fc,
-                         * crack-opening volume kept), 1 unbounded (sessions 6-8) */
+    int midm_ligament;  /* type 5: 0 bounded (a cracked point's principal stresses <= (1 - d_t) Fc,
+                         * crack-opening strain kept, closed at no stress), 1 unbounded (the split
+                         * of sessions 6-8) */
 } nm_afc_const;
 
 #endif

@@ -106,9 +106,9 @@ void nm_midm_degrade(const double sig_eff[6], double d, double out[6], double *s
 
 /* ---------------------------------------------------------------- MIDM damage */
 
-/* The bounded ligament (midm_ligament=bounded): the effective stress of a cracking point is
- * the stress of the uncracked ligament, bounded by its strength Fc; the MIDM law's nominal
- * uniaxial stress (1 - d) E kappa is then carried as (1 - d~) Fc. */
+/* midm_ligament=bounded: a cracked point's principal stresses are bounded by its cracked
+ * strength (1 - d~) Fc (afc.c rankine_cut); the MIDM law's uniaxial stress (1 - d) E kappa
+ * is then carried as (1 - d~) Fc (docs/notes/materials.md, "The cracked point"). */
 double nm_midm_ligament_damage(const nm_afc_const *c, double d, double kappa)
 {
     double k0 = c->Fc / c->E, r;
