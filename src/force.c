@@ -138,6 +138,64 @@ static int stress_pass(nm_solver *s, nm_dist *dist, const double *d)
     return NM_OK;
 }
 
+/* Bytes of point L's state: F, sigma, eps and its history. */
+static size_t state_bytes(const nm_solver *s, int L)
+{
+    return sizeof(double) * (21 + (size_t)(s->hist ? s->hist_off[L + 1] - s->hist_off[L] : 0));
+}
+
+/* Point L's state to (put) or from (!put) the bytes at b; returns their count. */
+static size_t move_state(nm_solver *s, int L, unsigned char *b, int put)
+{
+    double *part[4];
+    size_t len[4], k, at = 0;
+    part[0] = s->F + 9 * (size_t)L;
+    part[1] = s->sig + 6 * (size_t)L;
+    part[2] = s->eps + 6 * (size_t)L;
+    part[3] = s->hist ? s->hist + s->hist_off[L] : NULL;
+    len[0] = 9;
+    len[1] = len[2] = 6;
+    len[3] = state_bytes(s, L) / sizeof(double) - 21;
+    for (k = 0; k < 4; k++) {
+        if (!len[k]) continue;
+        if (put) memcpy(b + at, part[k], len[k] * sizeof(double));
+        else memcpy(part[k], b + at, len[k] * sizeof(double));
+        at += len[k] * sizeof(double);
+    }
+    return at;
+}
+
+/* After the measured cut (old: the owners before it): each point whose owner changed
+ * gets its state from its old owner, one personal exchange in ascending point order
+ * (nothing else reads another rank's points on this path; before session 9 every
+ * point's state went to every rank). */
+static void move_points(nm_solver *s, const int *old)
+{
+    const nm_par_map *m = &s->dist->map;
+    int me = nm_par_rank(), p = m->nranks, q, L;
+    size_t *count = nm_alloc(4 * (size_t)p, sizeof(size_t), "moved points' bytes"), *got = count + p;
+    size_t *sat = got + p, *rat = sat + p, total = 0, cap = 0;
+    unsigned char *send, *recv = NULL;
+    for (L = 0; L < s->n; L++) {
+        if (old[L] == me && m->owner[L] != me) count[m->owner[L]] += state_bytes(s, L);
+        else if (old[L] != me && m->owner[L] == me) got[old[L]] += state_bytes(s, L);
+    }
+    for (q = 0; q < p; q++) {
+        sat[q] = total;
+        total += count[q];
+        rat[q] = q ? rat[q - 1] + got[q - 1] : 0;
+    }
+    send = nm_alloc(total + 1, 1, "moved points' state");
+    for (L = 0; L < s->n; L++)
+        if (old[L] == me && m->owner[L] != me) sat[m->owner[L]] += move_state(s, L, send + sat[m->owner[L]], 1);
+    nm_par_exchange_known(send, count, &recv, &cap, got);
+    for (L = 0; L < s->n; L++)
+        if (old[L] != me && m->owner[L] == me) rat[old[L]] += move_state(s, L, recv + rat[old[L]], 0);
+    nm_free(send);
+    nm_free(recv);
+    nm_free(count);
+}
+
 void nm_force_share_points(nm_solver *s)
 {
     nm_par_map *m;
@@ -151,6 +209,21 @@ void nm_force_share_points(nm_solver *s)
     nm_par_share_rows(m, s->sig, 6, NULL);
     nm_par_share_rows(m, s->eps, 6, NULL);
     if (s->hist) nm_par_share_rows(m, s->hist, 0, s->hist_off);
+}
+
+void nm_force_gather_points(nm_solver *s)
+{
+    nm_par_map *m;
+    if (!s->dist || s->dist->map.nranks == 1) return;
+    if (s->sl) {
+        nm_force_share_points(s);
+        return;
+    }
+    m = &s->dist->map;
+    nm_par_gather_rows(m, s->F, 9, NULL);
+    nm_par_gather_rows(m, s->sig, 6, NULL);
+    nm_par_gather_rows(m, s->eps, 6, NULL);
+    if (s->hist) nm_par_gather_rows(m, s->hist, 0, s->hist_off);
 }
 
 int nm_force_owns_point(const nm_solver *s, int L)
@@ -182,9 +255,12 @@ int nm_force_lagrangian(nm_solver *s, const double *d, double *fint)
     nm_par_share_rows(&dist->map, fint, 3, NULL);
     dist->step_bytes += nm_par_comm_bytes() - bytes0;
     dist->forces++;
-    if (nm_dist_step_done(dist)) {   /* the measured cut: the point state moves with it */
-        nm_force_share_points(s);
+    if (nm_dist_step_done(dist)) {   /* the measured cut: the moved points' state moves with them */
+        int *old = nm_alloc((size_t)s->n + 1, sizeof(int), "owners before the cut");
+        memcpy(old, dist->map.owner, (size_t)s->n * sizeof(int));
         nm_dist_recut(dist, s->mdl->X);
+        move_points(s, old);
+        nm_free(old);
     }
     return NM_OK;
 }

@@ -279,6 +279,47 @@ void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_o
     (void)nm_par_share_rows_agree(m, data, stride, row_off, NM_OK);
 }
 
+/* Each rank packs its rows at its place of the buffer, rank 0 receives the others' in
+ * place and unpacks them. */
+void nm_par_gather_rows(nm_par_map *m, double *data, int stride, const int *row_off)
+{
+    int r, j, *cnt, *dis;
+    size_t total = 0, pos;
+    double t0;
+    if (m->nranks == 1 || par_size == 1) return;
+    cnt = nm_alloc(2 * (size_t)par_size, sizeof(int), "gather counts");
+    dis = cnt + par_size;
+    for (r = 0; r < par_size; r++) {
+        for (j = m->off[r]; j < m->off[r + 1]; j++) cnt[r] += row_len(m->rows[j], stride, row_off);
+        dis[r] = (int)total;
+        total += (size_t)cnt[r];
+        if (par_rank == 0 && r != 0) comm_bytes += (double)cnt[r] * sizeof(double);
+    }
+    if (total + 1 > m->cap) {
+        m->buf = nm_realloc(m->buf, total + 1, sizeof(double), "exchange buffer");
+        m->cap = total + 1;
+    }
+    pos = (size_t)dis[par_rank];
+    for (j = m->off[par_rank]; j < m->off[par_rank + 1]; j++) {
+        int L = m->rows[j], len = row_len(L, stride, row_off);
+        memcpy(m->buf + pos, row_ptr(data, L, stride, row_off), (size_t)len * sizeof(double));
+        pos += (size_t)len;
+    }
+    t0 = nm_wall_seconds();
+    if (par_rank == 0)
+        MPI_Gatherv(MPI_IN_PLACE, 0, MPI_DOUBLE, m->buf, cnt, dis, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    else
+        MPI_Gatherv(m->buf + dis[par_rank], cnt[par_rank], MPI_DOUBLE, NULL, NULL, NULL, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    comm_seconds += nm_wall_seconds() - t0;
+    for (r = 1, pos = (size_t)cnt[0]; r < par_size && par_rank == 0; r++)
+        for (j = m->off[r]; j < m->off[r + 1]; j++) {
+            int L = m->rows[j], len = row_len(L, stride, row_off);
+            memcpy(row_ptr(data, L, stride, row_off), m->buf + pos, (size_t)len * sizeof(double));
+            pos += (size_t)len;
+        }
+    nm_free(cnt);
+}
+
 void nm_par_share_spans(nm_par_map *m, void *data, size_t size, const int *start, const int *len)
 {
     int r, j, *cnt, *dis;
@@ -453,6 +494,11 @@ int nm_par_share_rows_extra(nm_par_map *m, double *data, int stride, const int *
 }
 
 void nm_par_share_rows(nm_par_map *m, double *data, int stride, const int *row_off)
+{
+    (void)m; (void)data; (void)stride; (void)row_off;
+}
+
+void nm_par_gather_rows(nm_par_map *m, double *data, int stride, const int *row_off)
 {
     (void)m; (void)data; (void)stride; (void)row_off;
 }

@@ -61,6 +61,11 @@ int nm_par_share_rows_agree(nm_par_map *m, double *data, int stride, const int *
 int nm_par_share_rows_extra(nm_par_map *m, double *data, int stride, const int *row_off, int rc, const double *extra,
                             int ne, double *all_extra);
 
+/* The same as nm_par_share_rows, but only rank 0 receives the rows of the other ranks
+ * (one MPI_Gatherv; the other ranks keep theirs): the point state for the files rank 0
+ * alone writes.  Serial (or one rank): nothing to do. */
+void nm_par_gather_rows(nm_par_map *m, double *data, int stride, const int *row_off);
+
 /* Rows of any element type: row L is the len[L] elements of `size` bytes at element
  * start[L] of data (rows of other ranks must not overlap this rank's).  Every rank has
  * filled its own rows and knows every len[L]; afterwards every rank holds every row.

@@ -128,7 +128,7 @@ static void print_estimates(FILE *f, const double *all, int size)
 {
     int r;
     if (all[C_ESTN] < 1.0) return;
-    fprintf(f, "stable-step estimates split among the ranks: per product 24 x nodes of the other ranks\n");
+    fprintf(f, "stable-step estimates split among the ranks: per product 8 x (3 x nodes of the other ranks + ranks - 1)\n");
     for (r = 0; r < size; r++) {
         const double *v = all + (size_t)r * C_N;
         fprintf(f, "  rank %3d estimate %.3f s in the loop; exchanges %.3f s over %.0f estimates (the prolog's too), "

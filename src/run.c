@@ -88,12 +88,18 @@ static int write_outputs(nm_case *cs, nm_solver *s, nm_outstate *o, const nm_run
 {
     const nm_control *c = &cs->ctl;
     nm_fields f;
-    int i, rc = NM_OK;
-    nm_force_share_points(s);   /* MPI: rank 0 writes, and needs every point's state */
+    int i, rc = NM_OK, fields = c->idisp || c->isigep || opt->vtk;
+    /* MPI: rank 0 writes, and needs every point's state for the field files (gathered to
+     * it alone); with none to write (only the history row: the energies, replicated)
+     * nothing moves and no field is computed (the semi-Lagrangian path shares its state
+     * with every rank here in any case) */
+    if (fields || s->sl) nm_force_gather_points(s);
     if (nm_par_rank() != 0) return nm_par_agree(NM_OK);
     nm_timer_start(NM_T_OUTPUT);
-    nm_solver_nodal_fields(s);
-    for (i = 0; i < 3 * s->n; i++) o->x[i] = cs->mdl.X[i] + s->u_node[i];
+    if (fields) {
+        nm_solver_nodal_fields(s);
+        for (i = 0; i < 3 * s->n; i++) o->x[i] = cs->mdl.X[i] + s->u_node[i];
+    }
     memset(&f, 0, sizeof f);
     f.n = s->n;
     f.step = s->step;
@@ -268,7 +274,7 @@ static int restart_save(const nm_solver *s, nm_outstate *o, const nm_run_options
     w.vtk_nfiles = o->vtk.nfiles;
     w.vtk_steps = o->vtk.steps;
     w.vtk_times = o->vtk.times;
-    nm_force_share_points((nm_solver *)s);   /* MPI: every point's state, then rank 0 writes */
+    nm_force_gather_points((nm_solver *)s);   /* MPI: every point's state to rank 0, which writes */
     if (nm_par_rank() != 0) return nm_par_agree(NM_OK);
     nm_timer_start(NM_T_OUTPUT);
     rc = nm_restart_write(opt->outdir, &o->key, s, &w, status, path, cap);

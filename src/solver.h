@@ -121,6 +121,10 @@ int nm_force_lagrangian(nm_solver *s, const double *d, double *fint);
  * output: rank 0 writes them); free the distribution. */
 int nm_force_owns_point(const nm_solver *s, int L);
 void nm_force_share_points(nm_solver *s);
+/* The same for the files rank 0 alone writes: on the Lagrangian path only rank 0
+ * receives the other ranks' points (nothing else reads them there); the semi-Lagrangian
+ * path shares them with every rank (nm_force_share_points). */
+void nm_force_gather_points(nm_solver *s);
 void nm_force_dist_free(nm_solver *s);
 
 /* Internal force of the semi-Lagrangian SNNI discretization (force_semilag.c): shape

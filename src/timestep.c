@@ -25,6 +25,7 @@
 #include "error.h"
 #include "mem.h"
 #include "parallel.h"
+#include "partition.h"
 #include "timestep.h"
 
 #define LANCZOS_MAX 300
@@ -166,17 +167,20 @@ static void point_tangent(const nm_material *mat, const double *hist, const int 
 }
 
 /* The operator split among the ranks (more than one; docs/notes/mpi.md): rank r owns
- * the nodes noff[r] .. noff[r+1] (contiguous, balanced by the number of row entries that
- * hold them) and computes their products (K w)_I: the stresses of every point whose row
- * holds one of its nodes (pts: its own and a halo that other ranks compute as well), then
+ * the nodes of one region of a recursive coordinate bisection of the initial positions
+ * (partition.h; balanced by the number of row entries that hold each node, + 1), and
+ * computes their products (K w)_I: the stresses of every point whose row holds one of
+ * its nodes (pts: its region's and a halo one support wide that other ranks compute as
+ * well; a compact region keeps that halo thin), then
  * per node the terms of those points in ascending point order (the transpose: copies of
  * the entries' gradients and second derivatives in that order, read in sequence), from 0.0: the order of the serial scatter, so the same
  * bits for any number of ranks.  One exchange per product: the products, 3 doubles per
- * node. */
+ * node (and a flag per rank). */
 typedef struct {
-    int *noff;          /* [nranks + 1] */
+    nm_par_map map;     /* node -> rank; this rank's nodes: nm_par_map_mine */
+    int nown;           /* their count */
     int *pts, npts;     /* the points whose rows hold this rank's nodes, ascending */
-    int *toff;          /* [own nodes + 1] this rank's nodes' entries in the transpose */
+    int *toff;          /* [nown + 1] this rank's nodes' entries in the transpose */
     int *tpt;           /* the point of each entry, per node in ascending point order */
     double *tg, *th;    /* its gradient (3) and second derivatives (6; NULL without) */
     double *st;         /* [24 n] the points' stresses */
@@ -209,55 +213,64 @@ static void apply_stiffness(const nm_smooth *sm, const nm_model *m, const materi
 static void apply_stiffness_split(const nm_smooth *sm, const nm_model *m, const material_state *ms, const double *w,
                                   double *kw)
 {
-    const split_op *sp = ms->split;
-    int j, I, t, me = nm_par_rank(), n0 = sp->noff[me];
+    split_op *sp = ms->split;
+    int j, t, count;
+    const int *own = nm_par_map_mine(&sp->map, &count);
     for (j = 0; j < sp->npts; j++) {
         int L = sp->pts[j];
         double lam, mu;
         point_tangent(&ms->mats[m->mat[L]], ms->hist, ms->hist_off, L, &lam, &mu);
         point_stresses(sm, lam, mu, L, w, sp->st + (size_t)sp->nst * L);
     }
-    for (I = n0; I < sp->noff[me + 1]; I++) {
-        double *f = kw + 3 * (size_t)I;
+    for (j = 0; j < sp->nown; j++) {
+        double *f = kw + 3 * (size_t)own[j];
         f[0] = f[1] = f[2] = 0.0;
-        for (t = sp->toff[I - n0]; t < sp->toff[I - n0 + 1]; t++)
+        for (t = sp->toff[j]; t < sp->toff[j + 1]; t++)
             entry_terms(sp->tg + 3 * (size_t)t, sp->th ? sp->th + 6 * (size_t)t : NULL,
                         sp->st + (size_t)sp->nst * sp->tpt[t], sm->vol[sp->tpt[t]], stab_weight(sm, sp->tpt[t]), f);
     }
-    nm_par_share_blocks(kw, 3 * sizeof(double), sp->noff);
+    nm_par_share_rows(&sp->map, kw, 3, NULL);
 }
 
 /* The split of the captured operator among nm_par_size() > 1 ranks (split_op): the
- * node ranges, then the transpose of this rank's nodes (a count over every entry, a fill
- * in ascending point order) and the points it reads. */
-static split_op *split_create(const nm_smooth *sm, int n)
+ * regions of the nodes (the same on every rank: the same positions and weights), then
+ * the transpose of this rank's nodes (a count over every entry, a fill in ascending
+ * point order) and the points it reads. */
+static split_op *split_create(const nm_smooth *sm, const nm_model *m)
 {
-    int size = nm_par_size(), me = nm_par_rank(), L, k, I, n0, n1;
+    int n = m->n, L, k, j;
     size_t nnz = (size_t)sm->nb.off[n];
+    const int *own;
     split_op *sp = nm_alloc(1, sizeof *sp, "stable-step split");
-    int *cnt = nm_alloc((size_t)n + 1, sizeof(int), "stable-step node entry counts");
-    sp->noff = nm_alloc((size_t)size + 1, sizeof(int), "stable-step ranges");
+    int *cnt = nm_alloc(2 * (size_t)n + 1, sizeof(int), "stable-step node entry counts"), *loc = cnt + n;
+    double *w = nm_alloc((size_t)n + 1, sizeof(double), "stable-step node weights");
     sp->pts = nm_alloc((size_t)n + 1, sizeof(int), "stable-step points");
-    for (k = 0; k < (int)nnz; k++) cnt[sm->nb.idx[k] + 1]++;
-    for (I = 0; I < n; I++) cnt[I + 1] += cnt[I];
-    nm_par_ranges(n, cnt, 1, 1, sp->noff);
-    n0 = sp->noff[me];
-    n1 = sp->noff[me + 1];
-    sp->toff = nm_alloc((size_t)(n1 - n0) + 1, sizeof(int), "stable-step transpose");
-    for (I = n0; I <= n1; I++) sp->toff[I - n0] = cnt[I] - cnt[n0];
-    sp->tpt = nm_alloc((size_t)sp->toff[n1 - n0] + 1, sizeof(int), "stable-step transpose points");
-    sp->tg = nm_alloc(3 * (size_t)sp->toff[n1 - n0] + 1, sizeof(double), "stable-step transpose gradients");
+    for (k = 0; k < (int)nnz; k++) cnt[sm->nb.idx[k]]++;
+    for (L = 0; L < n; L++) w[L] = (double)cnt[L] + 1.0;
+    nm_partition_rcb(n, m->X, w, nm_par_size(), -1, loc);
+    nm_par_map_build(&sp->map, n, loc, nm_par_size());
+    nm_free(w);
+    own = nm_par_map_mine(&sp->map, &sp->nown);
+    for (L = 0; L < n; L++) loc[L] = -1;
+    sp->toff = nm_alloc((size_t)sp->nown + 1, sizeof(int), "stable-step transpose");
+    for (j = 0; j < sp->nown; j++) {
+        loc[own[j]] = j;
+        sp->toff[j + 1] = sp->toff[j] + cnt[own[j]];
+    }
+    sp->tpt = nm_alloc((size_t)sp->toff[sp->nown] + 1, sizeof(int), "stable-step transpose points");
+    sp->tg = nm_alloc(3 * (size_t)sp->toff[sp->nown] + 1, sizeof(double), "stable-step transpose gradients");
     if (sm->hess)
-        sp->th = nm_alloc(6 * (size_t)sp->toff[n1 - n0] + 1, sizeof(double), "stable-step transpose second derivatives");
-    for (I = n0; I < n1; I++) cnt[I] = sp->toff[I - n0];   /* fill positions */
+        sp->th = nm_alloc(6 * (size_t)sp->toff[sp->nown] + 1, sizeof(double), "stable-step transpose second derivatives");
+    for (j = 0; j < sp->nown; j++) cnt[j] = sp->toff[j];   /* fill positions */
     for (L = 0; L < n; L++) {
         int reads = 0;
         for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++) {
-            I = sm->nb.idx[k];
-            if (I < n0 || I >= n1) continue;
-            memcpy(sp->tg + 3 * (size_t)cnt[I], sm->grad + 3 * (size_t)k, 3 * sizeof(double));
-            if (sp->th) memcpy(sp->th + 6 * (size_t)cnt[I], sm->hess + 6 * (size_t)k, 6 * sizeof(double));
-            sp->tpt[cnt[I]++] = L;
+            int at;
+            if ((j = loc[sm->nb.idx[k]]) < 0) continue;
+            at = cnt[j]++;
+            memcpy(sp->tg + 3 * (size_t)at, sm->grad + 3 * (size_t)k, 3 * sizeof(double));
+            if (sp->th) memcpy(sp->th + 6 * (size_t)at, sm->hess + 6 * (size_t)k, 6 * sizeof(double));
+            sp->tpt[at] = L;
             reads = 1;
         }
         if (reads) sp->pts[sp->npts++] = L;
@@ -271,7 +284,7 @@ static split_op *split_create(const nm_smooth *sm, int n)
 static void split_free(split_op *sp)
 {
     if (!sp) return;
-    nm_free(sp->noff);
+    nm_par_map_free(&sp->map);
     nm_free(sp->pts);
     nm_free(sp->toff);
     nm_free(sp->tg);
@@ -307,11 +320,10 @@ void nm_timestep_comm(int *estimates, double *products, double *bytes, double *s
 }
 
 /* Bytes one product of the split brings this rank (docs/notes/mpi.md): the products of
- * the nodes of the other ranks. */
+ * the nodes of the other ranks and their flags. */
 static double split_bytes(const split_op *sp, int n)
 {
-    int me = nm_par_rank();
-    return 24.0 * (double)(n - (sp->noff[me + 1] - sp->noff[me]));
+    return 8.0 * (3.0 * (double)(n - sp->nown) + (double)(nm_par_size() - 1));
 }
 
 static int estimate_at(const nm_smooth *sm, const nm_model *m, const nm_material *mats, const double *hist,
@@ -325,7 +337,7 @@ static int estimate_at(const nm_smooth *sm, const nm_model *m, const nm_material
     ms.split = NULL;
     if (nm_par_size() > 1) {   /* every rank estimates together on the same data */
         double b0 = nm_par_comm_bytes(), t0 = nm_par_comm_seconds();
-        ms.split = split_create(sm, m->n);
+        ms.split = split_create(sm, m);
         rc = lanczos_estimate(sm, m, &ms, stop, want_node, info);
         comm.estimates++;
         comm.bytes += nm_par_comm_bytes() - b0;
