@@ -816,19 +816,21 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
  * node's sums run over its points in ascending order from 0.0, whatever the cut (issue
  * 12).  Entries a point did not stabilize hold +0.0, which leaves a sum that started at
  * +0.0 bit for bit unchanged. */
-static void accumulate_point(nm_semilag *sl, int nnb, const int *nb, const row_parts *p, double *fint)
+static void accumulate_point(nm_semilag *sl, int nnb, const int *nb, const row_parts *p, const unsigned char *only,
+                             double *fint)
 {
     int k, i;
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
+        if (only && !only[nb[k]]) continue;
         for (i = 0; i < 3; i++) fI[i] += p->f[3 * k + i];
     }
     if (p->fs)
         for (k = 0; k < nnb; k++)
-            for (i = 0; i < 3; i++) sl->st.fstab[3 * (size_t)nb[k] + i] += p->fs[3 * k + i];
+            for (i = 0; i < 3 && (!only || only[nb[k]]); i++) sl->st.fstab[3 * (size_t)nb[k] + i] += p->fs[3 * k + i];
     if (p->fha)
         for (k = 0; k < nnb; k++)
-            for (i = 0; i < 3; i++) {
+            for (i = 0; i < 3 && (!only || only[nb[k]]); i++) {
                 sl->st.fhg[3 * (size_t)nb[k] + i] += p->fha[3 * k + i];
                 sl->st.fhg[3 * (size_t)nb[k] + i] += p->fhb[3 * k + i];
             }
@@ -1057,6 +1059,28 @@ static void distribute_points(nm_solver *s, int searched)
     nm_free(w);
 }
 
+/* Node I is pure on this rank when the rank owns it and no point of another rank has
+ * it among its candidates (a row's nodes are among its point's candidates): only this
+ * rank's points add to it then, in ascending order in the point loop, which sums it as
+ * the serial loop does; the split assembly's walk sums the others (semilag_split.h).
+ * Rebuilt when the cut or the candidate lists change. */
+static void mark_pure_nodes(nm_solver *s)
+{
+    nm_semilag *sl = s->sl;
+    const nm_par_map *m = &s->dist->map;
+    const nm_csr *c = &sl->st.cand.rows;
+    unsigned char *pure = sl->wk.gx.pure;
+    int me = nm_par_rank(), L, k;
+    if (pure && sl->wk.gx.pure_cut == s->dist->cuts && sl->wk.gx.pure_search == sl->st.cand.searches) return;
+    if (!pure) pure = sl->wk.gx.pure = nm_alloc((size_t)s->n + 1, 1, "pure nodes");
+    for (L = 0; L < s->n; L++) pure[L] = m->owner[L] == me;
+    for (L = 0; L < s->n; L++)
+        if (m->owner[L] != me)
+            for (k = c->off[L]; k < c->off[L + 1]; k++) pure[c->idx[k]] = 0;
+    sl->wk.gx.pure_cut = s->dist->cuts;
+    sl->wk.gx.pure_search = sl->st.cand.searches;
+}
+
 /* The per-point arrays of the shared rows (gx, semilag.h); this rank's rows start empty. */
 static void ensure_shared_rows(nm_semilag *sl, int n)
 {
@@ -1107,6 +1131,28 @@ static void count_split_contact(nm_solver *s, int L, int nnb, const int *nb)
 }
 
 /* Point L's row (block offset o, nnb entries) to the end of this rank's rows in gx. */
+/* The entries of the block's row at o (nnb of them) that the point loop did not sum
+ * (their nodes are not pure: another rank's, or read by another rank's points) to this
+ * rank's rows at g; returns their count. */
+static int keep_halo_entries(nm_semilag *sl, int o, int nnb, size_t g)
+{
+    nm_semilag_work *w = &sl->wk;
+    int k, kept = 0;
+    for (k = 0; k < nnb; k++) {
+        size_t e = (size_t)o + (size_t)k, to = g + (size_t)kept;
+        if (w->gx.pure[w->bnb[e]]) continue;
+        w->gx.nb[to] = w->bnb[e];
+        memcpy(w->gx.f + 3 * to, w->bf + 3 * e, 3 * sizeof(double));
+        if (w->gx.fs) memcpy(w->gx.fs + 3 * to, w->bfs + 3 * e, 3 * sizeof(double));
+        if (w->gx.fha) {
+            memcpy(w->gx.fha + 3 * to, w->bfha + 3 * e, 3 * sizeof(double));
+            memcpy(w->gx.fhb + 3 * to, w->bfhb + 3 * e, 3 * sizeof(double));
+        }
+        kept++;
+    }
+    return kept;
+}
+
 static void keep_row(nm_solver *s, int L, int o, int nnb)
 {
     nm_semilag *sl = s->sl;
@@ -1116,8 +1162,13 @@ static void keep_row(nm_solver *s, int L, int o, int nnb)
     w->gx.goff[L] = (int)g;
     if (nnb == 0) return;
     own_rows_room(sl, g + (size_t)nnb);
-    w->gx.used += (size_t)nnb;
     if (sl->ct && w->mixed_row[L]) count_split_contact(s, L, nnb, w->bnb + o);
+    if (!sl->st.estimate_due) {   /* the capture needs every entry; otherwise the halo's only */
+        w->gx.len[L] = keep_halo_entries(sl, o, nnb, g);
+        w->gx.used += (size_t)w->gx.len[L];
+        return;
+    }
+    w->gx.used += (size_t)nnb;
     memcpy(w->gx.nb + g, w->bnb + o, (size_t)nnb * sizeof(int));
     memcpy(w->gx.f + 3 * g, w->bf + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
     if (w->gx.fs) memcpy(w->gx.fs + 3 * g, w->bfs + 3 * (size_t)o, 3 * (size_t)nnb * sizeof(double));
@@ -1336,7 +1387,8 @@ static int point_block(nm_solver *s, const double *d, const int *mine, int j0, i
         if (!sl->wk.bskip[b]) {
             assemble_point(s, sl, L, nnb, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o,
                            sl->stab ? sl->wk.bq + (size_t)sl->stab_dim * (size_t)o : NULL, &p);
-            if (!exch) accumulate_point(sl, nnb, sl->wk.bnb + o, &p, fint);
+            /* with ranks: only the nodes no other rank's point adds to (mark_pure_nodes) */
+            accumulate_point(sl, nnb, sl->wk.bnb + o, &p, exch ? sl->wk.gx.pure : NULL, fint);
             if (sl->vci)
                 vci_gather(sl, s, L, nnb, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o, sl->wk.bsurf[b]);
         }
@@ -1417,7 +1469,10 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint)
     bytes0 = nm_par_comm_bytes();   /* the search's exchange is counted apart (nm_slcand_comm) */
     distribute_points(s, sl->st.cand.searches != searches);
     exch = exchanging(s);
-    if (exch) ensure_shared_rows(sl, n);
+    if (exch) {
+        ensure_shared_rows(sl, n);
+        mark_pure_nodes(s);
+    }
     begin_evaluation(s, fint);
     if (sl->st.estimate_due) nm_semilag_capture_begin(sl);
     mine = owned_points(s, &count);

@@ -691,5 +691,6 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_free(sl->wk.gx.all); nm_free(sl->wk.gx.sph_off); nm_free(sl->wk.gx.f); nm_free(sl->wk.gx.fs); nm_free(sl->wk.gx.fha);
     nm_free(sl->wk.gx.fhb); nm_free(sl->wk.gx.grad); nm_free(sl->wk.gx.hess); nm_free(sl->wk.gx.pt);
     nm_free(sl->wk.gx.sbuf); nm_free(sl->wk.gx.rbuf); nm_free(sl->wk.gx.scount); nm_free(sl->wk.gx.nodes); nm_free(sl->wk.gx.goff);
+    nm_free(sl->wk.gx.pure);
     nm_free(sl);
 }

@@ -227,6 +227,12 @@ typedef struct nm_semilag_work {
         unsigned char *sbuf, *rbuf;
         size_t scap, rcap, *scount, *rcount;   /* bytes; [nranks] each */
         double *nodes;              /* [9n] f_int, fstab, fhg of each node */
+        /* [n] 1: node I is this rank's and no point of another rank has it among its
+         * candidates, so only this rank's points add to it: summed in the point loop, its
+         * entries not kept (force_semilag.c mark_pure_nodes); for cut pure_cut and the
+         * lists of search pure_search */
+        unsigned char *pure;
+        int pure_cut, pure_search;
     } gx;
 } nm_semilag_work;
 

@@ -123,7 +123,7 @@ static void add_own_row(nm_semilag *sl, const int *owner, int me, int L, size_t 
     int k;
     for (k = 0; k < w->gx.len[L]; k++) {
         size_t e = g + (size_t)k, I = (size_t)w->gx.nb[e];
-        if (owner[I] != me) continue;
+        if (owner[I] != me || w->gx.pure[I]) continue;   /* pure: summed in the point loop */
         add_entry(sl, I, w->gx.f + 3 * e, w->gx.fs ? w->gx.fs + 3 * e : NULL, w->gx.fha ? w->gx.fha + 3 * e : NULL,
                   w->gx.fhb ? w->gx.fhb + 3 * e : NULL, fint);
     }
