@@ -196,34 +196,32 @@ static void move_points(nm_solver *s, const int *old)
     nm_free(count);
 }
 
-void nm_force_share_points(nm_solver *s)
-{
-    nm_par_map *m;
-    if (!s->dist || s->dist->map.nranks == 1) return;
-    if (s->sl) {   /* the semi-Lagrangian path's own state (force_semilag.c) */
-        nm_force_semilag_share_points(s);
-        return;
-    }
-    m = &s->dist->map;
-    if (s->F) nm_par_share_rows(m, s->F, 9, NULL);
-    nm_par_share_rows(m, s->sig, 6, NULL);
-    nm_par_share_rows(m, s->eps, 6, NULL);
-    if (s->hist) nm_par_share_rows(m, s->hist, 0, s->hist_off);
-}
-
-void nm_force_gather_points(nm_solver *s)
+/* Every point's state through mv: to every rank (nm_par_share_rows) or to rank 0 alone
+ * (nm_par_gather_rows); the semi-Lagrangian path's own state in force_semilag.c. */
+static void move_point_state(nm_solver *s, void (*mv)(nm_par_map *, double *, int, const int *))
 {
     nm_par_map *m;
     if (!s->dist || s->dist->map.nranks == 1) return;
     if (s->sl) {
-        nm_force_share_points(s);
+        if (mv == nm_par_gather_rows) nm_force_semilag_gather_points(s);
+        else nm_force_semilag_share_points(s);
         return;
     }
     m = &s->dist->map;
-    nm_par_gather_rows(m, s->F, 9, NULL);
-    nm_par_gather_rows(m, s->sig, 6, NULL);
-    nm_par_gather_rows(m, s->eps, 6, NULL);
-    if (s->hist) nm_par_gather_rows(m, s->hist, 0, s->hist_off);
+    if (s->F) mv(m, s->F, 9, NULL);
+    mv(m, s->sig, 6, NULL);
+    mv(m, s->eps, 6, NULL);
+    if (s->hist) mv(m, s->hist, 0, s->hist_off);
+}
+
+void nm_force_share_points(nm_solver *s)
+{
+    move_point_state(s, nm_par_share_rows);
+}
+
+void nm_force_gather_points(nm_solver *s)
+{
+    move_point_state(s, nm_par_gather_rows);
 }
 
 int nm_force_owns_point(const nm_solver *s, int L)

@@ -985,28 +985,40 @@ static const int *owned_points(nm_solver *s, int *count)
     return sl->wk.gx.all;
 }
 
-void nm_force_semilag_share_points(nm_solver *s)
+/* Every array of the point state through mv: to every rank (nm_par_share_rows) or to
+ * rank 0 alone (nm_par_gather_rows). */
+static void move_point_state(nm_solver *s, void (*mv)(nm_par_map *, double *, int, const int *))
 {
     nm_semilag *sl = s->sl;
     nm_par_map *m;
     int L;
     if (!exchanging(s)) return;
     m = &s->dist->map;
-    nm_par_share_rows(m, s->sig, 6, NULL);
-    nm_par_share_rows(m, s->eps, 6, NULL);
-    if (s->hist) nm_par_share_rows(m, s->hist, 0, s->hist_off);
-    nm_par_share_rows(m, sl->st.vol, 1, NULL);
-    nm_par_share_rows(m, sl->st.h, 1, NULL);
-    if (sl->st.sstab) nm_par_share_rows(m, sl->st.sstab, 18, NULL);
-    if (sl->st.spts) nm_par_share_rows(m, sl->st.spts, 36, NULL);
-    if (sl->st.hg) nm_par_share_rows(m, sl->st.hg, 3, NULL);
+    mv(m, s->sig, 6, NULL);
+    mv(m, s->eps, 6, NULL);
+    if (s->hist) mv(m, s->hist, 0, s->hist_off);
+    mv(m, sl->st.vol, 1, NULL);
+    mv(m, sl->st.h, 1, NULL);
+    if (sl->st.sstab) mv(m, sl->st.sstab, 18, NULL);
+    if (sl->st.spts) mv(m, sl->st.spts, 36, NULL);
+    if (sl->st.hg) mv(m, sl->st.hg, 3, NULL);
     if (sl->st.sphist && s->hist) {
         if (!sl->wk.gx.sph_off) {
             sl->wk.gx.sph_off = nm_alloc((size_t)s->n + 1, sizeof(int), "stress-point history offsets");
             for (L = 0; L <= s->n; L++) sl->wk.gx.sph_off[L] = 6 * s->hist_off[L];
         }
-        nm_par_share_rows(m, sl->st.sphist, 0, sl->wk.gx.sph_off);
+        mv(m, sl->st.sphist, 0, sl->wk.gx.sph_off);
     }
+}
+
+void nm_force_semilag_share_points(nm_solver *s)
+{
+    move_point_state(s, nm_par_share_rows);
+}
+
+void nm_force_semilag_gather_points(nm_solver *s)
+{
+    move_point_state(s, nm_par_gather_rows);
 }
 
 /* Bytes this rank receives in one nm_force_semilag_share_points (docs/notes/mpi.md):

@@ -91,9 +91,8 @@ static int write_outputs(nm_case *cs, nm_solver *s, nm_outstate *o, const nm_run
     int i, rc = NM_OK, fields = c->idisp || c->isigep || opt->vtk;
     /* MPI: rank 0 writes, and needs every point's state for the field files (gathered to
      * it alone); with none to write (only the history row: the energies, replicated)
-     * nothing moves and no field is computed (the semi-Lagrangian path shares its state
-     * with every rank here in any case) */
-    if (fields || s->sl) nm_force_gather_points(s);
+     * nothing moves and no field is computed */
+    if (fields) nm_force_gather_points(s);
     if (nm_par_rank() != 0) return nm_par_agree(NM_OK);
     nm_timer_start(NM_T_OUTPUT);
     if (fields) {

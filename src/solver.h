@@ -121,9 +121,9 @@ int nm_force_lagrangian(nm_solver *s, const double *d, double *fint);
  * output: rank 0 writes them); free the distribution. */
 int nm_force_owns_point(const nm_solver *s, int L);
 void nm_force_share_points(nm_solver *s);
-/* The same for the files rank 0 alone writes: on the Lagrangian path only rank 0
- * receives the other ranks' points (nothing else reads them there); the semi-Lagrangian
- * path shares them with every rank (nm_force_share_points). */
+/* The same for the files rank 0 alone writes: only rank 0 receives the other ranks'
+ * points (nothing else reads them between the re-cuts and re-estimates, which share them
+ * with every rank themselves). */
 void nm_force_gather_points(nm_solver *s);
 void nm_force_dist_free(nm_solver *s);
 
@@ -134,5 +134,8 @@ int nm_force_semilag(nm_solver *s, const double *d, double *fint);
 /* MPI: every point's semi-Lagrangian state (stresses, histories, V, h, stabilization
  * stresses and stress points, particle-mode forces) from its owner to every rank. */
 void nm_force_semilag_share_points(nm_solver *s);
+/* The same to rank 0 alone (for the files it writes: output, restart; the re-cut and
+ * the re-estimate share the state with every rank themselves). */
+void nm_force_semilag_gather_points(nm_solver *s);
 
 #endif
