@@ -38,7 +38,7 @@ int nm_chol_factor(int n, double *a, double tol)
 }
 
 /* Forward substitution L y = b, then back substitution L^T x = y. */
-void nm_chol_solve(int n, const double *l, double *b)
+static void chol_solve(int n, const double *l, double *b)
 {
     int i, j;
     for (i = 0; i < n; i++) {
@@ -51,6 +51,24 @@ void nm_chol_solve(int n, const double *l, double *b)
         double s = b[i];
         for (j = i + 1; j < n; j++) s -= l[j * n + i] * b[j];
         b[i] = s / l[i * n + i];
+    }
+}
+
+void nm_chol_solve(int n, const double *l, double *b)
+{
+    chol_solve(n, l, b);
+}
+
+/* C = A^-1 column by column, C e_c = solve(e_c): chol_solve with n = 4 known, unrolled
+ * by the compiler (the operations and their order those of nm_chol_solve). */
+void nm_chol_inverse4(const double l[16], double c[16])
+{
+    int r, k;
+    for (k = 0; k < 4; k++) {
+        double t[4];
+        for (r = 0; r < 4; r++) t[r] = r == k ? 1.0 : 0.0;
+        chol_solve(4, l, t);
+        for (r = 0; r < 4; r++) c[4 * r + k] = t[r];
     }
 }
 

@@ -14,6 +14,9 @@ int nm_chol_factor(int n, double *a, double tol);
 
 /* Solve L L^T x = b in place (b overwritten by x) with the factor from nm_chol_factor. */
 void nm_chol_solve(int n, const double *l, double *b);
+/* The inverse of a 4x4 A = L L^T from its factor l (row-major), the columns of nm_chol_solve
+ * applied to e_0..e_3, to the byte. */
+void nm_chol_inverse4(const double l[16], double c[16]);
 
 /* Reciprocal condition number estimate in the 1-norm, rcond = 1 / (|A|_1 |A^-1|_1),
  * from the original matrix a (row-major, full) and its Cholesky factor l.  For n <= 10

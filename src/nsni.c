@@ -98,6 +98,30 @@ static double positive_part(double x)
     return 0.5 * (x + fabs(x));
 }
 
+/* 1-D spline values w(t) alone (rows without derivatives), each by the operations of
+ * spline_values_and_slopes below. */
+static void spline_values(int deg, int m, const double *t, double *w)
+{
+    int j;
+    if (deg == 4) {
+        for (j = 0; j < m; j++) {
+            double u = fabs(t[j]) * 2.5;
+            double a = positive_part(2.5 - u), b = positive_part(1.5 - u), c = positive_part(0.5 - u);
+            double a3 = a * a * a, b3 = b * b * b, c3 = c * c * c;
+            w[j] = (1.0 / 24.0) * (a3 * a) - (5.0 / 24.0) * (b3 * b) + (10.0 / 24.0) * (c3 * c);
+        }
+    } else if (deg == 3) {
+        for (j = 0; j < m; j++) {
+            double u = fabs(t[j]) * 2.0;
+            double a = positive_part(2.0 - u), b = positive_part(1.0 - u);
+            w[j] = (1.0 / 6.0) * (a * a * a) - (4.0 / 6.0) * (b * b * b);
+        }
+    } else {
+        double dummy;
+        for (j = 0; j < m; j++) w[j] = nm_bspline(deg, t[j], &dummy);
+    }
+}
+
 /* 1-D spline w(t) on [-1, 1] and its slope dw/dt at m arguments (kernel.c's nm_bspline;
  * degrees 4 and 3 written out in the mirror truncated-power form, branch-free):
  *   B_4(u) = [(5/2 - u)_+^4 - 5 (3/2 - u)_+^4 + 10 (1/2 - u)_+^4] / 24,   u = 5/2 |t|
@@ -106,6 +130,10 @@ static double positive_part(double x)
 static void spline_values_and_slopes(int deg, int m, const double *t, double *w, double *dw)
 {
     int j;
+    if (!dw) {   /* values only: the same operations for w */
+        spline_values(deg, m, t, w);
+        return;
+    }
     if (deg == 4) {
         for (j = 0; j < m; j++) {
             double u = fabs(t[j]) * 2.5, sg = t[j] >= 0.0 ? 1.0 : -1.0;
@@ -126,9 +154,9 @@ static void spline_values_and_slopes(int deg, int m, const double *t, double *w,
     }
 }
 
-/* Survivors (nodes whose support covers xL), their windows and window gradients. */
+/* Survivors (nodes whose support covers xL), their windows and (grads 1) window gradients. */
 static int windows(nm_nsni_ws *w, const double xL[3], int ncand, const int *cand,
-                   const double *x, const double *a, const double *ainv)
+                   const double *x, const double *a, const double *ainv, int grads)
 {
     int k, ns = 0, j;
     if (!w->rk.kern.spherical) {
@@ -141,7 +169,14 @@ static int windows(nm_nsni_ws *w, const double xL[3], int ncand, const int *cand
             w->surv[ns] = k;
             ns += (fabs(t[0]) < 1.0) & (fabs(t[1]) < 1.0) & (fabs(t[2]) < 1.0);
         }
-        spline_values_and_slopes(w->rk.kern.degree, 3 * ns, w->t, w->w, w->dw);
+        spline_values_and_slopes(w->rk.kern.degree, 3 * ns, w->t, w->w, grads ? w->dw : NULL);
+        if (!grads) {
+            for (j = 0; j < ns; j++) {
+                const double *wv = w->w + 3 * (size_t)j;
+                w->phi[j] = wv[0] * wv[1] * wv[2];
+            }
+            return ns;
+        }
         for (j = 0; j < ns; j++) {
             const double *ai = ainv + 3 * (size_t)cand[w->surv[j]], *wv = w->w + 3 * (size_t)j;
             const double *dv = w->dw + 3 * (size_t)j;
@@ -200,11 +235,27 @@ static void two_sums(int ns, const double *restrict pa, const double *restrict p
     memcpy(sb, mb, sizeof mb);
 }
 
+/* sum_j pa_j q_j alone, the operations of two_sums' first sum. */
+static void one_sum(int ns, const double *restrict pa, const double *restrict zx, const double *restrict zy,
+                    const double *restrict zz, double sa[10])
+{
+    double ma[10];
+    int j, e;
+    memset(ma, 0, sizeof ma);
+    for (j = 0; j < ns; j++) {
+        double q[10];
+        basis_products(zx[j], zy[j], zz[j], q);
+        for (e = 0; e < 10; e++) ma[e] += pa[j] * q[e];
+    }
+    memcpy(sa, ma, sizeof ma);
+}
+
 /* The moment matrix M = sum phi_I H_I H_I^T and its window derivatives
  * D_k = sum d_k phi_I H_I H_I^T (packed lower, PK), each summed over the survivors in
- * order; first the scaled offsets z_I = (x_L - x_I)/s, kept for the last pass. */
+ * order (D only when asked: D non-NULL); first the scaled offsets z_I = (x_L - x_I)/s,
+ * kept for the last pass. */
 static void moment_sums(nm_nsni_ws *w, const double xL[3], double invs, int ns, const int *cand, const double *x,
-                        double M[10], double D[3][10])
+                        double M[10], double (*D)[10])
 {
     int j;
     for (j = 0; j < ns; j++) {
@@ -212,6 +263,10 @@ static void moment_sums(nm_nsni_ws *w, const double xL[3], double invs, int ns, 
         w->zd[0][j] = (xL[0] - xi[0]) * invs;
         w->zd[1][j] = (xL[1] - xi[1]) * invs;
         w->zd[2][j] = (xL[2] - xi[2]) * invs;
+    }
+    if (!D) {
+        one_sum(ns, w->p[0], w->zd[0], w->zd[1], w->zd[2], M);
+        return;
     }
     two_sums(ns, w->p[0], w->p[1], w->zd[0], w->zd[1], w->zd[2], M, D[0]);
     two_sums(ns, w->p[2], w->p[3], w->zd[0], w->zd[1], w->zd[2], D[1], D[2]);
@@ -285,20 +340,20 @@ int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const in
                 const double *x, const double *a, const double *ainv,
                 int *nb, double *psi, double *grad, double *hess, int *nnb, double *rcond)
 {
-    double M[10], D[3][10], Mf[16], Lf[16], C[16], dM[16], t4[4], dC[3][3][4], invs;
+    double M[10], D[3][10], Mf[16], Lf[16], C[16], dM[16], dC[3][3][4], invs;
     int ns, k, jj, r, c;
     *nnb = 0;
     if (!(h > 0.0) || !isfinite(h))
         return nm_fail(NULL, 0, "NSNI: cell side %g at (%.9g, %.9g, %.9g), expected > 0", h, xL[0], xL[1], xL[2]);
     if (ncand > w->cap) grow(w, ncand);
     invs = 1.0 / h;
-    ns = windows(w, xL, ncand, cand, x, a, ainv);
+    ns = windows(w, xL, ncand, cand, x, a, ainv, hess != NULL || w->rk.kern.spherical);
     w->last_cover = ns;
     w->last_singular = ns < 4;
     if (ns < 4)
         return nm_fail(NULL, 0, "NSNI: moment matrix singular at (%.9g, %.9g, %.9g): %d nodes cover the point, "
                        "NORDER 1 needs at least 4 with a non-degenerate spread", xL[0], xL[1], xL[2], ns);
-    moment_sums(w, xL, invs, ns, cand, x, M, D);
+    moment_sums(w, xL, invs, ns, cand, x, M, hess ? D : NULL);
     /* centroid: sum phi (x_I - x_L) / sum phi = -s M_0d / M_00, with z = (x_L - x_I)/s */
     for (k = 0; k < 3; k++) w->centroid[k] = M[0] > 0.0 ? -h * M[PK[0][k + 1]] / M[0] : 0.0;
     /* C = M^-1 by one Cholesky factorization and four solves */
@@ -310,11 +365,7 @@ int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const in
                        "but their spread is degenerate", xL[0], xL[1], xL[2], ns);
     }
     if (rcond) *rcond = nm_chol_rcond(4, Mf, Lf);
-    for (c = 0; c < 4; c++) {
-        for (r = 0; r < 4; r++) t4[r] = r == c ? 1.0 : 0.0;
-        nm_chol_solve(4, Lf, t4);
-        for (r = 0; r < 4; r++) C[4 * r + c] = t4[r];
-    }
+    nm_chol_inverse4(Lf, C);
     /* d_k C e_(j+1) = -C (d_k M) C e_(j+1), d_k M = D_k + (e_(k+1) m0^T + m0 e_(k+1)^T) / s */
     if (hess)
         for (k = 0; k < 3; k++) {
