@@ -533,13 +533,14 @@ int nm_contact_frame_at(const nm_contact *ct, int L, int nnb, const int *nb, con
 void nm_contact_own_increment(const nm_contact *ct, nm_contact_frame *fr, int nnb, const int *nb,
                               const double *psi, const double *d, const double *dprev)
 {
-    int k, i;
-    fr->dbar[0] = fr->dbar[1] = fr->dbar[2] = 0.0;
+    double dbar[3] = {0.0, 0.0, 0.0}, wown = fr->wown;   /* in locals: fr may alias nothing read here, */
+    int k, i, bL = fr->bL;                              /* but the compiler cannot know it */
     for (k = 0; k < nnb; k++) {
         const double *dI = d + 3 * (size_t)nb[k], *pI = dprev + 3 * (size_t)nb[k];
-        if (ct->body[nb[k]] != fr->bL) continue;
-        for (i = 0; i < 3; i++) fr->dbar[i] += psi[k] * (dI[i] - pI[i]) / fr->wown;
+        if (ct->body[nb[k]] != bL) continue;
+        for (i = 0; i < 3; i++) dbar[i] += psi[k] * (dI[i] - pI[i]) / wown;
     }
+    for (i = 0; i < 3; i++) fr->dbar[i] = dbar[i];
 }
 
 void nm_contact_node_increment(const nm_contact *ct, const nm_contact_frame *fr, double beta, int I,
@@ -563,18 +564,20 @@ void nm_contact_node_increment(const nm_contact *ct, const nm_contact_frame *fr,
 void nm_contact_gradient(const nm_contact *ct, const nm_contact_frame *fr, double beta, int nnb, const int *nb,
                          const double *grad, const double *d, const double *dprev, double G[9])
 {
+    double Gl[9];   /* the sums in locals (G may alias the inputs as far as the compiler knows) */
     int k, i;
-    memset(G, 0, 9 * sizeof(double));
+    memset(Gl, 0, sizeof Gl);
     for (k = 0; k < nnb; k++) {
         const double *g = grad + 3 * k;
         double du[3];
         nm_contact_node_increment(ct, fr, beta, nb[k], d, dprev, du);
         for (i = 0; i < 3; i++) {
-            G[3 * i + 0] += du[i] * g[0];
-            G[3 * i + 1] += du[i] * g[1];
-            G[3 * i + 2] += du[i] * g[2];
+            Gl[3 * i + 0] += du[i] * g[0];
+            Gl[3 * i + 1] += du[i] * g[1];
+            Gl[3 * i + 2] += du[i] * g[2];
         }
     }
+    memcpy(G, Gl, sizeof Gl);
 }
 
 /* sigma g for a Voigt stress S (xx yy zz xy yz xz), times V. */

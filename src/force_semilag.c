@@ -740,9 +740,9 @@ static void gradient_share(const double T[18], const double h[6], double w, doub
 
 static void stabilization_forces(nm_semilag *sl, int L, const stab_row *r, double *f, double *fs)
 {
-    const double *T = sl->st.sstab + 18 * (size_t)L;
-    double V = sl->st.vol[L], w = V * sl->st.h[L] * sl->st.h[L] / 12.0;
+    double T[18], V = sl->st.vol[L], w = V * sl->st.h[L] * sl->st.h[L] / 12.0;
     int k, i;
+    memcpy(T, sl->st.sstab + 18 * (size_t)L, sizeof T);   /* in locals: not reloaded after each store to f */
     for (k = 0; k < r->nnb; k++) {
         double st[3];
         int c = r->map ? r->map[k] : k;
@@ -782,12 +782,11 @@ static row_parts block_parts(const nm_semilag *sl, int o)
 static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
                            const double *grad, const double *q, const row_parts *p)
 {
-    double *f = p->f;
-    const double *S = s->sig + 6 * (size_t)L;
-    double V = sl->st.vol[L];
+    double *f = p->f, S[6], V = sl->st.vol[L];
     nm_contact_frame frame;
     const nm_contact_frame *fr = point_frame(sl, L, nnb, nb, psi, grad, &frame);
     int k;
+    memcpy(S, s->sig + 6 * (size_t)L, sizeof S);   /* in locals: not reloaded after each store to f */
     if (p->fs) memset(p->fs, 0, 3 * (size_t)nnb * sizeof(double));
     if (p->fha) {
         memset(p->fha, 0, 3 * (size_t)nnb * sizeof(double));
@@ -818,19 +817,21 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
  * +0.0 bit for bit unchanged. */
 static void accumulate_point(nm_semilag *sl, int nnb, const int *nb, const row_parts *p, double *fint)
 {
+    const double *f = p->f, *fs = p->fs, *fha = p->fha, *fhb = p->fhb;
+    double *fstab = sl->st.fstab, *fhg = sl->st.fhg;
     int k, i;
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
-        for (i = 0; i < 3; i++) fI[i] += p->f[3 * k + i];
+        for (i = 0; i < 3; i++) fI[i] += f[3 * k + i];
     }
-    if (p->fs)
+    if (fs)
         for (k = 0; k < nnb; k++)
-            for (i = 0; i < 3; i++) sl->st.fstab[3 * (size_t)nb[k] + i] += p->fs[3 * k + i];
-    if (p->fha)
+            for (i = 0; i < 3; i++) fstab[3 * (size_t)nb[k] + i] += fs[3 * k + i];
+    if (fha)
         for (k = 0; k < nnb; k++)
             for (i = 0; i < 3; i++) {
-                sl->st.fhg[3 * (size_t)nb[k] + i] += p->fha[3 * k + i];
-                sl->st.fhg[3 * (size_t)nb[k] + i] += p->fhb[3 * k + i];
+                fhg[3 * (size_t)nb[k] + i] += fha[3 * k + i];
+                fhg[3 * (size_t)nb[k] + i] += fhb[3 * k + i];
             }
 }
 
