@@ -648,9 +648,9 @@ static void hourglass_increment(nm_semilag *sl, const nm_material *mat, const do
 static void hourglass_forces(nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
                              const nm_contact_frame *fr, double *f, double *fha, double *fhb)
 {
-    const double *H = sl->st.hg + 3 * (size_t)L;
-    double rest[3] = {0.0, 0.0, 0.0};
+    double H[3], rest[3] = {0.0, 0.0, 0.0};
     int k, i;
+    for (i = 0; i < 3; i++) H[i] = sl->st.hg[3 * (size_t)L + i];   /* in locals: not reloaded after each store */
     for (k = 0; k < nnb; k++) {
         double st[3];
         nm_hourglass_share(H, L, nb[k], psi[k], st);

@@ -13,10 +13,12 @@ double nm_hourglass_stiffness(double c, double M, double V, double h)
 
 void nm_hourglass_departure(const double duL[3], int nnb, const double *psi, const double *du, double del[3])
 {
+    double s[3];   /* in locals: del may alias the inputs as far as the compiler knows */
     int j, i;
-    for (i = 0; i < 3; i++) del[i] = duL[i];
+    for (i = 0; i < 3; i++) s[i] = duL[i];
     for (j = 0; j < nnb; j++)
-        for (i = 0; i < 3; i++) del[i] -= psi[j] * du[3 * j + i];
+        for (i = 0; i < 3; i++) s[i] -= psi[j] * du[3 * j + i];
+    for (i = 0; i < 3; i++) del[i] = s[i];
 }
 
 void nm_hourglass_rotate(double H[3], const double Q[9])
