@@ -14,6 +14,9 @@
  * matrices at a time in locals, and the last pass runs over separate restrict arrays, so
  * that gcc -O3 vectorizes them (two doubles per SSE2 operation) with the operations and
  * their order unchanged: the same bits as a node-by-node loop, 40 % fewer instructions.
+ * Session 9: the last pass writes G and d G straight into the callers' interleaved rows
+ * (no copy pass); a row without derivatives (hess NULL) sums M alone and skips the window
+ * gradients; the 4x4 inverse is nm_chol_inverse4 (unrolled).  The same bits again.
  *
  * Calls: kernel.c (nm_bspline for degrees other than 3 and 4), linalg.c (Cholesky), mem.c,
  * error.c.
@@ -37,8 +40,7 @@ struct nm_nsni_ws {
      * the last pass runs over the nodes two at a time (SSE2) with the same operations. */
     double *phi;      /* [4 cap] phi_I at [j], d phi_I / d x_k at [(1 + k) cap + j] */
     double *z;        /* [3 cap] scaled offsets (x_L - x_I)_d / s at [d cap + j] */
-    double *out;      /* [9 cap] G^j at [j' cap + j], the 6 symmetrized d G at [(3 + m) cap + j] */
-    double *p[4], *zd[3], *o[9];   /* the rows of phi, z and out (separate bases for the vectorizer) */
+    double *p[4], *zd[3];   /* the rows of phi and z (separate bases for the vectorizer) */
     double centroid[3];   /* of the last row (nm_nsni_last_centroid) */
     int last_cover;       /* nodes covering the last row's point (nm_nsni_last_cover) */
     int last_singular;    /* 1: the last row's moment matrix was singular (nm_nsni_last_singular) */
@@ -49,7 +51,7 @@ static const int PK[4][4] = {{0, 1, 3, 6}, {1, 2, 4, 7}, {3, 4, 5, 8}, {6, 7, 8,
 
 static void free_arrays(nm_nsni_ws *w)
 {
-    nm_free(w->surv); nm_free(w->t); nm_free(w->w); nm_free(w->dw); nm_free(w->phi); nm_free(w->z); nm_free(w->out);
+    nm_free(w->surv); nm_free(w->t); nm_free(w->w); nm_free(w->dw); nm_free(w->phi); nm_free(w->z);
 }
 
 static void grow(nm_nsni_ws *w, int need)
@@ -65,10 +67,8 @@ static void grow(nm_nsni_ws *w, int need)
     w->dw = nm_alloc(3 * (size_t)cap, sizeof(double), "NSNI spline slopes");
     w->phi = nm_alloc(4 * (size_t)cap, sizeof(double), "NSNI windows");
     w->z = nm_alloc(3 * (size_t)cap, sizeof(double), "NSNI basis offsets");
-    w->out = nm_alloc(9 * (size_t)cap, sizeof(double), "NSNI gradients");
     for (i = 0; i < 4; i++) w->p[i] = w->phi + (size_t)i * (size_t)cap;
     for (i = 0; i < 3; i++) w->zd[i] = w->z + (size_t)i * (size_t)cap;
-    for (i = 0; i < 9; i++) w->o[i] = w->out + (size_t)i * (size_t)cap;
 }
 
 nm_nsni_ws *nm_nsni_ws_create(const nm_rk *rk, int cap)
@@ -277,7 +277,7 @@ static void moment_sums(nm_nsni_ws *w, const double xL[3], double invs, int ns, 
  * those of a node-by-node loop.) */
 static void values_and_gradients(int ns, double invs, const double Cm[16], const double *restrict p0,
                                  const double *restrict zx, const double *restrict zy, const double *restrict zz,
-                                 double *restrict psi, double *restrict g0, double *restrict g1, double *restrict g2)
+                                 double *restrict psi, double *restrict g)
 {
     double C[16];
     int j;
@@ -285,19 +285,18 @@ static void values_and_gradients(int ns, double invs, const double Cm[16], const
     for (j = 0; j < ns; j++) {
         double ng = -invs * p0[j];
         psi[j] = p0[j] * (C[0] + zx[j] * C[4] + zy[j] * C[8] + zz[j] * C[12]);
-        g0[j] = ng * (C[1] + zx[j] * C[5] + zy[j] * C[9] + zz[j] * C[13]);
-        g1[j] = ng * (C[2] + zx[j] * C[6] + zy[j] * C[10] + zz[j] * C[14]);
-        g2[j] = ng * (C[3] + zx[j] * C[7] + zy[j] * C[11] + zz[j] * C[15]);
+        g[3 * j] = ng * (C[1] + zx[j] * C[5] + zy[j] * C[9] + zz[j] * C[13]);
+        g[3 * j + 1] = ng * (C[2] + zx[j] * C[6] + zy[j] * C[10] + zz[j] * C[14]);
+        g[3 * j + 2] = ng * (C[3] + zx[j] * C[7] + zy[j] * C[11] + zz[j] * C[15]);
     }
 }
 
 /* d_k G^j_I = -(1/s) [ d_k phi_I A_j + phi_I C_(k+1)(j+1) / s + phi_I H_I^T d_k C e_(j+1) ],
- * A_j = H_I^T C e_(j+1) (nsni.h), over the rows p, z of the workspace, symmetrized into o[3..8] = (00, 11, 22, 01, 12, 02). */
+ * A_j = H_I^T C e_(j+1) (nsni.h), over the rows p, z of the workspace, symmetrized into o[6j + m], m = (00, 11, 22, 01, 12, 02). */
 static void gradient_derivatives(int ns, double invs, const double Cm[16], double dCm[3][3][4],
                                  const double *restrict p0, const double *restrict p1, const double *restrict p2,
                                  const double *restrict p3, const double *restrict zx, const double *restrict zy,
-                                 const double *restrict zz, double *restrict o0, double *restrict o1,
-                                 double *restrict o2, double *restrict o3, double *restrict o4, double *restrict o5)
+                                 const double *restrict zz, double *restrict o)
 {
     double C[16], dC[3][3][4];
     int j, k, jj;
@@ -313,27 +312,21 @@ static void gradient_derivatives(int ns, double invs, const double Cm[16], doubl
                 dG[k][jj] = -invs * (pk[k] * A[jj] + p0[j] * invs * C[4 * (k + 1) + jj + 1]
                                      + p0[j] * (v[0] + zx[j] * v[1] + zy[j] * v[2] + zz[j] * v[3]));
             }
-        o0[j] = dG[0][0];
-        o1[j] = dG[1][1];
-        o2[j] = dG[2][2];
-        o3[j] = 0.5 * (dG[0][1] + dG[1][0]);
-        o4[j] = 0.5 * (dG[1][2] + dG[2][1]);
-        o5[j] = 0.5 * (dG[0][2] + dG[2][0]);
+        o[6 * j] = dG[0][0];
+        o[6 * j + 1] = dG[1][1];
+        o[6 * j + 2] = dG[2][2];
+        o[6 * j + 3] = 0.5 * (dG[0][1] + dG[1][0]);
+        o[6 * j + 4] = 0.5 * (dG[1][2] + dG[2][1]);
+        o[6 * j + 5] = 0.5 * (dG[0][2] + dG[2][0]);
     }
 }
 
-/* The row in the callers' layout: nodes, G[3j + j'], d G[6j + m]. */
-static void interleave(const nm_nsni_ws *w, int ns, const int *cand, int *nb, double *grad, double *hess)
+/* The row's nodes in the callers' layout (G[3j + j'] and d G[6j + m] are written there by
+ * the passes above). */
+static void interleave(const nm_nsni_ws *w, int ns, const int *cand, int *nb)
 {
-    size_t c = (size_t)w->cap;
-    int j, m;
-    for (j = 0; j < ns; j++) {
-        nb[j] = cand[w->surv[j]];
-        for (m = 0; m < 3; m++) grad[3 * j + m] = w->out[m * c + j];
-    }
-    if (hess)
-        for (j = 0; j < ns; j++)
-            for (m = 0; m < 6; m++) hess[6 * j + m] = w->out[(3 + m) * c + j];
+    int j;
+    for (j = 0; j < ns; j++) nb[j] = cand[w->surv[j]];
 }
 
 int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const int *cand,
@@ -388,11 +381,11 @@ int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const in
                 }
             }
         }
-    values_and_gradients(ns, invs, C, w->p[0], w->zd[0], w->zd[1], w->zd[2], psi, w->o[0], w->o[1], w->o[2]);
+    values_and_gradients(ns, invs, C, w->p[0], w->zd[0], w->zd[1], w->zd[2], psi, grad);
     if (hess)
         gradient_derivatives(ns, invs, C, dC, w->p[0], w->p[1], w->p[2], w->p[3], w->zd[0], w->zd[1], w->zd[2],
-                             w->o[3], w->o[4], w->o[5], w->o[6], w->o[7], w->o[8]);
-    interleave(w, ns, cand, nb, grad, hess);
+                             hess);
+    interleave(w, ns, cand, nb);
     *nnb = ns;
     return NM_OK;
 }
