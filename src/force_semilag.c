@@ -116,6 +116,31 @@ enum { SKIP_NONE = 0, SKIP_DORMANT = 1, SKIP_FREE = 2 };
  * stats.degen_now).  Either way the linear basis cannot be fitted there, so the point has
  * no integration point.  Any other failure (and every SNNI one) stops the run with the
  * node and the step. */
+static const nm_contact_frame *point_frame(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                                           const double *grad, nm_contact_frame *fr);
+static int stabilized_here(const nm_semilag *sl, int L, int nnb, const int *nb, const nm_contact_frame *fr);
+static int exchanging(const nm_solver *s);
+
+/* Session 9: a point whose row meets another body uses the derivatives of its full row
+ * (the gradient stabilization's d grad Psi, wk.bq) only without a contact frame and with
+ * every row node of its own body (stabilized_here; at a contact point the stabilization
+ * works on the own-body row, stabilization_row); at a re-estimate the capture reads every
+ * row's, and with MPI the shared rows carry them.  Elsewhere the full row is built without
+ * them first, and they are added (nm_nsni_row_derivatives: the same bytes) when needed. */
+static int deferred_derivatives(const nm_solver *s, const nm_semilag *sl, int L)
+{
+    return sl->stab == NM_STAB_GRADIENT && sl->ct && sl->wk.mixed_row[L] && !sl->st.estimate_due && !exchanging(s);
+}
+
+/* Whether the stabilization will read point L's full-row derivatives (the frame is that of
+ * update_point and assemble_point: the same row, the same contact state). */
+static int full_row_stabilized(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                               const double *grad)
+{
+    nm_contact_frame frame;
+    return point_frame(sl, L, nnb, nb, psi, grad, &frame) == NULL && stabilized_here(sl, L, nnb, nb, NULL);
+}
+
 static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int *nnb)
 {
     int rc;
@@ -129,7 +154,12 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int 
         cand = sl->wk.sel;
         nc = m;
     }
-    if (sl->integ == NM_INTEG_NSNI)
+    if (sl->integ == NM_INTEG_NSNI && deferred_derivatives(s, sl, L)) {
+        rc = nm_nsni_row(sl->wk.nws, sl->st.x + 3 * (size_t)L, sl->st.h[L], nc, cand, sl->st.x, sl->st.a, sl->st.ainv,
+                         sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o, NULL, nnb, NULL);
+        if (rc == NM_OK && full_row_stabilized(sl, L, *nnb, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o))
+            rc = nm_nsni_row_derivatives(sl->wk.nws, sl->wk.bq + 6 * (size_t)o);
+    } else if (sl->integ == NM_INTEG_NSNI)
         rc = nm_nsni_row(sl->wk.nws, sl->st.x + 3 * (size_t)L, sl->st.h[L], nc, cand, sl->st.x, sl->st.a, sl->st.ainv,
                          sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o, sl->stab ? sl->wk.bq + 6 * (size_t)o : NULL,
                          nnb, NULL);

@@ -44,6 +44,12 @@ struct nm_nsni_ws {
     double centroid[3];   /* of the last row (nm_nsni_last_centroid) */
     int last_cover;       /* nodes covering the last row's point (nm_nsni_last_cover) */
     int last_singular;    /* 1: the last row's moment matrix was singular (nm_nsni_last_singular) */
+    /* the last row built without derivatives, for nm_nsni_row_derivatives */
+    int pending;          /* 1: that row is complete but for its derivatives */
+    int grads;            /* 1: its window gradients were computed (spherical kernels) */
+    double invs, M[10], C[16];
+    const int *cand;
+    const double *ainv;
 };
 
 /* packed index of entry (a, b) of the symmetric 4x4 H H^T */
@@ -329,18 +335,80 @@ static void interleave(const nm_nsni_ws *w, int ns, const int *cand, int *nb)
     for (j = 0; j < ns; j++) nb[j] = cand[w->surv[j]];
 }
 
+/* d_k C e_(j+1) = -C (d_k M) C e_(j+1), d_k M = D_k + (e_(k+1) m0^T + m0 e_(k+1)^T) / s,
+ * then d G per node into hess (gradient_derivatives). */
+static void derivatives(nm_nsni_ws *w, int ns, double invs, const double M[10], double D[3][10], const double C[16],
+                        double *hess)
+{
+    double dM[16], dC[3][3][4];
+    int k, jj, r, c;
+    for (k = 0; k < 3; k++) {
+        for (r = 0; r < 4; r++)
+            for (c = 0; c < 4; c++) dM[4 * r + c] = D[k][PK[r][c]];
+        for (r = 0; r < 4; r++) {
+            dM[4 * (k + 1) + r] += invs * M[PK[r][0]];
+            dM[4 * r + k + 1] += invs * M[PK[r][0]];
+        }
+        for (jj = 0; jj < 3; jj++) {
+            double u[4];
+            for (r = 0; r < 4; r++) {
+                u[r] = 0.0;
+                for (c = 0; c < 4; c++) u[r] += dM[4 * r + c] * C[4 * c + jj + 1];
+            }
+            for (r = 0; r < 4; r++) {
+                double s = 0.0;
+                for (c = 0; c < 4; c++) s += C[4 * r + c] * u[c];
+                dC[k][jj][r] = -s;
+            }
+        }
+    }
+    gradient_derivatives(ns, invs, C, dC, w->p[0], w->p[1], w->p[2], w->p[3], w->zd[0], w->zd[1], w->zd[2], hess);
+}
+
+/* The window gradients d phi_I / d x_k of the survivors (the B-spline branch of windows(),
+ * the same operations), for a row whose windows were built without them. */
+static void window_gradients(nm_nsni_ws *w, int ns)
+{
+    size_t c = (size_t)w->cap;
+    int j;
+    spline_values_and_slopes(w->rk.kern.degree, 3 * ns, w->t, w->w, w->dw);
+    for (j = 0; j < ns; j++) {
+        const double *ai = w->ainv + 3 * (size_t)w->cand[w->surv[j]], *wv = w->w + 3 * (size_t)j;
+        const double *dv = w->dw + 3 * (size_t)j;
+        double *ph = w->phi + j;
+        ph[c] = dv[0] * ai[0] * wv[1] * wv[2];
+        ph[2 * c] = wv[0] * dv[1] * ai[1] * wv[2];
+        ph[3 * c] = wv[0] * wv[1] * dv[2] * ai[2];
+    }
+}
+
+int nm_nsni_row_derivatives(nm_nsni_ws *w, double *hess)
+{
+    double D[3][10];
+    int ns = w->last_cover;
+    if (!w->pending) return nm_fail(NULL, 0, "NSNI: no row waits for its derivatives");
+    w->pending = 0;
+    if (!w->grads) window_gradients(w, ns);
+    /* D_0 alone (the second sum of two_sums, the same operations), then D_1 and D_2 */
+    one_sum(ns, w->p[1], w->zd[0], w->zd[1], w->zd[2], D[0]);
+    two_sums(ns, w->p[2], w->p[3], w->zd[0], w->zd[1], w->zd[2], D[1], D[2]);
+    derivatives(w, ns, w->invs, w->M, D, w->C, hess);
+    return NM_OK;
+}
+
 int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const int *cand,
                 const double *x, const double *a, const double *ainv,
                 int *nb, double *psi, double *grad, double *hess, int *nnb, double *rcond)
 {
-    double M[10], D[3][10], Mf[16], Lf[16], C[16], dM[16], dC[3][3][4], invs;
-    int ns, k, jj, r, c;
+    double M[10], D[3][10], Mf[16], Lf[16], C[16], invs;
+    int ns, k, r, c, grads = hess != NULL || w->rk.kern.spherical;
     *nnb = 0;
+    w->pending = 0;
     if (!(h > 0.0) || !isfinite(h))
         return nm_fail(NULL, 0, "NSNI: cell side %g at (%.9g, %.9g, %.9g), expected > 0", h, xL[0], xL[1], xL[2]);
     if (ncand > w->cap) grow(w, ncand);
     invs = 1.0 / h;
-    ns = windows(w, xL, ncand, cand, x, a, ainv, hess != NULL || w->rk.kern.spherical);
+    ns = windows(w, xL, ncand, cand, x, a, ainv, grads);
     w->last_cover = ns;
     w->last_singular = ns < 4;
     if (ns < 4)
@@ -359,32 +427,18 @@ int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const in
     }
     if (rcond) *rcond = nm_chol_rcond(4, Mf, Lf);
     nm_chol_inverse4(Lf, C);
-    /* d_k C e_(j+1) = -C (d_k M) C e_(j+1), d_k M = D_k + (e_(k+1) m0^T + m0 e_(k+1)^T) / s */
-    if (hess)
-        for (k = 0; k < 3; k++) {
-            for (r = 0; r < 4; r++)
-                for (c = 0; c < 4; c++) dM[4 * r + c] = D[k][PK[r][c]];
-            for (r = 0; r < 4; r++) {
-                dM[4 * (k + 1) + r] += invs * M[PK[r][0]];
-                dM[4 * r + k + 1] += invs * M[PK[r][0]];
-            }
-            for (jj = 0; jj < 3; jj++) {
-                double u[4];
-                for (r = 0; r < 4; r++) {
-                    u[r] = 0.0;
-                    for (c = 0; c < 4; c++) u[r] += dM[4 * r + c] * C[4 * c + jj + 1];
-                }
-                for (r = 0; r < 4; r++) {
-                    double s = 0.0;
-                    for (c = 0; c < 4; c++) s += C[4 * r + c] * u[c];
-                    dC[k][jj][r] = -s;
-                }
-            }
-        }
     values_and_gradients(ns, invs, C, w->p[0], w->zd[0], w->zd[1], w->zd[2], psi, grad);
-    if (hess)
-        gradient_derivatives(ns, invs, C, dC, w->p[0], w->p[1], w->p[2], w->p[3], w->zd[0], w->zd[1], w->zd[2],
-                             hess);
+    if (hess) {
+        derivatives(w, ns, invs, M, D, C, hess);
+    } else {   /* kept for nm_nsni_row_derivatives */
+        w->pending = 1;
+        w->grads = grads;
+        w->invs = invs;
+        memcpy(w->M, M, sizeof M);
+        memcpy(w->C, C, sizeof C);
+        w->cand = cand;
+        w->ainv = ainv;
+    }
     interleave(w, ns, cand, nb);
     *nnb = ns;
     return NM_OK;

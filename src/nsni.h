@@ -47,6 +47,12 @@ int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const in
                 const double *x, const double *a, const double *ainv,
                 int *nb, double *psi, double *grad, double *hess, int *nnb, double *rcond);
 
+/* The derivatives (hess, as nm_nsni_row writes them) of the last row, built by
+ * nm_nsni_row with hess NULL: the same numbers, to the byte, as a call with hess, at the
+ * cost of the part it skipped.  The candidate list and ainv of that call must be intact.
+ * NM_ERR when the last call had hess or failed. */
+int nm_nsni_row_derivatives(nm_nsni_ws *w, double *hess);
+
 /* The window-weighted centroid of the last row's nodes relative to its point,
  * sum_I phi_I (x_I - x_L) / sum_I phi_I: near 0 inside a body, about half a support at a
  * free surface (one side of the support is empty).  Read from the moment matrix, free. */
