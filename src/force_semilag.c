@@ -116,6 +116,31 @@ enum { SKIP_NONE = 0, SKIP_DORMANT = 1, SKIP_FREE = 2 };
  * stats.degen_now).  Either way the linear basis cannot be fitted there, so the point has
  * no integration point.  Any other failure (and every SNNI one) stops the run with the
  * node and the step. */
+static const nm_contact_frame *point_frame(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                                           const double *grad, nm_contact_frame *fr);
+static int stabilized_here(const nm_semilag *sl, int L, int nnb, const int *nb, const nm_contact_frame *fr);
+static int exchanging(const nm_solver *s);
+
+/* Session 9: a point whose row meets another body uses the derivatives of its full row
+ * (the gradient stabilization's d grad Psi, wk.bq) only without a contact frame and with
+ * every row node of its own body (stabilized_here; at a contact point the stabilization
+ * works on the own-body row, stabilization_row); at a re-estimate the capture reads every
+ * row's, and with MPI the shared rows carry them.  Elsewhere the full row is built without
+ * them first, and they are added (nm_nsni_row_derivatives: the same bytes) when needed. */
+static int deferred_derivatives(const nm_solver *s, const nm_semilag *sl, int L)
+{
+    return sl->stab == NM_STAB_GRADIENT && sl->ct && sl->wk.mixed_row[L] && !sl->st.estimate_due && !exchanging(s);
+}
+
+/* Whether the stabilization will read point L's full-row derivatives (the frame is that of
+ * update_point and assemble_point: the same row, the same contact state). */
+static int full_row_stabilized(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
+                               const double *grad)
+{
+    nm_contact_frame frame;
+    return point_frame(sl, L, nnb, nb, psi, grad, &frame) == NULL && stabilized_here(sl, L, nnb, nb, NULL);
+}
+
 static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int *nnb)
 {
     int rc;
@@ -129,7 +154,12 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int 
         cand = sl->wk.sel;
         nc = m;
     }
-    if (sl->integ == NM_INTEG_NSNI)
+    if (sl->integ == NM_INTEG_NSNI && deferred_derivatives(s, sl, L)) {
+        rc = nm_nsni_row(sl->wk.nws, sl->st.x + 3 * (size_t)L, sl->st.h[L], nc, cand, sl->st.x, sl->st.a, sl->st.ainv,
+                         sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o, NULL, nnb, NULL);
+        if (rc == NM_OK && full_row_stabilized(sl, L, *nnb, sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o))
+            rc = nm_nsni_row_derivatives(sl->wk.nws, sl->wk.bq + 6 * (size_t)o);
+    } else if (sl->integ == NM_INTEG_NSNI)
         rc = nm_nsni_row(sl->wk.nws, sl->st.x + 3 * (size_t)L, sl->st.h[L], nc, cand, sl->st.x, sl->st.a, sl->st.ainv,
                          sl->wk.bnb + o, sl->wk.bpsi + o, sl->wk.bgrad + 3 * (size_t)o, sl->stab ? sl->wk.bq + 6 * (size_t)o : NULL,
                          nnb, NULL);
@@ -648,9 +678,9 @@ static void hourglass_increment(nm_semilag *sl, const nm_material *mat, const do
 static void hourglass_forces(nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
                              const nm_contact_frame *fr, double *f, double *fha, double *fhb)
 {
-    const double *H = sl->st.hg + 3 * (size_t)L;
-    double rest[3] = {0.0, 0.0, 0.0};
+    double H[3], rest[3] = {0.0, 0.0, 0.0};
     int k, i;
+    for (i = 0; i < 3; i++) H[i] = sl->st.hg[3 * (size_t)L + i];   /* in locals: not reloaded after each store */
     for (k = 0; k < nnb; k++) {
         double st[3];
         nm_hourglass_share(H, L, nb[k], psi[k], st);
@@ -740,9 +770,9 @@ static void gradient_share(const double T[18], const double h[6], double w, doub
 
 static void stabilization_forces(nm_semilag *sl, int L, const stab_row *r, double *f, double *fs)
 {
-    const double *T = sl->st.sstab + 18 * (size_t)L;
-    double V = sl->st.vol[L], w = V * sl->st.h[L] * sl->st.h[L] / 12.0;
+    double T[18], V = sl->st.vol[L], w = V * sl->st.h[L] * sl->st.h[L] / 12.0;
     int k, i;
+    memcpy(T, sl->st.sstab + 18 * (size_t)L, sizeof T);   /* in locals: not reloaded after each store to f */
     for (k = 0; k < r->nnb; k++) {
         double st[3];
         int c = r->map ? r->map[k] : k;
@@ -782,12 +812,11 @@ static row_parts block_parts(const nm_semilag *sl, int o)
 static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
                            const double *grad, const double *q, const row_parts *p)
 {
-    double *f = p->f;
-    const double *S = s->sig + 6 * (size_t)L;
-    double V = sl->st.vol[L];
+    double *f = p->f, S[6], V = sl->st.vol[L];
     nm_contact_frame frame;
     const nm_contact_frame *fr = point_frame(sl, L, nnb, nb, psi, grad, &frame);
     int k;
+    memcpy(S, s->sig + 6 * (size_t)L, sizeof S);   /* in locals: not reloaded after each store to f */
     if (p->fs) memset(p->fs, 0, 3 * (size_t)nnb * sizeof(double));
     if (p->fha) {
         memset(p->fha, 0, 3 * (size_t)nnb * sizeof(double));
@@ -819,20 +848,22 @@ static void assemble_point(nm_solver *s, nm_semilag *sl, int L, int nnb, const i
 static void accumulate_point(nm_semilag *sl, int nnb, const int *nb, const row_parts *p, const unsigned char *only,
                              double *fint)
 {
+    const double *f = p->f, *fs = p->fs, *fha = p->fha, *fhb = p->fhb;
+    double *fstab = sl->st.fstab, *fhg = sl->st.fhg;
     int k, i;
     for (k = 0; k < nnb; k++) {
         double *fI = fint + 3 * (size_t)nb[k];
         if (only && !only[nb[k]]) continue;
-        for (i = 0; i < 3; i++) fI[i] += p->f[3 * k + i];
+        for (i = 0; i < 3; i++) fI[i] += f[3 * k + i];
     }
-    if (p->fs)
+    if (fs)
         for (k = 0; k < nnb; k++)
-            for (i = 0; i < 3 && (!only || only[nb[k]]); i++) sl->st.fstab[3 * (size_t)nb[k] + i] += p->fs[3 * k + i];
-    if (p->fha)
+            for (i = 0; i < 3 && (!only || only[nb[k]]); i++) fstab[3 * (size_t)nb[k] + i] += fs[3 * k + i];
+    if (fha)
         for (k = 0; k < nnb; k++)
             for (i = 0; i < 3 && (!only || only[nb[k]]); i++) {
-                sl->st.fhg[3 * (size_t)nb[k] + i] += p->fha[3 * k + i];
-                sl->st.fhg[3 * (size_t)nb[k] + i] += p->fhb[3 * k + i];
+                fhg[3 * (size_t)nb[k] + i] += fha[3 * k + i];
+                fhg[3 * (size_t)nb[k] + i] += fhb[3 * k + i];
             }
 }
 

@@ -14,6 +14,9 @@
  * matrices at a time in locals, and the last pass runs over separate restrict arrays, so
  * that gcc -O3 vectorizes them (two doubles per SSE2 operation) with the operations and
  * their order unchanged: the same bits as a node-by-node loop, 40 % fewer instructions.
+ * Session 9: the last pass writes G and d G straight into the callers' interleaved rows
+ * (no copy pass); a row without derivatives (hess NULL) sums M alone and skips the window
+ * gradients; the 4x4 inverse is nm_chol_inverse4 (unrolled).  The same bits again.
  *
  * Calls: kernel.c (nm_bspline for degrees other than 3 and 4), linalg.c (Cholesky), mem.c,
  * error.c.
@@ -37,11 +40,16 @@ struct nm_nsni_ws {
      * the last pass runs over the nodes two at a time (SSE2) with the same operations. */
     double *phi;      /* [4 cap] phi_I at [j], d phi_I / d x_k at [(1 + k) cap + j] */
     double *z;        /* [3 cap] scaled offsets (x_L - x_I)_d / s at [d cap + j] */
-    double *out;      /* [9 cap] G^j at [j' cap + j], the 6 symmetrized d G at [(3 + m) cap + j] */
-    double *p[4], *zd[3], *o[9];   /* the rows of phi, z and out (separate bases for the vectorizer) */
+    double *p[4], *zd[3];   /* the rows of phi and z (separate bases for the vectorizer) */
     double centroid[3];   /* of the last row (nm_nsni_last_centroid) */
     int last_cover;       /* nodes covering the last row's point (nm_nsni_last_cover) */
     int last_singular;    /* 1: the last row's moment matrix was singular (nm_nsni_last_singular) */
+    /* the last row built without derivatives, for nm_nsni_row_derivatives */
+    int pending;          /* 1: that row is complete but for its derivatives */
+    int grads;            /* 1: its window gradients were computed (spherical kernels) */
+    double invs, M[10], C[16];
+    const int *cand;
+    const double *ainv;
 };
 
 /* packed index of entry (a, b) of the symmetric 4x4 H H^T */
@@ -49,7 +57,7 @@ static const int PK[4][4] = {{0, 1, 3, 6}, {1, 2, 4, 7}, {3, 4, 5, 8}, {6, 7, 8,
 
 static void free_arrays(nm_nsni_ws *w)
 {
-    nm_free(w->surv); nm_free(w->t); nm_free(w->w); nm_free(w->dw); nm_free(w->phi); nm_free(w->z); nm_free(w->out);
+    nm_free(w->surv); nm_free(w->t); nm_free(w->w); nm_free(w->dw); nm_free(w->phi); nm_free(w->z);
 }
 
 static void grow(nm_nsni_ws *w, int need)
@@ -65,10 +73,8 @@ static void grow(nm_nsni_ws *w, int need)
     w->dw = nm_alloc(3 * (size_t)cap, sizeof(double), "NSNI spline slopes");
     w->phi = nm_alloc(4 * (size_t)cap, sizeof(double), "NSNI windows");
     w->z = nm_alloc(3 * (size_t)cap, sizeof(double), "NSNI basis offsets");
-    w->out = nm_alloc(9 * (size_t)cap, sizeof(double), "NSNI gradients");
     for (i = 0; i < 4; i++) w->p[i] = w->phi + (size_t)i * (size_t)cap;
     for (i = 0; i < 3; i++) w->zd[i] = w->z + (size_t)i * (size_t)cap;
-    for (i = 0; i < 9; i++) w->o[i] = w->out + (size_t)i * (size_t)cap;
 }
 
 nm_nsni_ws *nm_nsni_ws_create(const nm_rk *rk, int cap)
@@ -98,6 +104,30 @@ static double positive_part(double x)
     return 0.5 * (x + fabs(x));
 }
 
+/* 1-D spline values w(t) alone (rows without derivatives), each by the operations of
+ * spline_values_and_slopes below. */
+static void spline_values(int deg, int m, const double *t, double *w)
+{
+    int j;
+    if (deg == 4) {
+        for (j = 0; j < m; j++) {
+            double u = fabs(t[j]) * 2.5;
+            double a = positive_part(2.5 - u), b = positive_part(1.5 - u), c = positive_part(0.5 - u);
+            double a3 = a * a * a, b3 = b * b * b, c3 = c * c * c;
+            w[j] = (1.0 / 24.0) * (a3 * a) - (5.0 / 24.0) * (b3 * b) + (10.0 / 24.0) * (c3 * c);
+        }
+    } else if (deg == 3) {
+        for (j = 0; j < m; j++) {
+            double u = fabs(t[j]) * 2.0;
+            double a = positive_part(2.0 - u), b = positive_part(1.0 - u);
+            w[j] = (1.0 / 6.0) * (a * a * a) - (4.0 / 6.0) * (b * b * b);
+        }
+    } else {
+        double dummy;
+        for (j = 0; j < m; j++) w[j] = nm_bspline(deg, t[j], &dummy);
+    }
+}
+
 /* 1-D spline w(t) on [-1, 1] and its slope dw/dt at m arguments (kernel.c's nm_bspline;
  * degrees 4 and 3 written out in the mirror truncated-power form, branch-free):
  *   B_4(u) = [(5/2 - u)_+^4 - 5 (3/2 - u)_+^4 + 10 (1/2 - u)_+^4] / 24,   u = 5/2 |t|
@@ -106,6 +136,10 @@ static double positive_part(double x)
 static void spline_values_and_slopes(int deg, int m, const double *t, double *w, double *dw)
 {
     int j;
+    if (!dw) {   /* values only: the same operations for w */
+        spline_values(deg, m, t, w);
+        return;
+    }
     if (deg == 4) {
         for (j = 0; j < m; j++) {
             double u = fabs(t[j]) * 2.5, sg = t[j] >= 0.0 ? 1.0 : -1.0;
@@ -126,9 +160,9 @@ static void spline_values_and_slopes(int deg, int m, const double *t, double *w,
     }
 }
 
-/* Survivors (nodes whose support covers xL), their windows and window gradients. */
+/* Survivors (nodes whose support covers xL), their windows and (grads 1) window gradients. */
 static int windows(nm_nsni_ws *w, const double xL[3], int ncand, const int *cand,
-                   const double *x, const double *a, const double *ainv)
+                   const double *x, const double *a, const double *ainv, int grads)
 {
     int k, ns = 0, j;
     if (!w->rk.kern.spherical) {
@@ -141,7 +175,14 @@ static int windows(nm_nsni_ws *w, const double xL[3], int ncand, const int *cand
             w->surv[ns] = k;
             ns += (fabs(t[0]) < 1.0) & (fabs(t[1]) < 1.0) & (fabs(t[2]) < 1.0);
         }
-        spline_values_and_slopes(w->rk.kern.degree, 3 * ns, w->t, w->w, w->dw);
+        spline_values_and_slopes(w->rk.kern.degree, 3 * ns, w->t, w->w, grads ? w->dw : NULL);
+        if (!grads) {
+            for (j = 0; j < ns; j++) {
+                const double *wv = w->w + 3 * (size_t)j;
+                w->phi[j] = wv[0] * wv[1] * wv[2];
+            }
+            return ns;
+        }
         for (j = 0; j < ns; j++) {
             const double *ai = ainv + 3 * (size_t)cand[w->surv[j]], *wv = w->w + 3 * (size_t)j;
             const double *dv = w->dw + 3 * (size_t)j;
@@ -200,11 +241,27 @@ static void two_sums(int ns, const double *restrict pa, const double *restrict p
     memcpy(sb, mb, sizeof mb);
 }
 
+/* sum_j pa_j q_j alone, the operations of two_sums' first sum. */
+static void one_sum(int ns, const double *restrict pa, const double *restrict zx, const double *restrict zy,
+                    const double *restrict zz, double sa[10])
+{
+    double ma[10];
+    int j, e;
+    memset(ma, 0, sizeof ma);
+    for (j = 0; j < ns; j++) {
+        double q[10];
+        basis_products(zx[j], zy[j], zz[j], q);
+        for (e = 0; e < 10; e++) ma[e] += pa[j] * q[e];
+    }
+    memcpy(sa, ma, sizeof ma);
+}
+
 /* The moment matrix M = sum phi_I H_I H_I^T and its window derivatives
  * D_k = sum d_k phi_I H_I H_I^T (packed lower, PK), each summed over the survivors in
- * order; first the scaled offsets z_I = (x_L - x_I)/s, kept for the last pass. */
+ * order (D only when asked: D non-NULL); first the scaled offsets z_I = (x_L - x_I)/s,
+ * kept for the last pass. */
 static void moment_sums(nm_nsni_ws *w, const double xL[3], double invs, int ns, const int *cand, const double *x,
-                        double M[10], double D[3][10])
+                        double M[10], double (*D)[10])
 {
     int j;
     for (j = 0; j < ns; j++) {
@@ -212,6 +269,10 @@ static void moment_sums(nm_nsni_ws *w, const double xL[3], double invs, int ns, 
         w->zd[0][j] = (xL[0] - xi[0]) * invs;
         w->zd[1][j] = (xL[1] - xi[1]) * invs;
         w->zd[2][j] = (xL[2] - xi[2]) * invs;
+    }
+    if (!D) {
+        one_sum(ns, w->p[0], w->zd[0], w->zd[1], w->zd[2], M);
+        return;
     }
     two_sums(ns, w->p[0], w->p[1], w->zd[0], w->zd[1], w->zd[2], M, D[0]);
     two_sums(ns, w->p[2], w->p[3], w->zd[0], w->zd[1], w->zd[2], D[1], D[2]);
@@ -222,7 +283,7 @@ static void moment_sums(nm_nsni_ws *w, const double xL[3], double invs, int ns, 
  * those of a node-by-node loop.) */
 static void values_and_gradients(int ns, double invs, const double Cm[16], const double *restrict p0,
                                  const double *restrict zx, const double *restrict zy, const double *restrict zz,
-                                 double *restrict psi, double *restrict g0, double *restrict g1, double *restrict g2)
+                                 double *restrict psi, double *restrict g)
 {
     double C[16];
     int j;
@@ -230,19 +291,18 @@ static void values_and_gradients(int ns, double invs, const double Cm[16], const
     for (j = 0; j < ns; j++) {
         double ng = -invs * p0[j];
         psi[j] = p0[j] * (C[0] + zx[j] * C[4] + zy[j] * C[8] + zz[j] * C[12]);
-        g0[j] = ng * (C[1] + zx[j] * C[5] + zy[j] * C[9] + zz[j] * C[13]);
-        g1[j] = ng * (C[2] + zx[j] * C[6] + zy[j] * C[10] + zz[j] * C[14]);
-        g2[j] = ng * (C[3] + zx[j] * C[7] + zy[j] * C[11] + zz[j] * C[15]);
+        g[3 * j] = ng * (C[1] + zx[j] * C[5] + zy[j] * C[9] + zz[j] * C[13]);
+        g[3 * j + 1] = ng * (C[2] + zx[j] * C[6] + zy[j] * C[10] + zz[j] * C[14]);
+        g[3 * j + 2] = ng * (C[3] + zx[j] * C[7] + zy[j] * C[11] + zz[j] * C[15]);
     }
 }
 
 /* d_k G^j_I = -(1/s) [ d_k phi_I A_j + phi_I C_(k+1)(j+1) / s + phi_I H_I^T d_k C e_(j+1) ],
- * A_j = H_I^T C e_(j+1) (nsni.h), over the rows p, z of the workspace, symmetrized into o[3..8] = (00, 11, 22, 01, 12, 02). */
+ * A_j = H_I^T C e_(j+1) (nsni.h), over the rows p, z of the workspace, symmetrized into o[6j + m], m = (00, 11, 22, 01, 12, 02). */
 static void gradient_derivatives(int ns, double invs, const double Cm[16], double dCm[3][3][4],
                                  const double *restrict p0, const double *restrict p1, const double *restrict p2,
                                  const double *restrict p3, const double *restrict zx, const double *restrict zy,
-                                 const double *restrict zz, double *restrict o0, double *restrict o1,
-                                 double *restrict o2, double *restrict o3, double *restrict o4, double *restrict o5)
+                                 const double *restrict zz, double *restrict o)
 {
     double C[16], dC[3][3][4];
     int j, k, jj;
@@ -258,47 +318,103 @@ static void gradient_derivatives(int ns, double invs, const double Cm[16], doubl
                 dG[k][jj] = -invs * (pk[k] * A[jj] + p0[j] * invs * C[4 * (k + 1) + jj + 1]
                                      + p0[j] * (v[0] + zx[j] * v[1] + zy[j] * v[2] + zz[j] * v[3]));
             }
-        o0[j] = dG[0][0];
-        o1[j] = dG[1][1];
-        o2[j] = dG[2][2];
-        o3[j] = 0.5 * (dG[0][1] + dG[1][0]);
-        o4[j] = 0.5 * (dG[1][2] + dG[2][1]);
-        o5[j] = 0.5 * (dG[0][2] + dG[2][0]);
+        o[6 * j] = dG[0][0];
+        o[6 * j + 1] = dG[1][1];
+        o[6 * j + 2] = dG[2][2];
+        o[6 * j + 3] = 0.5 * (dG[0][1] + dG[1][0]);
+        o[6 * j + 4] = 0.5 * (dG[1][2] + dG[2][1]);
+        o[6 * j + 5] = 0.5 * (dG[0][2] + dG[2][0]);
     }
 }
 
-/* The row in the callers' layout: nodes, G[3j + j'], d G[6j + m]. */
-static void interleave(const nm_nsni_ws *w, int ns, const int *cand, int *nb, double *grad, double *hess)
+/* The row's nodes in the callers' layout (G[3j + j'] and d G[6j + m] are written there by
+ * the passes above). */
+static void interleave(const nm_nsni_ws *w, int ns, const int *cand, int *nb)
+{
+    int j;
+    for (j = 0; j < ns; j++) nb[j] = cand[w->surv[j]];
+}
+
+/* d_k C e_(j+1) = -C (d_k M) C e_(j+1), d_k M = D_k + (e_(k+1) m0^T + m0 e_(k+1)^T) / s,
+ * then d G per node into hess (gradient_derivatives). */
+static void derivatives(nm_nsni_ws *w, int ns, double invs, const double M[10], double D[3][10], const double C[16],
+                        double *hess)
+{
+    double dM[16], dC[3][3][4];
+    int k, jj, r, c;
+    for (k = 0; k < 3; k++) {
+        for (r = 0; r < 4; r++)
+            for (c = 0; c < 4; c++) dM[4 * r + c] = D[k][PK[r][c]];
+        for (r = 0; r < 4; r++) {
+            dM[4 * (k + 1) + r] += invs * M[PK[r][0]];
+            dM[4 * r + k + 1] += invs * M[PK[r][0]];
+        }
+        for (jj = 0; jj < 3; jj++) {
+            double u[4];
+            for (r = 0; r < 4; r++) {
+                u[r] = 0.0;
+                for (c = 0; c < 4; c++) u[r] += dM[4 * r + c] * C[4 * c + jj + 1];
+            }
+            for (r = 0; r < 4; r++) {
+                double s = 0.0;
+                for (c = 0; c < 4; c++) s += C[4 * r + c] * u[c];
+                dC[k][jj][r] = -s;
+            }
+        }
+    }
+    gradient_derivatives(ns, invs, C, dC, w->p[0], w->p[1], w->p[2], w->p[3], w->zd[0], w->zd[1], w->zd[2], hess);
+}
+
+/* The window gradients d phi_I / d x_k of the survivors (the B-spline branch of windows(),
+ * the same operations), for a row whose windows were built without them. */
+static void window_gradients(nm_nsni_ws *w, int ns)
 {
     size_t c = (size_t)w->cap;
-    int j, m;
+    int j;
+    spline_values_and_slopes(w->rk.kern.degree, 3 * ns, w->t, w->w, w->dw);
     for (j = 0; j < ns; j++) {
-        nb[j] = cand[w->surv[j]];
-        for (m = 0; m < 3; m++) grad[3 * j + m] = w->out[m * c + j];
+        const double *ai = w->ainv + 3 * (size_t)w->cand[w->surv[j]], *wv = w->w + 3 * (size_t)j;
+        const double *dv = w->dw + 3 * (size_t)j;
+        double *ph = w->phi + j;
+        ph[c] = dv[0] * ai[0] * wv[1] * wv[2];
+        ph[2 * c] = wv[0] * dv[1] * ai[1] * wv[2];
+        ph[3 * c] = wv[0] * wv[1] * dv[2] * ai[2];
     }
-    if (hess)
-        for (j = 0; j < ns; j++)
-            for (m = 0; m < 6; m++) hess[6 * j + m] = w->out[(3 + m) * c + j];
+}
+
+int nm_nsni_row_derivatives(nm_nsni_ws *w, double *hess)
+{
+    double D[3][10];
+    int ns = w->last_cover;
+    if (!w->pending) return nm_fail(NULL, 0, "NSNI: no row waits for its derivatives");
+    w->pending = 0;
+    if (!w->grads) window_gradients(w, ns);
+    /* D_0 alone (the second sum of two_sums, the same operations), then D_1 and D_2 */
+    one_sum(ns, w->p[1], w->zd[0], w->zd[1], w->zd[2], D[0]);
+    two_sums(ns, w->p[2], w->p[3], w->zd[0], w->zd[1], w->zd[2], D[1], D[2]);
+    derivatives(w, ns, w->invs, w->M, D, w->C, hess);
+    return NM_OK;
 }
 
 int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const int *cand,
                 const double *x, const double *a, const double *ainv,
                 int *nb, double *psi, double *grad, double *hess, int *nnb, double *rcond)
 {
-    double M[10], D[3][10], Mf[16], Lf[16], C[16], dM[16], t4[4], dC[3][3][4], invs;
-    int ns, k, jj, r, c;
+    double M[10], D[3][10], Mf[16], Lf[16], C[16], invs;
+    int ns, k, r, c, grads = hess != NULL || w->rk.kern.spherical;
     *nnb = 0;
+    w->pending = 0;
     if (!(h > 0.0) || !isfinite(h))
         return nm_fail(NULL, 0, "NSNI: cell side %g at (%.9g, %.9g, %.9g), expected > 0", h, xL[0], xL[1], xL[2]);
     if (ncand > w->cap) grow(w, ncand);
     invs = 1.0 / h;
-    ns = windows(w, xL, ncand, cand, x, a, ainv);
+    ns = windows(w, xL, ncand, cand, x, a, ainv, grads);
     w->last_cover = ns;
     w->last_singular = ns < 4;
     if (ns < 4)
         return nm_fail(NULL, 0, "NSNI: moment matrix singular at (%.9g, %.9g, %.9g): %d nodes cover the point, "
                        "NORDER 1 needs at least 4 with a non-degenerate spread", xL[0], xL[1], xL[2], ns);
-    moment_sums(w, xL, invs, ns, cand, x, M, D);
+    moment_sums(w, xL, invs, ns, cand, x, M, hess ? D : NULL);
     /* centroid: sum phi (x_I - x_L) / sum phi = -s M_0d / M_00, with z = (x_L - x_I)/s */
     for (k = 0; k < 3; k++) w->centroid[k] = M[0] > 0.0 ? -h * M[PK[0][k + 1]] / M[0] : 0.0;
     /* C = M^-1 by one Cholesky factorization and four solves */
@@ -310,38 +426,20 @@ int nm_nsni_row(nm_nsni_ws *w, const double xL[3], double h, int ncand, const in
                        "but their spread is degenerate", xL[0], xL[1], xL[2], ns);
     }
     if (rcond) *rcond = nm_chol_rcond(4, Mf, Lf);
-    for (c = 0; c < 4; c++) {
-        for (r = 0; r < 4; r++) t4[r] = r == c ? 1.0 : 0.0;
-        nm_chol_solve(4, Lf, t4);
-        for (r = 0; r < 4; r++) C[4 * r + c] = t4[r];
+    nm_chol_inverse4(Lf, C);
+    values_and_gradients(ns, invs, C, w->p[0], w->zd[0], w->zd[1], w->zd[2], psi, grad);
+    if (hess) {
+        derivatives(w, ns, invs, M, D, C, hess);
+    } else {   /* kept for nm_nsni_row_derivatives */
+        w->pending = 1;
+        w->grads = grads;
+        w->invs = invs;
+        memcpy(w->M, M, sizeof M);
+        memcpy(w->C, C, sizeof C);
+        w->cand = cand;
+        w->ainv = ainv;
     }
-    /* d_k C e_(j+1) = -C (d_k M) C e_(j+1), d_k M = D_k + (e_(k+1) m0^T + m0 e_(k+1)^T) / s */
-    if (hess)
-        for (k = 0; k < 3; k++) {
-            for (r = 0; r < 4; r++)
-                for (c = 0; c < 4; c++) dM[4 * r + c] = D[k][PK[r][c]];
-            for (r = 0; r < 4; r++) {
-                dM[4 * (k + 1) + r] += invs * M[PK[r][0]];
-                dM[4 * r + k + 1] += invs * M[PK[r][0]];
-            }
-            for (jj = 0; jj < 3; jj++) {
-                double u[4];
-                for (r = 0; r < 4; r++) {
-                    u[r] = 0.0;
-                    for (c = 0; c < 4; c++) u[r] += dM[4 * r + c] * C[4 * c + jj + 1];
-                }
-                for (r = 0; r < 4; r++) {
-                    double s = 0.0;
-                    for (c = 0; c < 4; c++) s += C[4 * r + c] * u[c];
-                    dC[k][jj][r] = -s;
-                }
-            }
-        }
-    values_and_gradients(ns, invs, C, w->p[0], w->zd[0], w->zd[1], w->zd[2], psi, w->o[0], w->o[1], w->o[2]);
-    if (hess)
-        gradient_derivatives(ns, invs, C, dC, w->p[0], w->p[1], w->p[2], w->p[3], w->zd[0], w->zd[1], w->zd[2],
-                             w->o[3], w->o[4], w->o[5], w->o[6], w->o[7], w->o[8]);
-    interleave(w, ns, cand, nb, grad, hess);
+    interleave(w, ns, cand, nb);
     *nnb = ns;
     return NM_OK;
 }
