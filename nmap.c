@@ -103,7 +103,9 @@ static void usage(FILE *f)
         "  --penalty-law=L   hertz (default, as LAMMPS smd/hertz) or linear\n"
         "  --penalty-dir=D   line (default: the pair's centre line), normal (the bodies'\n"
         "                    kernel-density surface normal) or normal-gap (the overlap along\n"
-        "                    that normal with a smooth lateral weight: a flat surface)\n"
+        "                    that normal with a smooth lateral weight: a flat surface) or\n"
+        "                    master (as normal-gap, the normal of one body only: the fixed\n"
+        "                    one, else the larger; a potential force)\n"
         "  --penalty-coef C  stiffness factor on the bulk modulus (default 1)\n"
         "  --penalty-radius F  contact radius in half initial spacings (default 1)\n"
         "  --material-option [SET:]NAME=VALUE  a model option (the choices the manual leaves\n"
@@ -133,7 +135,7 @@ static int parse_choice(const char *a, nm_options *o)
         {"--contact-method=kernel", NM_CMETHOD_KERNEL}, {"--contact-method=penalty", NM_CMETHOD_PENALTY},
         {"--penalty-law=hertz", NM_PLAW_HERTZ}, {"--penalty-law=linear", NM_PLAW_LINEAR},
         {"--penalty-dir=line", NM_PDIR_LINE}, {"--penalty-dir=normal", NM_PDIR_NORMAL},
-        {"--penalty-dir=normal-gap", NM_PDIR_NORMAL_GAP}};
+        {"--penalty-dir=normal-gap", NM_PDIR_NORMAL_GAP}, {"--penalty-dir=master", NM_PDIR_MASTER}};
     size_t i;
     for (i = 0; i < sizeof words / sizeof words[0]; i++)
         if (strcmp(a, words[i].opt) == 0) {
@@ -148,7 +150,7 @@ static int parse_choice(const char *a, nm_options *o)
         }
     fprintf(stderr, "error: %s: expected --integration=nsni|snni7, --stabilize=none|subcell|gradient "
                     "--stab-tangent=current|elastic|points, --contact-normal=levelset|orientation|density, "
-                    "--contact-method=kernel|penalty, --penalty-law=hertz|linear or --penalty-dir=line|normal|normal-gap\n", a);
+                    "--contact-method=kernel|penalty, --penalty-law=hertz|linear or --penalty-dir=line|normal|normal-gap|master\n", a);
     return 2;
 }
 

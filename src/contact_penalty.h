@@ -30,6 +30,16 @@
  *    square lattice w is 1 to +-0.4 %, so a particle pressed on a lattice plate feels
  *    F(delta) whatever its place over it (no bumps), and the force is conservative where
  *    e is constant; pairs within sqrt(s^2 + Rw^2); falls back to the centre line.
+ *  - (--penalty-dir=master; session 9) a master-surface potential: of the pair's two
+ *    bodies one is the master (the body whose nodes are all fixed in x, y and z; else the
+ *    one with more particles; else the lower body index) and e is the master node's own
+ *    outward density normal n_M alone (the other body's shape, its corners and lattice do
+ *    not enter), delta = s - e.d and U = w G(delta) as normal-gap, w on the master's
+ *    lattice spacing; only master nodes on their body's surface take part.  With a fixed
+ *    master n is constant and the force is the exact -grad U: the contact stores energy
+ *    while in contact and returns it at separation, and a flat lattice plate is flat.
+ *    A moving master's normal is recomputed every evaluation and held fixed in the
+ *    derivative (not an exact potential there).
  * The pairs come from the semi-Lagrangian candidate lists (O(N)): a pair in contact is in
  * one of the two lists whenever the supports reach the contact distance (r_I + r_J, one
  * spacing; normal-gap: sqrt(s^2 + Rw^2), 2.24 spacings; the Taylor bar's are 2.5).  Each unordered pair is taken once: at the smaller
@@ -49,7 +59,7 @@
 
 enum { NM_CMETHOD_KERNEL = 0, NM_CMETHOD_PENALTY = 1 };
 enum { NM_PLAW_HERTZ = 0, NM_PLAW_LINEAR = 1 };
-enum { NM_PDIR_LINE = 0, NM_PDIR_NORMAL = 1, NM_PDIR_NORMAL_GAP = 2 };
+enum { NM_PDIR_LINE = 0, NM_PDIR_NORMAL = 1, NM_PDIR_NORMAL_GAP = 2, NM_PDIR_MASTER = 3 };
 
 typedef struct {
     int method;       /* NM_CMETHOD_*: 0 the kernel contact (default) */
