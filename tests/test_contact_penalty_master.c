@@ -10,14 +10,12 @@
 #include "error.h"
 #include "harness.h"
 
-/* deterministic pseudo-random numbers in [-1, 1) */
-static unsigned long long mrng = 0x2545F4914F6CDD1DULL;
+/* deterministic jitter in [-1, 1): a Weyl sequence (k times the golden ratio, mod 1) */
 static double mrand(void)
 {
-    mrng ^= mrng << 13;
-    mrng ^= mrng >> 7;
-    mrng ^= mrng << 17;
-    return (double)(mrng >> 11) / 4503599627370496.0 - 1.0;
+    static unsigned long k = 0;
+    double u = (double)(++k) * 0.6180339887498949;
+    return 2.0 * (u - floor(u)) - 1.0;
 }
 
 enum { MPW = 13, MPL = MPW * MPW * 2, MBL = 5 * 5 * 2, MN = MPL + MBL };
