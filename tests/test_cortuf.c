@@ -8,14 +8,18 @@
  * What it asserts: the run completes to 60 us with the energy balance it prints (largest
  * error below 1e-2), every shear damage (DISP column 5) and tension damage (column 10) of
  * every output step lies in [0, 1], both reach 1 under the projectile, and the
- * projectile's mass-weighted velocity never exceeds the impact velocity.
+ * projectile's mass-weighted velocity never exceeds the impact velocity; and
+ * examples/cortuf_panel/ledger.sh, run on its outputs, agrees with DISP and history.csv.
  * What it does not assert, because the code does not do it (VALIDATION.md 4d): that the
  * projectile perforates with a positive exit velocity.  Here the sphere is stopped within
  * about 20 us and moves back (-6.7 m/s at 60 us; on the full panel -22 to -26 m/s at
  * 100 us at N = 4 and 6), while the panel ahead of it fails in tension and is pushed out
  * at about 70 m/s.  Measured: energy balance 1.9e-4 (largest), 13 s of CPU.  Session 9
  * (midm_ligament=bounded, the default): -17.5 m/s at 60 us, panel at 60 m/s, energy
- * balance 1.3e-4, 17 s of CPU; full panel N = 4 -33.4 m/s from 120 us to 400 us.
+ * balance 1.3e-4, 17 s of CPU; full panel N = 4 -33.4 m/s from 120 us to 400 us.  What stops the
+ * sphere (session 9 diagnostic, VALIDATION.md 4d): with kernel contact every stabilization,
+ * material, boundary and sphere variant tried stops it (the penalty contact along the centre
+ * line let it move on at 19 m/s until its run blew up at 90 us); no defect was found to fix.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -53,6 +57,30 @@ static int read_disp(const char *path, const double *m, int n, int nsph, double 
     fclose(f);
     *v = ms > 0.0 ? mv / ms : 0.0;
     return cnt;
+}
+
+/* examples/cortuf_panel/ledger.sh on the run's outputs: its last row's projectile velocity
+ * is read_disp's v, and its two bodies' kinetic energies add up to history.csv's (both to
+ * the 4 digits it prints; VALIDATION.md 4d, "what stops the sphere", uses its columns). */
+static void check_ledger(const char *outdir, const char *dir, double v)
+{
+    char path[1200], line[512];
+    double t = 0.0, vp = 0.0, ks = 0.0, kp = 0.0, el = 0.0, vm = 0.0, kin = 0.0;
+    int step = -1, rows = 0;
+    FILE *f;
+    snprintf(path, sizeof path, "%s/ledger.txt", dir);
+    CHECK(nm_test_system("sh examples/cortuf_panel/ledger.sh %s 123 > %s 2>&1", outdir, path) == 0, "ledger.sh failed");
+    f = fopen(path, "r");
+    if (!f) { CHECK(0, "no %s", path); return; }
+    while (fgets(line, sizeof line, f))
+        if (sscanf(line, "%d %lf %lf %lf %lf %lf %lf %lf", &step, &t, &vp, &ks, &kp, &el, &vm, &kin) == 8) rows++;
+    fclose(f);
+    fprintf(stderr, "  ledger.sh: %d rows, last t %.4g us: projectile %.4g m/s, kinetic %.4g + %.4g J (history %.4g J), "
+            "projectile elastic %.4g J\n", rows, t, vp, ks, kp, kin, el);
+    CHECK(rows == 7, "ledger rows %d", rows);
+    CHECK(fabs(vp - v) <= 1e-3 * fabs(v) + 1e-9, "ledger velocity %.6g, DISP %.6g", vp, v);
+    CHECK(fabs(ks + kp - kin) <= 1e-3 * kin, "ledger kinetic %.6g + %.6g against history's %.6g", ks, kp, kin);
+    CHECK(el >= 0.0 && ks >= 0.0 && kp > 0.0, "ledger energies %g %g %g", el, ks, kp);
 }
 
 NM_TEST(cortuf_reduced_panel_impact)
@@ -107,6 +135,7 @@ NM_TEST(cortuf_reduced_panel_impact)
     CHECK(dhi[0] == 1.0 && dhi[1] == 1.0, "damage under the projectile: shear %g, tension %g", dhi[0], dhi[1]);
     CHECK(vmax <= 114.91 * (1.0 + 1e-12), "the projectile sped up: %.9g m/s", vmax);
     CHECK(v < 114.91, "final projectile velocity %.6g m/s", v);
+    check_ledger(ro.outdir, dir, v);
     free(m);
     nm_case_free(&cs);
 }
