@@ -91,6 +91,10 @@ static void ensure_block(nm_semilag *sl, int need)
     }
     if (sl->stab) sl->wk.bq = nm_realloc(sl->wk.bq, (size_t)sl->stab_dim * (size_t)cap, sizeof(double),
                                       "semi-Lagrangian block stabilization operator");
+    if (sl->ct && sl->kinematic) {
+        sl->wk.bframe_has = nm_realloc(sl->wk.bframe_has, (size_t)cap, sizeof(unsigned char), "contact frames");
+        sl->wk.bframe = nm_realloc(sl->wk.bframe, (size_t)cap, sizeof(nm_contact_frame), "contact frames");
+    }
     if (sl->ct && sl->stab) {
         sl->wk.bown_len = nm_realloc(sl->wk.bown_len, (size_t)cap, sizeof(int), "stabilization own-body rows");
         sl->wk.bown_nb = nm_realloc(sl->wk.bown_nb, (size_t)cap, sizeof(int), "stabilization own-body rows");
@@ -146,6 +150,7 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int 
     int rc;
     const int *cand = sl->st.cand.rows.idx + sl->st.cand.rows.off[L];
     int nc = sl->st.cand.rows.off[L + 1] - sl->st.cand.rows.off[L];
+    if (sl->wk.bframe_has && nc > 0) sl->wk.bframe_has[o] = 0;   /* o < bcap: the block holds nc entries from o */
     if (sl->ct && sl->wk.mixed_row[L]) {
         int k, m = 0;
         nm_contact_select(sl->ct, L, nc, cand, sl->st.x, s->v, sl->wk.sig_prev, sl->wk.keep);
@@ -189,12 +194,21 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int 
 }
 
 /* The contact frame of point L (contact.h), or NULL when L has none: no contact
- * object, ICONTACT 1, a row of L's own body only, or no frame defined. */
+ * object, ICONTACT 1, a row of L's own body only, or no frame defined.  The frame is a
+ * function of L's row (nb, psi, grad: the block's, at entry o), the fixed positions of the
+ * evaluation and the initial volumes, so it is found once per step (bframe, reset by
+ * build_row) and copied into fr for each caller (update_point adds its own-body increment
+ * to its copy). */
 static const nm_contact_frame *point_frame(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
                                            const double *grad, nm_contact_frame *fr)
 {
+    size_t o = (size_t)(nb - sl->wk.bnb);
     if (!sl->ct || !sl->kinematic || !sl->wk.mixed_row[L]) return NULL;
-    return nm_contact_frame_at(sl->ct, L, nnb, nb, psi, grad, fr) ? fr : NULL;
+    if (sl->wk.bframe_has[o] == 0)
+        sl->wk.bframe_has[o] = nm_contact_frame_at(sl->ct, L, nnb, nb, psi, grad, sl->wk.bframe + o) ? 2 : 1;
+    if (sl->wk.bframe_has[o] == 1) return NULL;
+    *fr = sl->wk.bframe[o];
+    return fr;
 }
 
 /* What the stabilization's tangent needs of a point's material step: the strain

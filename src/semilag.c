@@ -678,6 +678,7 @@ void nm_semilag_destroy(nm_semilag *sl)
     nm_free(sl->wk.own_cand);
     nm_free(sl->wk.own_psi); nm_free(sl->wk.own_grad);
     nm_free(sl->wk.bown_len); nm_free(sl->wk.bown_nb); nm_free(sl->wk.bown_map); nm_free(sl->wk.bown_q);
+    nm_free(sl->wk.bframe_has); nm_free(sl->wk.bframe);
     nm_free(sl->wk.hg_off); nm_free(sl->wk.hg_nb); nm_free(sl->wk.hg_psi); nm_free(sl->wk.hg_flt);
     nm_free(sl->wk.hg_del); nm_free(sl->wk.hg_G); nm_free(sl->wk.hg_k); nm_free(sl->wk.hg_ws);
     nm_free(sl->st.spts); nm_free(sl->st.sphist);

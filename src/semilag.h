@@ -199,6 +199,11 @@ typedef struct nm_semilag_work {
      * row of the point whose row starts at block entry o is at [o ...), its length at
      * bown_len[o] (-2: not built yet, -1: the own-body nodes span no row) */
     int *bown_len, *bown_nb, *bown_map;   /* [bcap] */
+    /* the contact frame of the point whose row starts at block entry o, found once per
+     * step (build_row, update_point and assemble_point read the same row; force_semilag.c
+     * point_frame): bframe_has[o] 0 not found yet, 1 no frame, 2 bframe[o] */
+    unsigned char *bframe_has;            /* [bcap] */
+    nm_contact_frame *bframe;             /* [bcap] */
     double *bown_q;                       /* [stab_dim bcap] */
     double *hg_du;      /* [3 hg_cap] one row's increments (particle-mode control) */
     int hg_cap;

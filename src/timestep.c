@@ -77,12 +77,36 @@ static void gather(int nk, const int *restrict idx, const double *restrict w, co
     if (rb) memcpy(Tb, tb, sizeof tb);
 }
 
+/* The sums of the stabilized point in one pass over its row: G[3i + j] = sum_k w_(idx k) i
+ * g_kj and H[6i + m] = sum_k w_(idx k) i h_km (the six stored second derivatives), each
+ * in the order of k.  The three direction sums of gather, D_d[3i + j] = sum_k w_i
+ * h_k(SYM[d][j]), share their terms: D_0[3i + 1] and D_1[3i + 0] both sum w_i h_01, and so
+ * on, the same operations in the same order, so D_d[3i + j] = H[6i + SYM[d][j]] bit for
+ * bit, in 27 sums instead of 36. */
+static void gather_stabilized(int nk, const int *restrict idx, const double *restrict w, const double *restrict g,
+                              const double *restrict h, double G[9], double H[18])
+{
+    double tg[9], th[18];
+    int k, i, j;
+    memset(tg, 0, sizeof tg);
+    memset(th, 0, sizeof th);
+    for (k = 0; k < nk; k++) {
+        const double *wi = w + 3 * (size_t)idx[k], *gk = g + 3 * (size_t)k, *hk = h + 6 * (size_t)k;
+        for (i = 0; i < 3; i++) {
+            for (j = 0; j < 3; j++) tg[3 * i + j] += wi[i] * gk[j];
+            for (j = 0; j < 6; j++) th[6 * i + j] += wi[i] * hk[j];
+        }
+    }
+    memcpy(G, tg, sizeof tg);
+    memcpy(H, th, sizeof th);
+}
+
 static double stab_weight(const nm_smooth *sm, int L)
 {
     return sm->hess ? sm->stab_w[L] : 0.0;
 }
 
-/* Point L's stresses for K w, in gather passes (two sums each).  Nodal integration:
+/* Point L's stresses for K w.  Nodal integration:
  *     eps_L = sym(sum_I w_I (x) b_I),  sigma_L = C eps_L;
  * NSNI's gradient stabilization (force_semilag.c, elastic tangent: the upper bound of
  * the current one), when the row has second derivatives: per direction k the strain
@@ -90,22 +114,20 @@ static double stab_weight(const nm_smooth *sm, int L)
  * st[6 + 6k ..] = S_k. */
 static void point_stresses(const nm_smooth *sm, double lam, double mu, int L, const double *w, double *st)
 {
-    double G[9], D[3][9], e[6];
+    double G[9], H[18], D[9], e[6];
     const int beg = sm->nb.off[L], end = sm->nb.off[L + 1], stab = sm->hess != NULL;
-    int dir;
-    if (!stab) {
+    int dir, i, j;
+    if (!stab)
         gather(end - beg, sm->nb.idx + beg, w, sm->grad + 3 * (size_t)beg, 3, SYM_ID, G, NULL, 0, NULL, NULL);
-    } else {   /* two 3x3 sums per pass: 9 registers of two doubles */
-        gather(end - beg, sm->nb.idx + beg, w, sm->grad + 3 * (size_t)beg, 3, SYM_ID, G,
-               sm->hess + 6 * (size_t)beg, 6, SYM[0], D[0]);
-        gather(end - beg, sm->nb.idx + beg, w, sm->hess + 6 * (size_t)beg, 6, SYM[1], D[1],
-               sm->hess + 6 * (size_t)beg, 6, SYM[2], D[2]);
-    }
+    else
+        gather_stabilized(end - beg, sm->nb.idx + beg, w, sm->grad + 3 * (size_t)beg, sm->hess + 6 * (size_t)beg, G, H);
     sym_part(G, e);
     elastic_stress(lam, mu, e, st);
     if (stab)
         for (dir = 0; dir < 3; dir++) {
-            sym_part(D[dir], e);
+            for (i = 0; i < 3; i++)
+                for (j = 0; j < 3; j++) D[3 * i + j] = H[6 * i + SYM[dir][j]];
+            sym_part(D, e);
             elastic_stress(lam, mu, e, st + 6 + 6 * dir);
         }
 }
@@ -131,6 +153,42 @@ static void entry_terms(const double *restrict g, const double *restrict h, cons
     }
 }
 
+/* entry_terms with the stabilization over a row of nk entries (nodes idx, gradients g,
+ * second derivatives h) into kw: the stresses in locals, each f_I in registers while its
+ * twelve terms are added, in entry_terms' order (the same operations, the same bits). */
+static void row_terms_stabilized(int nk, const int *restrict idx, const double *restrict g, const double *restrict h,
+                                 const double *restrict st, double V, double W, double *restrict kw)
+{
+    const double s0 = st[0], s1 = st[1], s2 = st[2], s3 = st[3], s4 = st[4], s5 = st[5];
+    const double *T0 = st + 6, *T1 = st + 12, *T2 = st + 18;
+    int k;
+    for (k = 0; k < nk; k++) {
+        const double *gk = g + 3 * (size_t)k, *hk = h + 6 * (size_t)k;
+        double *f = kw + 3 * (size_t)idx[k];
+        double f0 = f[0], f1 = f[1], f2 = f[2];
+        const double g0 = gk[0], g1 = gk[1], g2 = gk[2];
+        const double h00 = hk[0], h11 = hk[1], h22 = hk[2], h01 = hk[3], h12 = hk[4], h02 = hk[5];
+        f0 += V * (s0 * g0 + s3 * g1 + s5 * g2);
+        f1 += V * (s3 * g0 + s1 * g1 + s4 * g2);
+        f2 += V * (s5 * g0 + s4 * g1 + s2 * g2);
+        /* direction 0: the row (h00, h01, h02) of SYM[0] */
+        f0 += W * (T0[0] * h00 + T0[3] * h01 + T0[5] * h02);
+        f1 += W * (T0[3] * h00 + T0[1] * h01 + T0[4] * h02);
+        f2 += W * (T0[5] * h00 + T0[4] * h01 + T0[2] * h02);
+        /* direction 1: (h01, h11, h12) */
+        f0 += W * (T1[0] * h01 + T1[3] * h11 + T1[5] * h12);
+        f1 += W * (T1[3] * h01 + T1[1] * h11 + T1[4] * h12);
+        f2 += W * (T1[5] * h01 + T1[4] * h11 + T1[2] * h12);
+        /* direction 2: (h02, h12, h22) */
+        f0 += W * (T2[0] * h02 + T2[3] * h12 + T2[5] * h22);
+        f1 += W * (T2[3] * h02 + T2[1] * h12 + T2[4] * h22);
+        f2 += W * (T2[5] * h02 + T2[4] * h12 + T2[2] * h22);
+        f[0] = f0;
+        f[1] = f1;
+        f[2] = f2;
+    }
+}
+
 /* Point L's row of K w: its stresses, then one scatter pass over the row (the row's
  * nodes are distinct, so every f_I receives its terms in the order of separate passes
  * per term: the same numbers). */
@@ -144,8 +202,9 @@ static void apply_point(const nm_smooth *sm, double lam, double mu, int L, const
         for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++)
             entry_terms(sm->grad + 3 * (size_t)k, NULL, st, V, W, kw + 3 * (size_t)sm->nb.idx[k]);
     } else {
-        for (k = sm->nb.off[L]; k < sm->nb.off[L + 1]; k++)
-            entry_terms(sm->grad + 3 * (size_t)k, sm->hess + 6 * (size_t)k, st, V, W, kw + 3 * (size_t)sm->nb.idx[k]);
+        const int beg = sm->nb.off[L];
+        row_terms_stabilized(sm->nb.off[L + 1] - beg, sm->nb.idx + beg, sm->grad + 3 * (size_t)beg,
+                             sm->hess + 6 * (size_t)beg, st, V, W, kw);
     }
 }
 
