@@ -182,6 +182,11 @@ int nm_contact_body(const nm_contact *ct, int i)
     return ct->body[i];
 }
 
+const int *nm_contact_bodies(const nm_contact *ct)
+{
+    return ct->body;
+}
+
 /* n . sigma . n with sigma in Voigt order xx yy zz xy yz xz (tensor shear). */
 static double normal_stress(const double s[6], const double n[3])
 {
@@ -193,19 +198,23 @@ void nm_contact_select(const nm_contact *ct, int L, int ncand, const int *cand,
                        const double *x, const double *v, const double *sig_prev,
                        unsigned char *keep)
 {
-    int bL = ct->body[L], k;
-    const double *xL = x + 3 * L;
-    double tol2 = ct->tol[bL] * ct->tol[bL];
+    /* in locals: every store to keep (a char) could alias them, the compiler cannot know */
+    const int *body = ct->body, own_rows = ct->own_rows, bL = body[L];
+    const double xL0 = x[3 * L], xL1 = x[3 * L + 1], xL2 = x[3 * L + 2], tol2 = ct->tol[bL] * ct->tol[bL];
+    const double stol = ct->stress_tol;
+    double sL[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    int k;
+    if (sig_prev) memcpy(sL, sig_prev + 6 * (size_t)L, sizeof sL);
     for (k = 0; k < ncand; k++) {
-        int J = cand[k];
+        int J = cand[k], BJ = body[J];
         double d[3], r2, r, vn, n[3], sn;
-        if (ct->body[J] == bL || ct->own_rows) {   /* own rows: penalty contact instead */
-            keep[k] = (unsigned char)(ct->body[J] == bL);
+        if (BJ == bL || own_rows) {   /* own rows: penalty contact instead */
+            keep[k] = (unsigned char)(BJ == bL);
             continue;
         }
-        d[0] = xL[0] - x[3 * J];
-        d[1] = xL[1] - x[3 * J + 1];
-        d[2] = xL[2] - x[3 * J + 2];
+        d[0] = xL0 - x[3 * J];
+        d[1] = xL1 - x[3 * J + 1];
+        d[2] = xL2 - x[3 * J + 2];
         r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if (r2 <= tol2) {       /* coincident: interpenetrated, keep the gap element */
             keep[k] = 1;
@@ -215,12 +224,22 @@ void nm_contact_select(const nm_contact *ct, int L, int ncand, const int *cand,
         n[0] = d[0] / r;
         n[1] = d[1] / r;
         n[2] = d[2] / r;
+        sn = sig_prev ? normal_stress(sL, n) : 0.0;
+        /* kept when sn < -tol, or when the pair closes (vn < 0) and sn <= tol: vn only
+         * where it decides */
+        if (sn < -stol) {
+            keep[k] = 1;
+            continue;
+        }
+        if (!(sn <= stol)) {
+            keep[k] = 0;
+            continue;
+        }
         vn = 0.0;
         if (v)
             vn = (v[3 * L] - v[3 * J]) * n[0] + (v[3 * L + 1] - v[3 * J + 1]) * n[1]
                + (v[3 * L + 2] - v[3 * J + 2]) * n[2];
-        sn = sig_prev ? normal_stress(sig_prev + 6 * L, n) : 0.0;
-        keep[k] = (unsigned char)(sn < -ct->stress_tol || (vn < 0.0 && sn <= ct->stress_tol));
+        keep[k] = (unsigned char)(vn < 0.0);
     }
 }
 
@@ -543,8 +562,9 @@ void nm_contact_own_increment(const nm_contact *ct, nm_contact_frame *fr, int nn
     for (i = 0; i < 3; i++) fr->dbar[i] = dbar[i];
 }
 
-void nm_contact_node_increment(const nm_contact *ct, const nm_contact_frame *fr, double beta, int I,
-                               const double *d, const double *dprev, double du[3])
+/* nm_contact_node_increment, static so that nm_contact_gradient's loop inlines it. */
+static void node_increment(const nm_contact *ct, const nm_contact_frame *fr, double beta, int I, const double *d,
+                           const double *dprev, double du[3])
 {
     const double *dI = d + 3 * (size_t)I, *pI = dprev + 3 * (size_t)I;
     int i;
@@ -561,6 +581,12 @@ void nm_contact_node_increment(const nm_contact *ct, const nm_contact_frame *fr,
     }
 }
 
+void nm_contact_node_increment(const nm_contact *ct, const nm_contact_frame *fr, double beta, int I,
+                               const double *d, const double *dprev, double du[3])
+{
+    node_increment(ct, fr, beta, I, d, dprev, du);
+}
+
 void nm_contact_gradient(const nm_contact *ct, const nm_contact_frame *fr, double beta, int nnb, const int *nb,
                          const double *grad, const double *d, const double *dprev, double G[9])
 {
@@ -570,7 +596,7 @@ void nm_contact_gradient(const nm_contact *ct, const nm_contact_frame *fr, doubl
     for (k = 0; k < nnb; k++) {
         const double *g = grad + 3 * k;
         double du[3];
-        nm_contact_node_increment(ct, fr, beta, nb[k], d, dprev, du);
+        node_increment(ct, fr, beta, nb[k], d, dprev, du);
         for (i = 0; i < 3; i++) {
             Gl[3 * i + 0] += du[i] * g[0];
             Gl[3 * i + 1] += du[i] * g[1];

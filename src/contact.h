@@ -124,6 +124,8 @@ double nm_contact_mu(const nm_contact *ct, int body_a, int body_b);
 int nm_contact_kind(const nm_contact *ct);
 /* Body set (0-based) of node i as the contact object knows it. */
 int nm_contact_body(const nm_contact *ct, int i);
+/* The body sets of all nodes, [n] (nm_contact_body of each; for loops over a row). */
+const int *nm_contact_bodies(const nm_contact *ct);
 
 /* --- kinematic contact at a point (ICONTACT 2, 3; the header of contact.c) ---------
  * Called by force_semilag.c at each point L whose row meets another body.  Arrays:

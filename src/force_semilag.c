@@ -515,12 +515,14 @@ static int stress_points_update(nm_solver *s, nm_semilag *sl, const nm_material 
  * another body without a contact frame. */
 static int stabilized_here(const nm_semilag *sl, int L, int nnb, const int *nb, const nm_contact_frame *fr)
 {
+    const int *body;
     int k, bL;
     if (fr) return fr->mu == 0.0;
     if (!sl->ct || !sl->wk.mixed_row[L]) return 1;
-    bL = nm_contact_body(sl->ct, L);
+    body = nm_contact_bodies(sl->ct);
+    bL = body[L];
     for (k = 0; k < nnb; k++)
-        if (nm_contact_body(sl->ct, nb[k]) != bL) return 0;
+        if (body[nb[k]] != bL) return 0;
     return 1;
 }
 
@@ -570,12 +572,13 @@ static void own_row_room(nm_semilag *sl, int need)
 static int own_body_row(nm_semilag *sl, int L, int nnb, const int *nb, int o)
 {
     nm_semilag_work *w = &sl->wk;
-    int k, m = 0, no = 0, rc, bL = nm_contact_body(sl->ct, L);
+    const int *body = nm_contact_bodies(sl->ct);
+    int k, m = 0, no = 0, rc, bL = body[L];
     int *own_nb = w->bown_nb + o, *map = w->bown_map + o;
     double *own_q = w->bown_q + (size_t)sl->stab_dim * (size_t)o;
     own_row_room(sl, nnb);
     for (k = 0; k < nnb; k++)
-        if (nm_contact_body(sl->ct, nb[k]) == bL) w->own_cand[m++] = nb[k];
+        if (body[nb[k]] == bL) w->own_cand[m++] = nb[k];
     if (sl->integ == NM_INTEG_NSNI)
         rc = nm_nsni_row(w->nws, sl->st.x + 3 * (size_t)L, sl->st.h[L], m, w->own_cand, sl->st.x, sl->st.a, sl->st.ainv,
                          own_nb, w->own_psi, w->own_grad, own_q, &no, NULL);
