@@ -49,37 +49,23 @@ static void sym_part(const double *D, double e[6])
     e[3] = 0.5 * (D[1] + D[3]); e[4] = 0.5 * (D[5] + D[7]); e[5] = 0.5 * (D[2] + D[6]);
 }
 
-static const int SYM_ID[3] = {0, 1, 2};
-
-/* T_a[3i + j] = sum_k w_(idx k) i  ra[sa k + ca_j], and likewise T_b when rb is not NULL:
- * two 3x3 sums over a row in one pass, each in the order of k, in locals. */
-static void gather(int nk, const int *restrict idx, const double *restrict w, const double *restrict ra, int sa,
-                   const int *ca, double Ta[9], const double *restrict rb, int sb, const int *cb, double Tb[9])
+/* G[3i + j] = sum_k w_(idx k) i g_kj over a row, in the order of k, in locals. */
+static void gather(int nk, const int *restrict idx, const double *restrict w, const double *restrict g, double G[9])
 {
-    double ta[9], tb[9];
-    int k, i, j, a0 = ca[0], a1 = ca[1], a2 = ca[2], b0 = cb ? cb[0] : 0, b1 = cb ? cb[1] : 0, b2 = cb ? cb[2] : 0;
-    memset(ta, 0, sizeof ta);
-    memset(tb, 0, sizeof tb);
+    double tg[9];
+    int k, i, j;
+    memset(tg, 0, sizeof tg);
     for (k = 0; k < nk; k++) {
-        const double *wi = w + 3 * (size_t)idx[k], *r = ra + (size_t)sa * (size_t)k;
-        double c[3];
-        c[0] = r[a0]; c[1] = r[a1]; c[2] = r[a2];
+        const double *wi = w + 3 * (size_t)idx[k], *gk = g + 3 * (size_t)k;
         for (i = 0; i < 3; i++)
-            for (j = 0; j < 3; j++) ta[3 * i + j] += wi[i] * c[j];
-        if (rb) {
-            const double *q = rb + (size_t)sb * (size_t)k;
-            c[0] = q[b0]; c[1] = q[b1]; c[2] = q[b2];
-            for (i = 0; i < 3; i++)
-                for (j = 0; j < 3; j++) tb[3 * i + j] += wi[i] * c[j];
-        }
+            for (j = 0; j < 3; j++) tg[3 * i + j] += wi[i] * gk[j];
     }
-    memcpy(Ta, ta, sizeof ta);
-    if (rb) memcpy(Tb, tb, sizeof tb);
+    memcpy(G, tg, sizeof tg);
 }
 
 /* The sums of the stabilized point in one pass over its row: G[3i + j] = sum_k w_(idx k) i
  * g_kj and H[6i + m] = sum_k w_(idx k) i h_km (the six stored second derivatives), each
- * in the order of k.  The three direction sums of gather, D_d[3i + j] = sum_k w_i
+ * in the order of k.  The three direction sums D_d[3i + j] = sum_k w_i
  * h_k(SYM[d][j]), share their terms: D_0[3i + 1] and D_1[3i + 0] both sum w_i h_01, and so
  * on, the same operations in the same order, so D_d[3i + j] = H[6i + SYM[d][j]] bit for
  * bit, in 27 sums instead of 36. */
@@ -118,7 +104,7 @@ static void point_stresses(const nm_smooth *sm, double lam, double mu, int L, co
     const int beg = sm->nb.off[L], end = sm->nb.off[L + 1], stab = sm->hess != NULL;
     int dir, i, j;
     if (!stab)
-        gather(end - beg, sm->nb.idx + beg, w, sm->grad + 3 * (size_t)beg, 3, SYM_ID, G, NULL, 0, NULL, NULL);
+        gather(end - beg, sm->nb.idx + beg, w, sm->grad + 3 * (size_t)beg, G);
     else
         gather_stabilized(end - beg, sm->nb.idx + beg, w, sm->grad + 3 * (size_t)beg, sm->hess + 6 * (size_t)beg, G, H);
     sym_part(G, e);
