@@ -154,8 +154,10 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int 
     if (sl->ct && sl->wk.mixed_row[L]) {
         int k, m = 0;
         nm_contact_select(sl->ct, L, nc, cand, sl->st.x, s->v, sl->wk.sig_prev, sl->wk.keep);
-        for (k = 0; k < nc; k++)
-            if (sl->wk.keep[k]) sl->wk.sel[m++] = cand[k];
+        for (k = 0; k < nc; k++) {   /* without a branch: keep[k] is 0 or 1, m <= k < nc */
+            sl->wk.sel[m] = cand[k];
+            m += sl->wk.keep[k];
+        }
         cand = sl->wk.sel;
         nc = m;
     }
