@@ -91,6 +91,10 @@ static void ensure_block(nm_semilag *sl, int need)
     }
     if (sl->stab) sl->wk.bq = nm_realloc(sl->wk.bq, (size_t)sl->stab_dim * (size_t)cap, sizeof(double),
                                       "semi-Lagrangian block stabilization operator");
+    if (sl->ct && sl->kinematic) {
+        sl->wk.bframe_has = nm_realloc(sl->wk.bframe_has, (size_t)cap, sizeof(unsigned char), "contact frames");
+        sl->wk.bframe = nm_realloc(sl->wk.bframe, (size_t)cap, sizeof(nm_contact_frame), "contact frames");
+    }
     if (sl->ct && sl->stab) {
         sl->wk.bown_len = nm_realloc(sl->wk.bown_len, (size_t)cap, sizeof(int), "stabilization own-body rows");
         sl->wk.bown_nb = nm_realloc(sl->wk.bown_nb, (size_t)cap, sizeof(int), "stabilization own-body rows");
@@ -146,11 +150,14 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int 
     int rc;
     const int *cand = sl->st.cand.rows.idx + sl->st.cand.rows.off[L];
     int nc = sl->st.cand.rows.off[L + 1] - sl->st.cand.rows.off[L];
+    if (sl->wk.bframe_has && nc > 0) sl->wk.bframe_has[o] = 0;   /* o < bcap: the block holds nc entries from o */
     if (sl->ct && sl->wk.mixed_row[L]) {
         int k, m = 0;
         nm_contact_select(sl->ct, L, nc, cand, sl->st.x, s->v, sl->wk.sig_prev, sl->wk.keep);
-        for (k = 0; k < nc; k++)
-            if (sl->wk.keep[k]) sl->wk.sel[m++] = cand[k];
+        for (k = 0; k < nc; k++) {   /* without a branch: keep[k] is 0 or 1, m <= k < nc */
+            sl->wk.sel[m] = cand[k];
+            m += sl->wk.keep[k];
+        }
         cand = sl->wk.sel;
         nc = m;
     }
@@ -189,12 +196,21 @@ static int build_row(nm_solver *s, nm_semilag *sl, int L, int o, int o_blk, int 
 }
 
 /* The contact frame of point L (contact.h), or NULL when L has none: no contact
- * object, ICONTACT 1, a row of L's own body only, or no frame defined. */
+ * object, ICONTACT 1, a row of L's own body only, or no frame defined.  The frame is a
+ * function of L's row (nb, psi, grad: the block's, at entry o), the fixed positions of the
+ * evaluation and the initial volumes, so it is found once per step (bframe, reset by
+ * build_row) and copied into fr for each caller (update_point adds its own-body increment
+ * to its copy). */
 static const nm_contact_frame *point_frame(const nm_semilag *sl, int L, int nnb, const int *nb, const double *psi,
                                            const double *grad, nm_contact_frame *fr)
 {
+    size_t o = (size_t)(nb - sl->wk.bnb);
     if (!sl->ct || !sl->kinematic || !sl->wk.mixed_row[L]) return NULL;
-    return nm_contact_frame_at(sl->ct, L, nnb, nb, psi, grad, fr) ? fr : NULL;
+    if (sl->wk.bframe_has[o] == 0)
+        sl->wk.bframe_has[o] = nm_contact_frame_at(sl->ct, L, nnb, nb, psi, grad, sl->wk.bframe + o) ? 2 : 1;
+    if (sl->wk.bframe_has[o] == 1) return NULL;
+    *fr = sl->wk.bframe[o];
+    return fr;
 }
 
 /* What the stabilization's tangent needs of a point's material step: the strain
@@ -501,12 +517,14 @@ static int stress_points_update(nm_solver *s, nm_semilag *sl, const nm_material 
  * another body without a contact frame. */
 static int stabilized_here(const nm_semilag *sl, int L, int nnb, const int *nb, const nm_contact_frame *fr)
 {
+    const int *body;
     int k, bL;
     if (fr) return fr->mu == 0.0;
     if (!sl->ct || !sl->wk.mixed_row[L]) return 1;
-    bL = nm_contact_body(sl->ct, L);
+    body = nm_contact_bodies(sl->ct);
+    bL = body[L];
     for (k = 0; k < nnb; k++)
-        if (nm_contact_body(sl->ct, nb[k]) != bL) return 0;
+        if (body[nb[k]] != bL) return 0;
     return 1;
 }
 
@@ -556,12 +574,13 @@ static void own_row_room(nm_semilag *sl, int need)
 static int own_body_row(nm_semilag *sl, int L, int nnb, const int *nb, int o)
 {
     nm_semilag_work *w = &sl->wk;
-    int k, m = 0, no = 0, rc, bL = nm_contact_body(sl->ct, L);
+    const int *body = nm_contact_bodies(sl->ct);
+    int k, m = 0, no = 0, rc, bL = body[L];
     int *own_nb = w->bown_nb + o, *map = w->bown_map + o;
     double *own_q = w->bown_q + (size_t)sl->stab_dim * (size_t)o;
     own_row_room(sl, nnb);
     for (k = 0; k < nnb; k++)
-        if (nm_contact_body(sl->ct, nb[k]) == bL) w->own_cand[m++] = nb[k];
+        if (body[nb[k]] == bL) w->own_cand[m++] = nb[k];
     if (sl->integ == NM_INTEG_NSNI)
         rc = nm_nsni_row(w->nws, sl->st.x + 3 * (size_t)L, sl->st.h[L], m, w->own_cand, sl->st.x, sl->st.a, sl->st.ainv,
                          own_nb, w->own_psi, w->own_grad, own_q, &no, NULL);
