@@ -675,6 +675,13 @@ NM_TEST(material_driver_command)
     t = nm_test_read_file(out);
     CHECK(rc == 1 || rc == 2, "strain path with one value: rc %d: %s", rc, t ? t : "");
     free(t);
+    /* a valid model with five strains: refused by name before any CSV row or header */
+    snprintf(cmd, sizeof cmd, "%s material --type 1 --params \"1e9 0.2 1000 0\" --path strain --to 0.01,0,0,0,0 > %s 2>&1",
+             nm_test_nmap, out);
+    rc = nm_test_system("%s", cmd);
+    t = nm_test_read_file(out);
+    CHECK(rc == 1 && t && strstr(t, "six strains per target") && !strstr(t, "step,stage"), "rc %d: %s", rc, t ? t : "");
+    free(t);
     snprintf(cmd, sizeof cmd, "%s material --type 4 --params \"1\" --path spiral > %s 2>&1", nm_test_nmap, out);
     rc = nm_test_system("%s", cmd);
     t = nm_test_read_file(out);

@@ -588,6 +588,11 @@ int nm_material_driver_main(int argc, char **argv)
             return 1;
         }
     }
+    if (pa.type == NM_MP_STRAIN && pa.ntarget % 6 != 0) {   /* refused before any CSV is written */
+        fprintf(stderr, "error: nmap material: --path strain: --to needs six strains per target "
+                        "(eps_xx,eps_yy,eps_zz,eps_xy,eps_yz,eps_xz), found %d values\n", pa.ntarget);
+        return 1;
+    }
     if (out) {
         f = fopen(out, "w");
         if (!f) { fprintf(stderr, "error: %s: cannot write\n", out); return 1; }
